@@ -1,0 +1,35 @@
+//! Prints every velocity set's speed along a few directions for the paper's 3R robot.
+use esg_core::*;
+
+fn main() -> Result<()> {
+    if std::env::var("DEBUG").is_ok() { return debug(); }
+    let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())?;
+    let q: Vec<f64> = [110.0f64, -70.0, -70.0].iter().map(|d| d.to_radians()).collect();
+    let springs = ElasticJoints::from_energy(&robot, &[2.0])?;
+    let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xy".parse()?)?;
+    println!("J = {}", analysis.jacobian());
+    println!("M = {}", analysis.mass_matrix());
+    for sense in Sense::ALL {
+        for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
+            let set = analysis.velocity_set(h, sense)?;
+            for u in directions(2, 4) {
+                let g = set.radial_speed(&u, Method::Geometric)?;
+                let e = set.radial_speed(&u, Method::Exact)?;
+                println!("{sense:6} {h:10} u=({:5.2},{:5.2}) geo={g:.9} exact={e:.9} rel={:.1e}", u[0], u[1], (g - e).abs() / e.max(1e-12));
+            }
+        }
+    }
+    Ok(())
+}
+
+#[allow(dead_code)]
+fn debug() -> Result<()> {
+    let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())?;
+    let q: Vec<f64> = [110.0f64, -70.0, -70.0].iter().map(|d| d.to_radians()).collect();
+    let analysis = VelocityAnalysis::new(&robot, &q, None, None, "xy".parse()?)?;
+    let z = esg_core::geometry::Zonotope::from_box(&analysis.combined_jacobian(), analysis.motor_limits());
+    let h = z.halfspaces();
+    println!("full {:?}", h);
+    println!("slice {:?}", h.slice_leading(2));
+    Ok(())
+}

@@ -1,0 +1,130 @@
+//! Spatial (6-D) motion and force vectors in world coordinates, Plücker coordinates about the world
+//! origin (Featherstone, Rigid Body Dynamics Algorithms, ch. 2).
+
+use nalgebra::{Matrix3, RealField, Vector3};
+
+use crate::robot::{Pose, RigidInertia};
+
+/// A twist: angular velocity ω and the velocity v of the body point at the world origin.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Motion<T: RealField + Copy> {
+    pub angular: Vector3<T>,
+    pub linear: Vector3<T>,
+}
+
+/// A wrench: moment n about the world origin and force f.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Force<T: RealField + Copy> {
+    pub moment: Vector3<T>,
+    pub force: Vector3<T>,
+}
+
+impl<T: RealField + Copy> Motion<T> {
+    pub fn zero() -> Self {
+        Self { angular: Vector3::zeros(), linear: Vector3::zeros() }
+    }
+
+    pub fn scaled(&self, s: T) -> Self {
+        Self { angular: self.angular * s, linear: self.linear * s }
+    }
+
+    pub fn add(&self, o: &Self) -> Self {
+        Self { angular: self.angular + o.angular, linear: self.linear + o.linear }
+    }
+
+    /// Motion cross product v ×ₘ m = (ω × ω₂, ω × v₂ + v × ω₂).
+    pub fn cross_motion(&self, o: &Self) -> Self {
+        Self {
+            angular: self.angular.cross(&o.angular),
+            linear: self.angular.cross(&o.linear) + self.linear.cross(&o.angular),
+        }
+    }
+
+    /// Force cross product v ×_f f = (ω × n + v × f, ω × f).
+    pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
+        Force {
+            moment: self.angular.cross(&f.moment) + self.linear.cross(&f.force),
+            force: self.angular.cross(&f.force),
+        }
+    }
+
+    /// The power pairing mᵀ f = ω·n + v·f.
+    pub fn dot(&self, f: &Force<T>) -> T {
+        self.angular.dot(&f.moment) + self.linear.dot(&f.force)
+    }
+}
+
+impl<T: RealField + Copy> Force<T> {
+    pub fn zero() -> Self {
+        Self { moment: Vector3::zeros(), force: Vector3::zeros() }
+    }
+
+    pub fn add(&self, o: &Self) -> Self {
+        Self { moment: self.moment + o.moment, force: self.force + o.force }
+    }
+}
+
+/// A body inertia in world coordinates about the world origin: mass m, first moment h = m c,
+/// rotational inertia I_o. Sums of bodies add entry by entry (composite inertias).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct WorldInertia<T: RealField + Copy> {
+    pub mass: T,
+    pub first_moment: Vector3<T>,
+    pub inertia_origin: Matrix3<T>,
+}
+
+impl<T: RealField + Copy> WorldInertia<T> {
+    pub fn zero() -> Self {
+        Self { mass: T::zero(), first_moment: Vector3::zeros(), inertia_origin: Matrix3::zeros() }
+    }
+
+    /// The body inertia `local` (about the origin of `frame`) in world coordinates.
+    pub fn from_local(local: &RigidInertia, frame: &Pose<T>) -> Self {
+        let mass: T = nalgebra::convert(local.mass);
+        let com_local: Vector3<T> = local.com().map(nalgebra::convert);
+        let inertia_com: Matrix3<T> = local.inertia_com().map(nalgebra::convert);
+        let c = frame.transform_point(&com_local);
+        let r = frame.rotation;
+        let parallel = (Matrix3::identity() * c.norm_squared() - c * c.transpose()) * mass;
+        Self { mass, first_moment: c * mass, inertia_origin: r * inertia_com * r.transpose() + parallel }
+    }
+
+    pub fn add(&self, o: &Self) -> Self {
+        Self {
+            mass: self.mass + o.mass,
+            first_moment: self.first_moment + o.first_moment,
+            inertia_origin: self.inertia_origin + o.inertia_origin,
+        }
+    }
+
+    /// Momentum I·v = (I_o ω + h × v, m v + ω × h).
+    pub fn apply(&self, m: &Motion<T>) -> Force<T> {
+        Force {
+            moment: self.inertia_origin * m.angular + self.first_moment.cross(&m.linear),
+            force: m.linear * self.mass + m.angular.cross(&self.first_moment),
+        }
+    }
+}
+
+/// The world-frame motion subspace S_i of each joint: (z, p × z) for rotation about the axis z through
+/// p, (0, z) for translation along z.
+pub(crate) fn joint_axes<T: RealField + Copy>(robot: &crate::Robot, frames: &[Pose<T>]) -> Vec<Motion<T>> {
+    robot
+        .joints()
+        .iter()
+        .zip(frames)
+        .map(|(joint, frame)| {
+            let z: Vector3<T> = frame.rotation * joint.axis.into_inner().map(nalgebra::convert::<f64, T>);
+            if joint.kind.is_rotational() {
+                Motion { angular: z, linear: frame.translation.cross(&z) }
+            } else {
+                Motion { angular: Vector3::zeros(), linear: z }
+            }
+        })
+        .collect()
+}
+
+/// World inertia of every body at the given joint frames.
+pub(crate) fn body_inertias<T: RealField + Copy>(robot: &crate::Robot, frames: &[Pose<T>]) -> Vec<WorldInertia<T>> {
+    robot.bodies().iter().zip(frames).map(|(b, f)| WorldInertia::from_local(&b.inertia, f)).collect()
+}

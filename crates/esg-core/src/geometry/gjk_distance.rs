@@ -1,0 +1,86 @@
+//! Euclidean distance from a point to a convex polytope by the Gilbert–Johnson–Keerthi algorithm.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::ConvexPolytope;
+use crate::error::{Error, Result};
+
+/// Relative duality gap at which GJK stops: ‖x‖² − xᵀw ≤ GAP · ‖x‖².
+const GAP: f64 = 1e-13;
+const MAX_ITERATIONS: usize = 200;
+
+/// The distance from `point` to `polytope` and the closest point of the polytope
+/// (Gilbert, Johnson & Keerthi 1988; in any dimension).
+///
+/// Works on the translated set Q = P − p: keeps a simplex of support points, replaces it by the face
+/// nearest to the origin (Johnson's sub-algorithm, here by trying every face of the small simplex), and
+/// adds the support point w of Q in direction −x. It stops when the lower bound xᵀw/‖x‖ meets the
+/// upper bound ‖x‖, which for a polytope happens after finitely many steps.
+pub(crate) fn gjk_distance(polytope: &ConvexPolytope, point: &DVector<f64>) -> Result<(f64, DVector<f64>)> {
+    let support = |d: &DVector<f64>| polytope.support_point(d) - point;
+    let scale = point.norm().max(polytope.support_point(&(-point.clone())).norm()).max(f64::MIN_POSITIVE);
+    let mut simplex: Vec<DVector<f64>> = vec![support(&(-point.clone()))];
+    let mut x = simplex[0].clone();
+    for _ in 0..MAX_ITERATIONS {
+        let xx = x.norm_squared();
+        if xx.sqrt() <= 1e-15 * scale {
+            return Ok((0.0, point.clone()));
+        }
+        let w = support(&(-x.clone()));
+        if xx - x.dot(&w) <= GAP * xx || simplex.iter().any(|s| (s - &w).norm() <= 1e-15 * scale) {
+            return Ok((xx.sqrt(), x + point));
+        }
+        simplex.push(w);
+        let (closest, face) = nearest_face(&simplex);
+        if closest.norm_squared() >= xx {
+            // No progress in floating point: x is as close as the arithmetic allows.
+            return Ok((xx.sqrt(), x + point));
+        }
+        x = closest;
+        simplex = face;
+    }
+    Err(Error::NotConverged { method: "GJK distance".into(), status: format!("{MAX_ITERATIONS} iterations") })
+}
+
+/// The point of conv(simplex) nearest the origin and the smallest face containing it, by trying the
+/// affine hull of every face: a face qualifies when the origin's projection onto its hull has positive
+/// barycentric coordinates; the nearest qualifying projection is the answer.
+fn nearest_face(simplex: &[DVector<f64>]) -> (DVector<f64>, Vec<DVector<f64>>) {
+    let m = simplex.len();
+    let mut best: Option<(f64, DVector<f64>, u32)> = None;
+    for mask in 1u32..(1 << m) {
+        let idx: Vec<usize> = (0..m).filter(|i| mask & (1 << i) != 0).collect();
+        let Some(p) = affine_projection(simplex, &idx) else { continue };
+        let d = p.norm_squared();
+        if best.as_ref().is_none_or(|(bd, _, _)| d < *bd) {
+            best = Some((d, p, mask));
+        }
+    }
+    let (_, p, mask) = best.expect("a single vertex always qualifies");
+    let face = (0..m).filter(|i| mask & (1 << i) != 0).map(|i| simplex[i].clone()).collect();
+    (p, face)
+}
+
+/// Projection of the origin onto the affine hull of the chosen points, if it lies strictly inside
+/// their convex hull (all barycentric coordinates positive) and the points are affinely independent.
+fn affine_projection(points: &[DVector<f64>], idx: &[usize]) -> Option<DVector<f64>> {
+    let p0 = &points[idx[0]];
+    if idx.len() == 1 {
+        return Some(p0.clone());
+    }
+    let d = DMatrix::from_columns(&idx[1..].iter().map(|&i| &points[i] - p0).collect::<Vec<_>>());
+    let gram = d.transpose() * &d;
+    let rhs = -(d.transpose() * p0);
+    let chol = gram.clone().cholesky()?;
+    let lambda = chol.solve(&rhs);
+    // Affinely dependent points give an ill-conditioned Gram matrix: skip that face.
+    let diag_max = gram.diagonal().max();
+    if chol.l().diagonal().min().powi(2) <= 1e-14 * diag_max {
+        return None;
+    }
+    let first = 1.0 - lambda.sum();
+    if first <= 0.0 || lambda.iter().any(|&l| l <= 0.0) {
+        return None;
+    }
+    Some(p0 + d * lambda)
+}

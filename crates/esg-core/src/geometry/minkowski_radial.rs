@@ -1,0 +1,74 @@
+//! The radial function of a polytope ⊕ ellipsoid Minkowski sum.
+
+use nalgebra::DVector;
+
+use super::{gjk_distance, ConvexPolytope, Ellipsoid, RANK_TOLERANCE};
+use crate::error::{Error, Result};
+
+const MAX_NEWTON_STEPS: usize = 100;
+
+/// The Minkowski sum P ⊕ E of a polytope and an ellipsoid that spans it (the polytope lies in the span
+/// of the ellipsoid) — hypothesis H2c, paper 000 eqs. (8), (10): motor box ⊕ spring ellipsoid.
+#[derive(Clone, Debug)]
+pub struct MinkowskiSum {
+    polytope: ConvexPolytope,
+    ellipsoid: Ellipsoid,
+    /// The polytope in whitened coordinates, where the ellipsoid is the unit ball.
+    whitened: ConvexPolytope,
+}
+
+impl MinkowskiSum {
+    /// P ⊕ E. The ellipsoid must span the polytope, as the energy ellipsoid of a velocity set does
+    /// (both are images of the same Jacobian, and M is positive definite).
+    pub fn new(polytope: ConvexPolytope, ellipsoid: Ellipsoid) -> Self {
+        let whitened = polytope.linear_image(&ellipsoid.whitening_matrix());
+        Self { polytope, ellipsoid, whitened }
+    }
+
+    /// The polytope summand.
+    pub fn polytope(&self) -> &ConvexPolytope {
+        &self.polytope
+    }
+
+    /// The ellipsoid summand.
+    pub fn ellipsoid(&self) -> &Ellipsoid {
+        &self.ellipsoid
+    }
+
+    /// Support functions add under Minkowski sums: h_{P⊕E}(d) = h_P(d) + h_E(d).
+    pub fn support(&self, d: &DVector<f64>) -> f64 {
+        self.polytope.support(d) + self.ellipsoid.support(d)
+    }
+
+    /// The radial function ρ(v) = max { s ≥ 0 : s v ∈ P ⊕ E }.
+    ///
+    /// In coordinates where E is the unit ball B, s·e ∈ P ⊕ B ⇔ dist(s·e, P) ≤ 1. The distance
+    /// δ(s) = dist(s e, P) (GJK) is convex in s, so Newton's method on δ(s) = 1 started at the upper bound
+    /// s₀ = h_P(e) + 1 (no point of the sum lies beyond its support plane) decreases monotonically to
+    /// the largest root, with δ'(s) = eᵀ(s e − x*)/δ(s) from the closest point x*.
+    pub fn radial(&self, v: &DVector<f64>) -> Result<f64> {
+        let norm = v.norm();
+        let span = self.ellipsoid.span();
+        if span.rank() == 0 || (span.complement.transpose() * v).norm() > RANK_TOLERANCE * norm {
+            return Ok(0.0);
+        }
+        let w = self.ellipsoid.whiten(v);
+        let w_norm = w.norm();
+        let e = &w / w_norm;
+        let mut s = self.whitened.support(&e) + 1.0;
+        for _ in 0..MAX_NEWTON_STEPS {
+            let (distance, closest) = gjk_distance(&self.whitened, &(&e * s))?;
+            let excess = distance - 1.0;
+            if excess <= 1e-13 * s.max(1.0) {
+                return Ok(s / w_norm);
+            }
+            let slope = e.dot(&(&e * s - closest)) / distance;
+            let next = s - excess / slope;
+            if !(next < s) {
+                return Ok(s / w_norm);
+            }
+            s = next;
+        }
+        Err(Error::NotConverged { method: "Newton iteration for the Minkowski-sum radial".into(), status: format!("{MAX_NEWTON_STEPS} steps") })
+    }
+}

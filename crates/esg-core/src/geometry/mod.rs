@@ -1,0 +1,27 @@
+//! Convex geometry of velocity sets: zonotopes (box images) and their facets, ellipsoids, Cyrus–Beck
+//! ray clipping, vertex enumeration, point–polytope distance (GJK), radial functions of Minkowski sums,
+//! and the exact radial value as a second-order cone program (Clarabel).
+
+mod clip_ray;
+mod ellipsoid;
+mod gjk_distance;
+mod halfspaces;
+mod minkowski_radial;
+mod polytope;
+mod socp_radial;
+mod subspace;
+mod vertex_enumeration;
+mod zonotope;
+
+pub use ellipsoid::Ellipsoid;
+pub use halfspaces::Halfspaces;
+pub use minkowski_radial::MinkowskiSum;
+pub use polytope::{ConvexPolytope, Polytope};
+pub use socp_radial::{radial_socp, RadialProgram};
+pub use subspace::Subspace;
+pub use zonotope::Zonotope;
+
+pub(crate) use gjk_distance::gjk_distance;
+
+/// Relative tolerance below which a singular value counts as zero (rank decisions).
+pub const RANK_TOLERANCE: f64 = 1e-9;

@@ -1,0 +1,34 @@
+//! Forward kinematics: joint frames and the TCP pose in the base frame.
+
+use nalgebra::RealField;
+
+use crate::robot::{Pose, Robot};
+
+impl Robot {
+    /// World (base-link) poses of the joint frames: F_i = F_{i−1} · origin_i · motion_i(q_i).
+    ///
+    /// `q` must have [`Robot::dof`] entries (checked by the public entry points).
+    pub fn joint_frames<T: RealField + Copy>(&self, q: &[T]) -> Vec<Pose<T>> {
+        assert_eq!(q.len(), self.dof(), "joint_frames: q has the wrong length");
+        let mut frames = Vec::with_capacity(self.dof());
+        let mut frame = Pose::<T>::identity();
+        for (joint, &qi) in self.joints.iter().zip(q) {
+            frame = frame.compose(&joint.origin.cast()).compose(&joint.motion(qi));
+            frames.push(frame);
+        }
+        frames
+    }
+
+    /// Pose of the TCP in the base frame: the TCP link orientation, with the translation at the TCP
+    /// point (link origin plus `tcp_offset` in link axes).
+    pub fn forward_kinematics<T: RealField + Copy>(&self, q: &[T]) -> Pose<T> {
+        let last = *self.joint_frames(q).last().expect("a robot has at least one joint");
+        self.tcp_pose(&last)
+    }
+
+    pub(crate) fn tcp_pose<T: RealField + Copy>(&self, last_frame: &Pose<T>) -> Pose<T> {
+        let link = last_frame.compose(&self.tcp_frame.cast());
+        let offset = self.tcp_offset.map(nalgebra::convert::<f64, T>);
+        Pose { rotation: link.rotation, translation: link.transform_point(&offset) }
+    }
+}

@@ -1,0 +1,16 @@
+//! Velocity sets of every hypothesis of paper 000 (TMP, H1a, H1b, H2a, H2b, H2c, H2c-simple) in the
+//! weak and strong sense, and the maximum speed in a direction.
+
+mod analysis;
+mod directions;
+mod hypothesis;
+mod speed_table;
+mod task_axes;
+mod velocity_set;
+
+pub use analysis::VelocityAnalysis;
+pub use directions::directions;
+pub use hypothesis::{Hypothesis, Method, Sense};
+pub use speed_table::{max_speeds, SpeedTable};
+pub use task_axes::TaskAxes;
+pub use velocity_set::VelocitySet;

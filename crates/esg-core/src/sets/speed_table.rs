@@ -1,0 +1,53 @@
+//! Maximum speeds of many sets over many directions.
+
+use super::{Hypothesis, Method, Sense, VelocityAnalysis};
+use crate::error::Result;
+
+/// Radial speeds of every requested (sense, hypothesis) pair over a list of directions.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SpeedTable {
+    /// The unit directions, in task coordinates.
+    pub directions: Vec<Vec<f64>>,
+    /// Per sense, per hypothesis, one speed per direction [m/s], in the order asked for.
+    pub speeds: Vec<(Sense, Vec<(Hypothesis, Vec<f64>)>)>,
+}
+
+impl SpeedTable {
+    /// The speeds of one set, if it was computed.
+    pub fn get(&self, sense: Sense, hypothesis: Hypothesis) -> Option<&[f64]> {
+        self.speeds
+            .iter()
+            .find(|(s, _)| *s == sense)
+            .and_then(|(_, sets)| sets.iter().find(|(h, _)| *h == hypothesis))
+            .map(|(_, v)| v.as_slice())
+    }
+}
+
+/// Builds each set once and evaluates its radial speed along every direction (normalized). Hypotheses
+/// not defined in a sense (H2c-simple in the weak sense) are skipped.
+pub fn max_speeds(
+    analysis: &VelocityAnalysis<'_>,
+    hypotheses: &[Hypothesis],
+    senses: &[Sense],
+    directions: &[Vec<f64>],
+    method: Method,
+) -> Result<SpeedTable> {
+    let mut speeds = Vec::new();
+    for &sense in senses {
+        let mut sets = Vec::new();
+        for &hypothesis in hypotheses.iter().filter(|h| h.is_defined_in(sense)) {
+            let set = analysis.velocity_set(hypothesis, sense)?;
+            let values = directions.iter().map(|u| set.radial_speed(u, method)).collect::<Result<Vec<_>>>()?;
+            sets.push((hypothesis, values));
+        }
+        speeds.push((sense, sets));
+    }
+    let unit = directions
+        .iter()
+        .map(|u| {
+            let n = u.iter().map(|x| x * x).sum::<f64>().sqrt();
+            u.iter().map(|x| x / n).collect()
+        })
+        .collect();
+    Ok(SpeedTable { directions: unit, speeds })
+}

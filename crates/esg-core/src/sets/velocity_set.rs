@@ -1,0 +1,222 @@
+//! One velocity set — a hypothesis in a sense at a configuration — and its radial speed.
+
+use nalgebra::{DMatrix, DVector};
+
+use super::{Hypothesis, Method, Sense, VelocityAnalysis};
+use crate::error::{Error, Result};
+use crate::geometry::{radial_socp, ConvexPolytope, Ellipsoid, Halfspaces, MinkowskiSum, Polytope, RadialProgram, Subspace, Zonotope};
+
+/// The Cartesian shape of a velocity set, in the space its radial function is taken in.
+#[derive(Clone, Debug)]
+enum Shape {
+    /// A box image (TMP, H2a, H2b); strong sense: the slice at ω = 0, in task coordinates.
+    Polytope(Halfspaces),
+    /// An energy ellipsoid (H1a, H1b); strong sense: in the combined (ν, ω) space.
+    Ellipsoid(Ellipsoid),
+    /// Box ⊕ ellipsoid (H2c; strong sense in the combined space; H2c-simple in task coordinates).
+    Sum(MinkowskiSum),
+}
+
+/// The set of achievable Cartesian TCP velocities under one hypothesis and sense at one configuration,
+/// with its joint-space description kept for the exact cone program.
+#[derive(Clone, Debug)]
+pub struct VelocitySet {
+    hypothesis: Hypothesis,
+    sense: Sense,
+    task_dim: usize,
+    shape: Shape,
+    /// Whether radial directions are padded with ω = 0 (strong sense in the combined space).
+    pad_angular: bool,
+    // The joint-space description, for the exact method.
+    task_map: DMatrix<f64>,
+    box_limits: Option<Vec<f64>>,
+    ellipsoid: Option<(DMatrix<f64>, f64)>,
+    angular_null: Option<DMatrix<f64>>,
+}
+
+impl VelocitySet {
+    pub(crate) fn new(analysis: &VelocityAnalysis<'_>, hypothesis: Hypothesis, sense: Sense) -> Result<Self> {
+        if !hypothesis.is_defined_in(sense) {
+            return Err(Error::StrongOnly { hypothesis: hypothesis.to_string() });
+        }
+        let d = analysis.axes().dim();
+        let strong = sense == Sense::Strong;
+        let task_map = if strong && hypothesis != Hypothesis::H2cSimple {
+            analysis.combined_jacobian()
+        } else {
+            analysis.task_jacobian()
+        };
+        let l_chol = analysis.cholesky_l().clone();
+        let mut box_limits = None;
+        let mut ellipsoid = None;
+        let mut angular_null = None;
+        let mut pad_angular = false;
+        let shape = match hypothesis {
+            Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b => {
+                let limits = analysis.box_limits(hypothesis)?;
+                let halfspaces = Zonotope::from_box(&task_map, &limits).halfspaces();
+                box_limits = Some(limits);
+                Shape::Polytope(if strong { halfspaces.slice_leading(d) } else { halfspaces })
+            }
+            Hypothesis::H1a | Hypothesis::H1b => {
+                let energy = analysis.ellipsoid_energy(hypothesis)?;
+                ellipsoid = Some((l_chol.clone(), energy));
+                pad_angular = strong;
+                Shape::Ellipsoid(Ellipsoid::from_energy(&task_map, &l_chol, energy))
+            }
+            Hypothesis::H2c => {
+                let limits = analysis.box_limits(hypothesis)?;
+                let energy = analysis.ellipsoid_energy(hypothesis)?;
+                let zonotope = Zonotope::from_box(&task_map, &limits);
+                box_limits = Some(limits);
+                ellipsoid = Some((l_chol.clone(), energy));
+                if energy > 0.0 {
+                    pad_angular = strong;
+                    Shape::Sum(MinkowskiSum::new(ConvexPolytope::Zonotope(zonotope), Ellipsoid::from_energy(&task_map, &l_chol, energy)))
+                } else {
+                    let halfspaces = zonotope.halfspaces();
+                    Shape::Polytope(if strong { halfspaces.slice_leading(d) } else { halfspaces })
+                }
+            }
+            Hypothesis::H2cSimple => {
+                let limits = analysis.box_limits(hypothesis)?;
+                let energy = analysis.ellipsoid_energy(hypothesis)?;
+                let j_omega = analysis.angular_jacobian();
+                let strong_box = Zonotope::from_box(&analysis.combined_jacobian(), &limits).halfspaces().slice_leading(d);
+                box_limits = Some(limits);
+                ellipsoid = Some((l_chol.clone(), energy));
+                angular_null = Some(j_omega.clone());
+                if energy > 0.0 {
+                    let vertices = strong_box.to_polytope()?.vertices;
+                    Shape::Sum(MinkowskiSum::new(ConvexPolytope::Vertices(vertices), strong_ellipsoid(analysis, &j_omega, energy)?))
+                } else {
+                    Shape::Polytope(strong_box)
+                }
+            }
+        };
+        Ok(Self { hypothesis, sense, task_dim: d, shape, pad_angular, task_map, box_limits, ellipsoid, angular_null })
+    }
+
+    /// The hypothesis.
+    pub fn hypothesis(&self) -> Hypothesis {
+        self.hypothesis
+    }
+
+    /// The sense.
+    pub fn sense(&self) -> Sense {
+        self.sense
+    }
+
+    /// Task dimension d.
+    pub fn task_dim(&self) -> usize {
+        self.task_dim
+    }
+
+    /// The maximum speed along `direction` (normalized here): the radial function
+    /// ρ(u) = max { s ≥ 0 : s u ∈ S } [m/s] — not the support function.
+    pub fn radial_speed(&self, direction: &[f64], method: Method) -> Result<f64> {
+        let u = self.unit_direction(direction)?;
+        match method {
+            Method::Geometric => self.radial_geometric(&u),
+            Method::Exact => self.radial_exact(&u),
+        }
+    }
+
+    fn radial_geometric(&self, u: &DVector<f64>) -> Result<f64> {
+        let v = self.ray(u);
+        match &self.shape {
+            Shape::Polytope(h) => Ok(h.radial(&v)),
+            Shape::Ellipsoid(e) => Ok(e.radial(&v)),
+            Shape::Sum(s) => s.radial(&v),
+        }
+    }
+
+    fn radial_exact(&self, u: &DVector<f64>) -> Result<f64> {
+        let v = if self.hypothesis == Hypothesis::H2cSimple { u.clone() } else { self.ray_for_task_map(u) };
+        let program = RadialProgram {
+            task: &self.task_map,
+            box_limits: self.box_limits.as_deref().filter(|_| self.hypothesis != Hypothesis::H1a && self.hypothesis != Hypothesis::H1b),
+            ellipsoid: self
+                .ellipsoid
+                .as_ref()
+                .filter(|(_, energy)| *energy > 0.0 || matches!(self.hypothesis, Hypothesis::H1a | Hypothesis::H1b))
+                .map(|(l, e)| (l, *e)),
+            null_a: self.angular_null.as_ref(),
+            null_b: self.angular_null.as_ref(),
+        };
+        radial_socp(&program, &v)
+    }
+
+    /// The support function h(d) = max { dᵀν : ν ∈ S }: closed form for ellipsoids (‖Bᵀd‖) and sums
+    /// (h_P + h_E, support functions add under Minkowski sums), the vertex maximum for polytopes, and
+    /// `None` for the strong-sense curved sets, which are slices without a closed-form support function.
+    pub fn support(&self, direction: &[f64]) -> Result<Option<f64>> {
+        let d = self.checked_direction(direction)?;
+        Ok(match &self.shape {
+            Shape::Polytope(h) => Some(h.to_polytope()?.vertices.column_iter().map(|v| v.dot(&d)).fold(f64::NEG_INFINITY, f64::max)),
+            Shape::Ellipsoid(e) if !self.pad_angular => Some(e.support(&d)),
+            Shape::Sum(s) if !self.pad_angular => Some(s.support(&d)),
+            _ => None,
+        })
+    }
+
+    /// Vertices and facets of a polytope set (TMP, H2a, H2b, or H2c without spring energy); `None` for
+    /// sets with curved boundary.
+    pub fn polytope(&self) -> Result<Option<Polytope>> {
+        match &self.shape {
+            Shape::Polytope(h) => h.to_polytope().map(Some),
+            _ => Ok(None),
+        }
+    }
+
+    /// The direction padded with ω = 0 where the shape lives in the combined space.
+    fn ray(&self, u: &DVector<f64>) -> DVector<f64> {
+        if self.pad_angular {
+            pad(u, 3)
+        } else {
+            u.clone()
+        }
+    }
+
+    /// The direction in the rows of the task map (combined for strong sets other than H2c-simple).
+    fn ray_for_task_map(&self, u: &DVector<f64>) -> DVector<f64> {
+        pad(u, self.task_map.nrows() - self.task_dim)
+    }
+
+    fn checked_direction(&self, direction: &[f64]) -> Result<DVector<f64>> {
+        crate::error::ensure_len("direction", direction, self.task_dim)?;
+        crate::error::ensure_finite("direction component", direction)?;
+        Ok(DVector::from_column_slice(direction))
+    }
+
+    fn unit_direction(&self, direction: &[f64]) -> Result<DVector<f64>> {
+        let d = self.checked_direction(direction)?;
+        let norm = d.norm();
+        if norm == 0.0 {
+            return Err(Error::ZeroDirection { direction: direction.to_vec() });
+        }
+        Ok(d / norm)
+    }
+}
+
+fn pad(u: &DVector<f64>, zeros: usize) -> DVector<f64> {
+    let mut v = DVector::zeros(u.len() + zeros);
+    v.rows_mut(0, u.len()).copy_from(u);
+    v
+}
+
+/// The strong spring ellipsoid { J_v b : bᵀ M b ≤ 2U, J_ω b = 0 } (paper 000 eq. (7)): with N an
+/// orthonormal basis of null(J_ω), b = N y and yᵀ (Nᵀ M N) y ≤ 2U.
+fn strong_ellipsoid(analysis: &VelocityAnalysis<'_>, j_omega: &DMatrix<f64>, energy: f64) -> Result<Ellipsoid> {
+    let null = Subspace::null_space_of(j_omega);
+    let d = analysis.axes().dim();
+    if null.ncols() == 0 {
+        return Ok(Ellipsoid::new(DMatrix::zeros(d, 0)));
+    }
+    let reduced_mass = null.transpose() * analysis.mass_matrix() * &null;
+    let l = reduced_mass
+        .cholesky()
+        .ok_or_else(|| Error::SingularMassMatrix { joint: analysis.robot().joints()[0].name.clone() })?
+        .l();
+    Ok(Ellipsoid::from_energy(&(analysis.task_jacobian() * null), &l, energy))
+}
