@@ -1,0 +1,152 @@
+//! Command-line arguments.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Maximum Cartesian endpoint velocity of rigid and elastic-joint robots (velocity polytopes and the
+/// speed-gain hypotheses of Mansfeld, Keppler & Haddadin, RA-L 2021).
+#[derive(Debug, Parser)]
+#[command(name = "esg", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Show the chain esg builds from a URDF: joints, limits, bodies, masses.
+    Info(InfoArgs),
+    /// Maximum TCP speed along directions, for the rigid TMP and every elastic hypothesis.
+    MaxVel(MaxVelArgs),
+    /// Vertices and facets of the rigid velocity polytope (TMP), weak or strong sense.
+    Polytope(PolytopeArgs),
+}
+
+/// Which part of the URDF is the chain.
+#[derive(Debug, Args)]
+pub struct ChainArgs {
+    /// The robot's URDF file.
+    pub robot: PathBuf,
+    /// TCP link (default: the single leaf link below the base).
+    #[arg(long, value_name = "LINK")]
+    pub tcp: Option<String>,
+    /// Base link (default: the URDF root).
+    #[arg(long, value_name = "LINK")]
+    pub base: Option<String>,
+    /// TCP point in the TCP link frame [m].
+    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',', allow_negative_numbers = true, num_args = 1)]
+    pub tcp_offset: Option<Vec<f64>>,
+}
+
+/// The configuration and the motors.
+#[derive(Debug, Args)]
+pub struct StateArgs {
+    /// Joint positions, base to TCP [rad, or degrees with --deg; m for prismatic joints].
+    #[arg(long, value_name = "Q1,Q2,...", value_delimiter = ',', allow_negative_numbers = true, required = true, num_args = 1)]
+    pub q: Vec<f64>,
+    /// --q and --phi-max are in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// Translational task rows; the strong sense always constrains the whole angular velocity.
+    #[arg(long, default_value = "xyz", value_name = "xyz|xy|xz|yz")]
+    pub axes: String,
+    /// Motor velocity limits θ̇max [rad/s]: one value for all joints or one per joint (default: URDF
+    /// <limit velocity>).
+    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', num_args = 1)]
+    pub motor_velocity: Option<Vec<f64>>,
+}
+
+/// Spring data: energy directly, or stiffness with maximum deflection.
+#[derive(Debug, Args)]
+pub struct SpringArgs {
+    /// Exploitable spring energy per joint U_i [J]: one value for all joints or one per joint.
+    #[arg(long, value_name = "U|U1,U2,...", value_delimiter = ',', num_args = 1, conflicts_with_all = ["stiffness", "phi_max"])]
+    pub energy: Option<Vec<f64>>,
+    /// Joint stiffness K_i [Nm/rad]; U_i = ½ K_i φmax_i².
+    #[arg(long, value_name = "K|K1,K2,...", value_delimiter = ',', num_args = 1, requires = "phi_max")]
+    pub stiffness: Option<Vec<f64>>,
+    /// Maximum spring deflection φmax_i [rad, or degrees with --deg].
+    #[arg(long, value_name = "P|P1,P2,...", value_delimiter = ',', num_args = 1, requires = "stiffness")]
+    pub phi_max: Option<Vec<f64>>,
+}
+
+#[derive(Debug, Args)]
+pub struct InfoArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+#[derive(Debug, Args)]
+pub struct MaxVelArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    #[command(flatten)]
+    pub state: StateArgs,
+    #[command(flatten)]
+    pub springs: SpringArgs,
+    /// Velocity sets: all, or a comma-separated list of tmp, h1a, h1b, h2a, h2b, h2c, h2c-simple.
+    #[arg(long, default_value = "all", value_name = "all|tmp|h1a|...", value_delimiter = ',', num_args = 1)]
+    pub hypothesis: Vec<String>,
+    /// Weak sense (angular velocity free), strong sense (angular velocity zero), or both.
+    #[arg(long, value_enum, default_value_t = SenseArg::Both)]
+    pub sense: SenseArg,
+    /// Number of evenly spread directions (circle in 2-D, Fibonacci sphere in 3-D).
+    #[arg(long, value_name = "N", default_value_t = 100, conflicts_with = "direction")]
+    pub directions: usize,
+    /// One direction instead (normalized), with one component per task axis.
+    #[arg(long, value_name = "UX,UY[,UZ]", value_delimiter = ',', allow_negative_numbers = true, num_args = 1)]
+    pub direction: Option<Vec<f64>>,
+    /// Geometric methods (fast) or the exact cone program (Clarabel).
+    #[arg(long, value_enum, default_value_t = MethodArg::Geometric)]
+    pub method: MethodArg,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Draw the sets as closed curves in the task plane (two task axes) into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PolytopeArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    #[command(flatten)]
+    pub state: StateArgs,
+    /// Weak or strong sense.
+    #[arg(long, value_enum, default_value_t = OneSense::Weak)]
+    pub sense: OneSense,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum Format {
+    Table,
+    Json,
+    Csv,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum SenseArg {
+    Weak,
+    Strong,
+    Both,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum OneSense {
+    Weak,
+    Strong,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum MethodArg {
+    Geometric,
+    Exact,
+}

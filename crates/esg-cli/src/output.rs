@@ -1,0 +1,111 @@
+//! Table, JSON and CSV renderings.
+
+use std::fmt::Write;
+
+use esg_core::{Method, SpeedTable, VelocityAnalysis};
+use nalgebra::DMatrix;
+use serde_json::{json, Map, Value};
+
+/// Up to this many directions the table lists every speed; beyond, min / mean / max.
+const LIST_LIMIT: usize = 8;
+
+pub fn fmt_vector(v: &[f64]) -> String {
+    format!("({})", v.iter().map(|x| format!("{x:>9.5}")).collect::<Vec<_>>().join(", "))
+}
+
+/// Vertices as rows; in 2-D ordered counter-clockwise so that they draw the polygon.
+pub fn ordered_vertices(vertices: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    let mut rows: Vec<Vec<f64>> = vertices.column_iter().map(|c| c.iter().copied().collect()).collect();
+    if vertices.nrows() == 2 {
+        rows.sort_by(|a, b| a[1].atan2(a[0]).total_cmp(&b[1].atan2(b[0])));
+    }
+    rows
+}
+
+fn method_name(method: Method) -> &'static str {
+    match method {
+        Method::Geometric => "geometric",
+        Method::Exact => "exact",
+    }
+}
+
+pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Value {
+    let mut speeds = Map::new();
+    for (sense, sets) in &table.speeds {
+        let mut per_set = Map::new();
+        for (h, values) in sets {
+            per_set.insert(h.name().to_owned(), json!(values));
+        }
+        speeds.insert(sense.name().to_owned(), Value::Object(per_set));
+    }
+    json!({
+        "robot": analysis.robot().name(),
+        "tcp": analysis.robot().tcp_link(),
+        "joints": analysis.robot().joint_names(),
+        "q": analysis.q(),
+        "axes": analysis.axes().to_string(),
+        "motor_velocity": analysis.motor_limits(),
+        "spring_energy": analysis.elastic().map(|e| e.energy().to_vec()),
+        "method": method_name(method),
+        "directions": table.directions,
+        "speeds": Value::Object(speeds),
+    })
+}
+
+pub fn speeds_csv(analysis: &VelocityAnalysis<'_>, table: &SpeedTable) -> String {
+    let axes = analysis.axes().to_string();
+    let mut out = String::new();
+    let _ = writeln!(out, "sense,hypothesis,direction,{},speed", axes.chars().map(|c| format!("u{c}")).collect::<Vec<_>>().join(","));
+    for (sense, sets) in &table.speeds {
+        for (h, values) in sets {
+            for (k, (u, s)) in table.directions.iter().zip(values).enumerate() {
+                let u: Vec<String> = u.iter().map(|x| x.to_string()).collect();
+                let _ = writeln!(out, "{sense},{h},{k},{},{s}", u.join(","));
+            }
+        }
+    }
+    out
+}
+
+pub fn speeds_table(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> String {
+    let robot = analysis.robot();
+    let mut out = String::new();
+    let q_deg: Vec<String> = analysis.q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
+    let _ = writeln!(out, "{}: {} joints, TCP {}, q = [{}] deg, task axes {}", robot.name(), robot.dof(), robot.tcp_link(), q_deg.join(", "), analysis.axes());
+    let _ = writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits());
+    if let Some(e) = analysis.elastic() {
+        let _ = writeln!(out, "spring energy [J]:    {:?} (total {:.4} J)", e.energy(), e.total_energy());
+    }
+    let n = table.directions.len();
+    let _ = writeln!(out, "maximum TCP speed [m/s] along {n} direction{} ({} method)", if n == 1 { "" } else { "s" }, method_name(method));
+    let _ = writeln!(out);
+    if n <= LIST_LIMIT {
+        let _ = write!(out, "{:<7} {:<11}", "sense", "set");
+        for u in &table.directions {
+            let label = u.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(",");
+            let _ = write!(out, " {:>14}", format!("u=({label})"));
+        }
+        let _ = writeln!(out);
+        for (sense, sets) in &table.speeds {
+            for (h, values) in sets {
+                let _ = write!(out, "{:<7} {:<11}", sense.name(), h.name());
+                for s in values {
+                    let _ = write!(out, " {s:>14.6}");
+                }
+                let _ = writeln!(out);
+            }
+        }
+    } else {
+        let _ = writeln!(out, "{:<7} {:<11} {:>10} {:>10} {:>10}   fastest direction", "sense", "set", "min", "mean", "max");
+        for (sense, sets) in &table.speeds {
+            for (h, values) in sets {
+                let (imax, max) = values.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
+                let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+                let mean = values.iter().sum::<f64>() / values.len() as f64;
+                let u = table.directions[imax].iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ");
+                let _ = writeln!(out, "{:<7} {:<11} {min:>10.5} {mean:>10.5} {max:>10.5}   ({u})", sense.name(), h.name());
+            }
+        }
+    }
+    out
+}
