@@ -2,6 +2,7 @@
 use esg_core::*;
 
 fn main() -> Result<()> {
+    if std::env::var("TIMING").is_ok() { return timing(); }
     if std::env::var("DEBUG").is_ok() { return debug(); }
     let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())?;
     let q: Vec<f64> = [110.0f64, -70.0, -70.0].iter().map(|d| d.to_radians()).collect();
@@ -31,5 +32,30 @@ fn debug() -> Result<()> {
     let h = z.halfspaces();
     println!("full {:?}", h);
     println!("slice {:?}", h.slice_leading(2));
+    Ok(())
+}
+
+#[allow(dead_code)]
+fn timing() -> Result<()> {
+    let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())?;
+    let q: Vec<f64> = [110.0f64, -70.0, -70.0].iter().map(|d| d.to_radians()).collect();
+    let springs = ElasticJoints::from_energy(&robot, &[2.0])?;
+    let dirs = directions(2, 100);
+    let n = 200;
+    let t = std::time::Instant::now();
+    for _ in 0..n { let _ = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), "xy".parse()?)?; }
+    println!("analysis {:?}", t.elapsed() / n);
+    let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xy".parse()?)?;
+    for sense in Sense::ALL {
+        for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
+            let t = std::time::Instant::now();
+            for _ in 0..n { let _ = analysis.velocity_set(h, sense)?; }
+            let build = t.elapsed() / n;
+            let set = analysis.velocity_set(h, sense)?;
+            let t = std::time::Instant::now();
+            for _ in 0..n { for u in &dirs { let _ = set.radial_speed(u, Method::Geometric)?; } }
+            println!("{sense:6} {h:10} build {build:?}  100 radials {:?}", t.elapsed() / n);
+        }
+    }
     Ok(())
 }

@@ -39,14 +39,14 @@ impl Ellipsoid {
 
     /// Support function h(d) = ‖Bᵀ d‖ (for the energy ellipsoid √(2V · dᵀ T M⁻¹ Tᵀ d)).
     pub fn support(&self, d: &DVector<f64>) -> f64 {
-        (self.shape.transpose() * d).norm()
+        (self.shape.tr_mul(d)).norm()
     }
 
     /// Radial function ρ(v) = 1 / ‖B⁺ v‖ for v in the span of B, and 0 across a flat ellipsoid.
     /// For a full ellipsoid this is √(2V / vᵀ (T M⁻¹ Tᵀ)⁻¹ v), paper 000 eq. (6).
     pub fn radial(&self, v: &DVector<f64>) -> f64 {
         let norm = v.norm();
-        if self.span.rank() == 0 || (self.span.complement.transpose() * v).norm() > RANK_TOLERANCE * norm {
+        if self.span.rank() == 0 || (self.span.complement.tr_mul(v)).norm() > RANK_TOLERANCE * norm {
             return 0.0;
         }
         1.0 / self.whiten(v).norm()
@@ -54,7 +54,7 @@ impl Ellipsoid {
 
     /// Coordinates in which the ellipsoid is the unit ball of its span: x ↦ Σ⁻¹ Uᵀ x.
     pub fn whiten(&self, x: &DVector<f64>) -> DVector<f64> {
-        let mut w = self.span.basis.transpose() * x;
+        let mut w = self.span.basis.tr_mul(x);
         for (wi, s) in w.iter_mut().zip(&self.span.singular_values) {
             *wi /= s;
         }

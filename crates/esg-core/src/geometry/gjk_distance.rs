@@ -69,8 +69,8 @@ fn affine_projection(points: &[DVector<f64>], idx: &[usize]) -> Option<DVector<f
         return Some(p0.clone());
     }
     let d = DMatrix::from_columns(&idx[1..].iter().map(|&i| &points[i] - p0).collect::<Vec<_>>());
-    let gram = d.transpose() * &d;
-    let rhs = -(d.transpose() * p0);
+    let gram = d.tr_mul(&d);
+    let rhs = -(d.tr_mul(p0));
     let chol = gram.clone().cholesky()?;
     let lambda = chol.solve(&rhs);
     // Affinely dependent points give an ill-conditioned Gram matrix: skip that face.

@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use super::{gjk_distance, ConvexPolytope, Ellipsoid, RANK_TOLERANCE};
+use super::{gjk_distance, radial_by_support, ConvexPolytope, Ellipsoid, RANK_TOLERANCE};
 use crate::error::{Error, Result};
 
 const MAX_NEWTON_STEPS: usize = 100;
@@ -42,19 +42,37 @@ impl MinkowskiSum {
 
     /// The radial function ρ(v) = max { s ≥ 0 : s v ∈ P ⊕ E }.
     ///
+    /// In up to three (whitened) dimensions by exact minimization of the summed support functions
+    /// (see `support_minimization.rs`); above, or for very many generators, by
+    /// [`MinkowskiSum::radial_by_distance`].
+    pub fn radial(&self, v: &DVector<f64>) -> Result<f64> {
+        self.radial_with(v, true)
+    }
+
+    /// The radial function by point–polytope distances (GJK) and Newton's method, in any dimension.
+    ///
     /// In coordinates where E is the unit ball B, s·e ∈ P ⊕ B ⇔ dist(s·e, P) ≤ 1. The distance
     /// δ(s) = dist(s e, P) (GJK) is convex in s, so Newton's method on δ(s) = 1 started at the upper bound
     /// s₀ = h_P(e) + 1 (no point of the sum lies beyond its support plane) decreases monotonically to
     /// the largest root, with δ'(s) = eᵀ(s e − x*)/δ(s) from the closest point x*.
-    pub fn radial(&self, v: &DVector<f64>) -> Result<f64> {
+    pub fn radial_by_distance(&self, v: &DVector<f64>) -> Result<f64> {
+        self.radial_with(v, false)
+    }
+
+    fn radial_with(&self, v: &DVector<f64>, allow_support: bool) -> Result<f64> {
         let norm = v.norm();
         let span = self.ellipsoid.span();
-        if span.rank() == 0 || (span.complement.transpose() * v).norm() > RANK_TOLERANCE * norm {
+        if span.rank() == 0 || (span.complement.tr_mul(v)).norm() > RANK_TOLERANCE * norm {
             return Ok(0.0);
         }
         let w = self.ellipsoid.whiten(v);
         let w_norm = w.norm();
         let e = &w / w_norm;
+        if allow_support {
+            if let Some(rho) = radial_by_support(&self.whitened, &e) {
+                return Ok(rho / w_norm);
+            }
+        }
         let mut s = self.whitened.support(&e) + 1.0;
         for _ in 0..MAX_NEWTON_STEPS {
             let (distance, closest) = gjk_distance(&self.whitened, &(&e * s))?;
@@ -64,7 +82,7 @@ impl MinkowskiSum {
             }
             let slope = e.dot(&(&e * s - closest)) / distance;
             let next = s - excess / slope;
-            if !(next < s) {
+            if next.is_nan() || next >= s {
                 return Ok(s / w_norm);
             }
             s = next;

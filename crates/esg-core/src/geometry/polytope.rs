@@ -28,7 +28,7 @@ impl ConvexPolytope {
         match self {
             Self::Zonotope(z) => z.support_point(d),
             Self::Vertices(v) => {
-                let scores = v.transpose() * d;
+                let scores = v.tr_mul(d);
                 v.column(scores.argmax().0).into_owned()
             }
         }
@@ -38,7 +38,7 @@ impl ConvexPolytope {
     pub fn support(&self, d: &DVector<f64>) -> f64 {
         match self {
             Self::Zonotope(z) => z.support(d),
-            Self::Vertices(v) => (v.transpose() * d).max(),
+            Self::Vertices(v) => (v.tr_mul(d)).max(),
         }
     }
 

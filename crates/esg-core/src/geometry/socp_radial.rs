@@ -87,11 +87,9 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
         rhs.push((2.0 * energy).sqrt());
         m += 1;
         for i in 0..n {
-            for j in 0..n {
-                // (Lᵀ b)_i = Σ_j L_ji b_j; the slack is b_vec − A x, so A holds −Lᵀ.
-                if l[(j, i)] != 0.0 {
-                    rows.push(m, b0 + j, -l[(j, i)]);
-                }
+            // (Lᵀ b)_i = Σ_j L_ji b_j; the slack is b_vec − A x, so A holds −Lᵀ.
+            for (j, &l_ji) in l.column(i).iter().enumerate() {
+                rows.push(m, b0 + j, -l_ji);
             }
             rhs.push(0.0);
             m += 1;
@@ -103,20 +101,31 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     let p = CscMatrix::new(nvar, nvar, vec![0; nvar + 1], vec![], vec![]);
     let mut q = vec![0.0; nvar];
     q[0] = -1.0;
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .tol_gap_abs(1e-10)
-        .tol_gap_rel(1e-10)
-        .tol_feas(1e-10)
-        .build()
-        .expect("valid Clarabel settings");
-    let mut solver = DefaultSolver::new(&p, &q, &a_mat, &rhs, &cones, settings)
-        .map_err(|e| Error::NotConverged { method: "Clarabel SOCP setup".into(), status: e.to_string() })?;
-    solver.solve();
-    match solver.solution.status {
-        SolverStatus::Solved => Ok(solver.solution.x[0].max(0.0)),
-        status => Err(Error::NotConverged { method: "Clarabel SOCP".into(), status: format!("{status:?}") }),
+    // Tight tolerances first; near the optimum of some well-posed programs the interior point iterates
+    // lose primal feasibility below 1e-10 and Clarabel stops with `AlmostSolved` (seen on arm7, e.g.
+    // weak H2c along x). Then solve again to Clarabel's default tolerances (1e-8), and accept only
+    // `Solved`.
+    let mut status = SolverStatus::Unsolved;
+    for tol in [1e-10, 1e-8] {
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .tol_gap_abs(tol)
+            .tol_gap_rel(tol)
+            .tol_feas(tol)
+            .build()
+            .expect("valid Clarabel settings");
+        let mut solver = DefaultSolver::new(&p, &q, &a_mat, &rhs, &cones, settings)
+            .map_err(|e| Error::NotConverged { method: "Clarabel SOCP setup".into(), status: e.to_string() })?;
+        solver.solve();
+        status = solver.solution.status;
+        if status == SolverStatus::Solved {
+            return Ok(solver.solution.x[0].max(0.0));
+        }
+        if status != SolverStatus::AlmostSolved {
+            break;
+        }
     }
+    Err(Error::NotConverged { method: "Clarabel SOCP".into(), status: format!("{status:?}") })
 }
 
 #[derive(Default)]

@@ -65,7 +65,17 @@ impl Halfspaces {
                 facets.push(i);
             }
         }
-        let lifted: Vec<DVector<f64>> = vertices.iter().map(|y| &hull * y).collect();
+        // Report each vertex once. A vertex where more than k constraints meet (common in strong-sense
+        // slices) is found from every k-subset of them; the facet normals carry rounding errors that the
+        // ill-conditioned subsets amplify, so the copies differ by up to ~1e-8·scale and escape the
+        // 1e-9 test above (arm7 strong TMP: 88 points for 60 vertices). The facets above used every copy.
+        let mut distinct: Vec<&DVector<f64>> = Vec::new();
+        for v in &vertices {
+            if !distinct.iter().any(|d| (*d - v).norm() <= 1e-7 * scale) {
+                distinct.push(v);
+            }
+        }
+        let lifted: Vec<DVector<f64>> = distinct.iter().map(|y| &hull * *y).collect();
         let halfspaces = Halfspaces {
             normals: self.normals.select_rows(&facets),
             offsets: self.offsets.select_rows(&facets),

@@ -29,12 +29,12 @@ impl Zonotope {
 
     /// Support function h(d) = max_{x∈Z} dᵀx = Σᵢ |gᵢᵀd|.
     pub fn support(&self, d: &DVector<f64>) -> f64 {
-        (self.generators.transpose() * d).abs().sum()
+        (self.generators.tr_mul(d)).abs().sum()
     }
 
     /// A support point: Σᵢ sign(gᵢᵀd) gᵢ.
     pub fn support_point(&self, d: &DVector<f64>) -> DVector<f64> {
-        let signs = (self.generators.transpose() * d).map(|x| if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 });
+        let signs = (self.generators.tr_mul(d)).map(|x| if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 });
         &self.generators * signs
     }
 
@@ -73,7 +73,7 @@ impl Zonotope {
                 }
             }
         }
-        let offsets: Vec<f64> = normals.iter().map(|c| (reduced.transpose() * c).abs().sum()).collect();
+        let offsets: Vec<f64> = normals.iter().map(|c| (reduced.tr_mul(c)).abs().sum()).collect();
         let lifted: Vec<_> = normals.iter().map(|c| (&span.basis * c).transpose()).collect();
         Halfspaces {
             normals: if lifted.is_empty() { DMatrix::zeros(0, dim) } else { DMatrix::from_rows(&lifted) },

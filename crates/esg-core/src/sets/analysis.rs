@@ -182,7 +182,7 @@ fn cholesky_lower(robot: &Robot, m: &DMatrix<f64>) -> Result<DMatrix<f64>> {
     let mut l = DMatrix::<f64>::zeros(n, n);
     for j in 0..n {
         let pivot = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
-        if !(pivot > 1e-12 * scale) {
+        if pivot.is_nan() || pivot <= 1e-12 * scale {
             return Err(Error::SingularMassMatrix { joint: robot.joints()[j].name.clone() });
         }
         l[(j, j)] = pivot.sqrt();

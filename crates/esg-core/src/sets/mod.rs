@@ -11,6 +11,6 @@ mod velocity_set;
 pub use analysis::VelocityAnalysis;
 pub use directions::directions;
 pub use hypothesis::{Hypothesis, Method, Sense};
-pub use speed_table::{max_speeds, SpeedTable};
+pub use speed_table::{max_speeds, SenseSpeeds, SpeedTable};
 pub use task_axes::TaskAxes;
 pub use velocity_set::VelocitySet;

@@ -3,13 +3,16 @@
 use super::{Hypothesis, Method, Sense, VelocityAnalysis};
 use crate::error::Result;
 
+/// The speeds of the sets of one sense: per hypothesis, one speed per direction.
+pub type SenseSpeeds = Vec<(Hypothesis, Vec<f64>)>;
+
 /// Radial speeds of every requested (sense, hypothesis) pair over a list of directions.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SpeedTable {
     /// The unit directions, in task coordinates.
     pub directions: Vec<Vec<f64>>,
     /// Per sense, per hypothesis, one speed per direction [m/s], in the order asked for.
-    pub speeds: Vec<(Sense, Vec<(Hypothesis, Vec<f64>)>)>,
+    pub speeds: Vec<(Sense, SenseSpeeds)>,
 }
 
 impl SpeedTable {
