@@ -1,0 +1,12 @@
+#!/usr/bin/env bash
+# Every test of esg, from a fresh clone: the Rust workspace (unit, integration, property, CLI and doc
+# tests of esg-core and esg-cli), then the Python wheel (built and installed into a virtualenv) and its
+# pytest suites, which cross-check against Pinocchio and pycapacity.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+echo "== cargo test (esg-core, esg-cli)"
+cargo test --locked 2>&1
+
+echo "== Python wheel and pytest"
+bash scripts/test-python.sh
