@@ -53,21 +53,25 @@ pub struct StateArgs {
     pub axes: String,
     /// Motor velocity limits θ̇max [rad/s]: one value for all joints or one per joint (default: URDF
     /// <limit velocity>).
-    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', num_args = 1)]
+    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1)]
     pub motor_velocity: Option<Vec<f64>>,
 }
 
-/// Spring data: energy directly, or stiffness with maximum deflection.
+/// Spring data: energy directly, or stiffness with maximum deflection, on the command line or in a file.
 #[derive(Debug, Args)]
 pub struct SpringArgs {
+    /// A TOML file with the springs: `energy = U` or `energy = [U1, …]` [J], or `stiffness = …`
+    /// [Nm/rad] with `phi_max = …` [rad] (or `phi_max_deg = …`).
+    #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["energy", "stiffness", "phi_max"])]
+    pub springs: Option<std::path::PathBuf>,
     /// Exploitable spring energy per joint U_i [J]: one value for all joints or one per joint.
-    #[arg(long, value_name = "U|U1,U2,...", value_delimiter = ',', num_args = 1, conflicts_with_all = ["stiffness", "phi_max"])]
+    #[arg(long, value_name = "U|U1,U2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1, conflicts_with_all = ["stiffness", "phi_max"])]
     pub energy: Option<Vec<f64>>,
     /// Joint stiffness K_i [Nm/rad]; U_i = ½ K_i φmax_i².
-    #[arg(long, value_name = "K|K1,K2,...", value_delimiter = ',', num_args = 1, requires = "phi_max")]
+    #[arg(long, value_name = "K|K1,K2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1, requires = "phi_max")]
     pub stiffness: Option<Vec<f64>>,
     /// Maximum spring deflection φmax_i [rad, or degrees with --deg].
-    #[arg(long, value_name = "P|P1,P2,...", value_delimiter = ',', num_args = 1, requires = "stiffness")]
+    #[arg(long, value_name = "P|P1,P2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1, requires = "stiffness")]
     pub phi_max: Option<Vec<f64>>,
 }
 

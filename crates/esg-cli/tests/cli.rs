@@ -142,6 +142,25 @@ fn stiffness_and_deflection_give_the_same_speeds_as_the_energy() {
 }
 
 #[test]
+fn spring_file_gives_the_same_speeds_as_the_flags() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("springs.toml");
+    std::fs::write(&file, "stiffness = 500.0\nphi_max_deg = [8.0, 8.0, 8.0]\n").unwrap();
+    let common = ["max-vel", &data("planar3r.urdf"), "--q", "110,-70,-70", "--deg", "--axes", "xy", "--directions", "5"].map(String::from);
+    let mut from_file = common.to_vec();
+    from_file.extend(["--springs".to_owned(), file.to_str().unwrap().to_owned()]);
+    let mut from_flags = common.to_vec();
+    from_flags.extend(["--stiffness", "500", "--phi-max", "8"].map(String::from));
+    let a = json_of(&from_file.iter().map(String::as_str).collect::<Vec<_>>());
+    let b = json_of(&from_flags.iter().map(String::as_str).collect::<Vec<_>>());
+    assert_eq!(a["speeds"], b["speeds"]);
+    std::fs::write(&file, "energy = 2.0\nstiffness = 1.0\n").unwrap();
+    let mut bad = common.to_vec();
+    bad.extend(["--springs".to_owned(), file.to_str().unwrap().to_owned()]);
+    esg().args(&bad).assert().failure().stderr(predicate::str::contains("either energy, or stiffness"));
+}
+
+#[test]
 fn plot_writes_an_svg_with_one_curve_per_set() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sets.svg");

@@ -50,7 +50,54 @@ fn configuration(robot: &Robot, state: &StateArgs) -> Vec<f64> {
         .collect()
 }
 
+/// One value for every joint, or one per joint.
+#[derive(Debug, serde::Deserialize)]
+#[serde(untagged)]
+enum PerJoint {
+    One(f64),
+    Each(Vec<f64>),
+}
+
+impl PerJoint {
+    fn values(&self) -> Vec<f64> {
+        match self {
+            PerJoint::One(v) => vec![*v],
+            PerJoint::Each(v) => v.clone(),
+        }
+    }
+}
+
+/// The `--springs` file.
+#[derive(Debug, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SpringFile {
+    energy: Option<PerJoint>,
+    stiffness: Option<PerJoint>,
+    phi_max: Option<PerJoint>,
+    phi_max_deg: Option<PerJoint>,
+}
+
+fn springs_from_file(robot: &Robot, path: &std::path::Path) -> Result<ElasticJoints> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("reading spring file {}", path.display()))?;
+    let file: SpringFile = toml::from_str(&text).with_context(|| format!("parsing spring file {}", path.display()))?;
+    let phi = match (&file.phi_max, &file.phi_max_deg) {
+        (Some(p), None) => Some(p.values()),
+        (None, Some(p)) => Some(p.values().iter().map(|d| d.to_radians()).collect()),
+        (None, None) => None,
+        (Some(_), Some(_)) => anyhow::bail!("spring file {}: give phi_max or phi_max_deg, not both", path.display()),
+    };
+    let springs = match (&file.energy, &file.stiffness, phi) {
+        (Some(u), None, None) => ElasticJoints::from_energy(robot, &u.values()),
+        (None, Some(k), Some(phi)) => ElasticJoints::from_stiffness(robot, &k.values(), &phi),
+        _ => anyhow::bail!("spring file {}: give either energy, or stiffness with phi_max", path.display()),
+    };
+    springs.with_context(|| format!("spring file {}", path.display()))
+}
+
 fn springs(robot: &Robot, springs: &SpringArgs, deg: bool) -> Result<Option<ElasticJoints>> {
+    if let Some(path) = &springs.springs {
+        return springs_from_file(robot, path).map(Some);
+    }
     Ok(match (&springs.energy, &springs.stiffness, &springs.phi_max) {
         (Some(energy), _, _) => Some(ElasticJoints::from_energy(robot, energy).context("--energy")?),
         (None, Some(k), Some(phi)) => {
