@@ -3,6 +3,7 @@ use esg_core::*;
 
 fn main() -> Result<()> {
     if std::env::var("TIMING").is_ok() { return timing(); }
+    if std::env::var("WORKLOAD").is_ok() { return workload(); }
     if std::env::var("DEBUG").is_ok() { return debug(); }
     let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())?;
     let q: Vec<f64> = [110.0f64, -70.0, -70.0].iter().map(|d| d.to_radians()).collect();
@@ -55,6 +56,21 @@ fn timing() -> Result<()> {
             let t = std::time::Instant::now();
             for _ in 0..n { for u in &dirs { let _ = set.radial_speed(u, Method::Geometric)?; } }
             println!("{sense:6} {h:10} build {build:?}  100 radials {:?}", t.elapsed() / n);
+        }
+    }
+    Ok(())
+}
+
+#[allow(dead_code)]
+fn workload() -> Result<()> {
+    let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())?;
+    let springs = ElasticJoints::from_energy(&robot, &[2.0])?;
+    let dirs = directions(2, 100);
+    for _ in 0..20 {
+        for q in [[140.0f64, -100.0, -100.0], [110.0, -70.0, -70.0], [70.0, 30.0, 30.0]] {
+            let q: Vec<f64> = q.iter().map(|d| d.to_radians()).collect();
+            let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), "xy".parse()?)?;
+            std::hint::black_box(max_speeds(&analysis, &Hypothesis::ALL, &Sense::ALL, &dirs, Method::Geometric)?);
         }
     }
     Ok(())

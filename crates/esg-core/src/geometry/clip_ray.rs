@@ -12,15 +12,18 @@ impl Halfspaces {
     /// A direction with a component across a flat set (E v ≠ 0) leaves at once: ρ = 0.
     pub fn radial(&self, v: &DVector<f64>) -> f64 {
         let norm = v.norm();
-        if (&self.equalities * v).iter().any(|c| c.abs() > RANK_TOLERANCE * norm) {
+        let dim = v.len();
+        let row_dot = |m: &nalgebra::DMatrix<f64>, i: usize| -> f64 { (0..dim).map(|j| m[(i, j)] * v[j]).sum() };
+        if (0..self.equalities.nrows()).any(|i| row_dot(&self.equalities, i).abs() > RANK_TOLERANCE * norm) {
             return 0.0;
         }
-        let along = &self.normals * v;
-        along
-            .iter()
-            .zip(self.offsets.iter())
-            .filter(|(a, _)| **a > RANK_TOLERANCE * norm)
-            .map(|(a, b)| b / a)
-            .fold(f64::INFINITY, f64::min)
+        let mut exit = f64::INFINITY;
+        for (i, &b) in self.offsets.iter().enumerate() {
+            let along = row_dot(&self.normals, i);
+            if along > RANK_TOLERANCE * norm {
+                exit = exit.min(b / along);
+            }
+        }
+        exit
     }
 }

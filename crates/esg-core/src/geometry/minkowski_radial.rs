@@ -1,8 +1,9 @@
 //! The radial function of a polytope ⊕ ellipsoid Minkowski sum.
 
-use nalgebra::DVector;
+use nalgebra::{DMatrix, DVector, Vector3};
 
-use super::{gjk_distance, radial_by_support, ConvexPolytope, Ellipsoid, RANK_TOLERANCE};
+use super::support_minimization::LowDimensionalSum;
+use super::{gjk_distance, ConvexPolytope, Ellipsoid, RANK_TOLERANCE};
 use crate::error::{Error, Result};
 
 const MAX_NEWTON_STEPS: usize = 100;
@@ -15,14 +16,20 @@ pub struct MinkowskiSum {
     ellipsoid: Ellipsoid,
     /// The polytope in whitened coordinates, where the ellipsoid is the unit ball.
     whitened: ConvexPolytope,
+    /// The whitening map x ↦ Σ⁻¹ Uᵀ x (r×D).
+    whitening: DMatrix<f64>,
+    /// The exact support-function method, when r ≤ 3.
+    low_dimensional: Option<LowDimensionalSum>,
 }
 
 impl MinkowskiSum {
     /// P ⊕ E. The ellipsoid must span the polytope, as the energy ellipsoid of a velocity set does
     /// (both are images of the same Jacobian, and M is positive definite).
     pub fn new(polytope: ConvexPolytope, ellipsoid: Ellipsoid) -> Self {
-        let whitened = polytope.linear_image(&ellipsoid.whitening_matrix());
-        Self { polytope, ellipsoid, whitened }
+        let whitening = ellipsoid.whitening_matrix();
+        let whitened = polytope.linear_image(&whitening);
+        let low_dimensional = LowDimensionalSum::new(&whitened);
+        Self { polytope, ellipsoid, whitened, whitening, low_dimensional }
     }
 
     /// The polytope summand.
@@ -62,17 +69,21 @@ impl MinkowskiSum {
     fn radial_with(&self, v: &DVector<f64>, allow_support: bool) -> Result<f64> {
         let norm = v.norm();
         let span = self.ellipsoid.span();
-        if span.rank() == 0 || (span.complement.tr_mul(v)).norm() > RANK_TOLERANCE * norm {
+        let across: f64 = span.complement.column_iter().map(|c| c.dot(v).powi(2)).sum();
+        if span.rank() == 0 || across.sqrt() > RANK_TOLERANCE * norm {
             return Ok(0.0);
         }
-        let w = self.ellipsoid.whiten(v);
+        if let (Some(low), true) = (&self.low_dimensional, allow_support) {
+            let mut w = Vector3::<f64>::zeros();
+            for (k, row) in self.whitening.row_iter().enumerate() {
+                w[k] = row.iter().zip(v.iter()).map(|(a, b)| a * b).sum::<f64>();
+            }
+            let w_norm = w.norm();
+            return Ok(low.radial(&(w / w_norm)) / w_norm);
+        }
+        let w = &self.whitening * v;
         let w_norm = w.norm();
         let e = &w / w_norm;
-        if allow_support {
-            if let Some(rho) = radial_by_support(&self.whitened, &e) {
-                return Ok(rho / w_norm);
-            }
-        }
         let mut s = self.whitened.support(&e) + 1.0;
         for _ in 0..MAX_NEWTON_STEPS {
             let (distance, closest) = gjk_distance(&self.whitened, &(&e * s))?;

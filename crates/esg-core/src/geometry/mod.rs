@@ -23,7 +23,6 @@ pub use subspace::Subspace;
 pub use zonotope::Zonotope;
 
 pub(crate) use gjk_distance::gjk_distance;
-pub(crate) use support_minimization::radial_by_support;
 
 /// Relative tolerance below which a singular value counts as zero (rank decisions).
 pub const RANK_TOLERANCE: f64 = 1e-9;

@@ -72,11 +72,11 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
 
     // Nonnegative cone: l − a ≥ 0, l + a ≥ 0.
     if let Some(l) = program.box_limits {
-        for j in 0..n {
+        for (j, &lj) in l.iter().enumerate() {
             rows.push(m, a0 + j, 1.0);
-            rhs.push(l[j]);
+            rhs.push(lj);
             rows.push(m + 1, a0 + j, -1.0);
-            rhs.push(l[j]);
+            rhs.push(lj);
             m += 2;
         }
         cones.push(SupportedConeT::NonnegativeConeT(2 * n));

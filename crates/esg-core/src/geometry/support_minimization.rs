@@ -11,12 +11,14 @@
 //! Evaluating the true f at every such candidate and taking the minimum is exact; a candidate of a
 //! piece that is not active there only gives a larger value.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::Vector3;
 
 use super::ConvexPolytope;
 
 /// Enumerations above this many candidates are left to the GJK–Newton method.
 const MAX_CANDIDATES: usize = 20_000;
+/// Generators or vertices handled on the stack.
+const MAX_POINTS: usize = 24;
 
 /// A point or direction in plane coordinates (p ≤ 2; unused entries zero).
 type P2 = [f64; 2];
@@ -25,117 +27,180 @@ fn dot(a: P2, b: P2) -> f64 {
     a[0] * b[0] + a[1] * b[1]
 }
 
-/// Affine functions α + βᵀy of the plane coordinates: the pieces of h_P on the plane.
-struct Pieces {
-    alpha: Vec<f64>,
-    beta: Vec<P2>,
+/// The polytope of a sum P ⊕ ball, prepared for exact radial values in r ≤ 3 whitened dimensions.
+#[derive(Clone, Debug)]
+pub(crate) struct LowDimensionalSum {
+    r: usize,
+    /// Generators (zero ones dropped) or vertices, zero-padded to three coordinates.
+    points: Vec<Vector3<f64>>,
+    zonotope: bool,
 }
 
-/// ρ(e) of P ⊕ unit ball for a unit vector `e`, by enumeration, or `None` when the dimension exceeds 3
-/// or the enumeration would be too large.
-pub(crate) fn radial_by_support(polytope: &ConvexPolytope, e: &DVector<f64>) -> Option<f64> {
-    let r = e.len();
-    if r == 0 || r > 3 {
-        return None;
-    }
-    if r == 1 {
-        // The "plane" dᵀe = 1 is the single point d = e.
-        return Some(polytope.support(e) + 1.0);
-    }
-    let basis = orthonormal_complement(e);
-    let p = r - 1;
-    let columns = match polytope {
-        ConvexPolytope::Zonotope(z) => &z.generators,
-        ConvexPolytope::Vertices(v) => v,
-    };
-    // αᵢ = eᵀxᵢ and βᵢ = Yᵀxᵢ for every generator or vertex xᵢ, in two products.
-    let alpha_all = columns.tr_mul(e);
-    let beta_all = columns.tr_mul(&basis);
-    let is_zonotope = matches!(polytope, ConvexPolytope::Zonotope(_));
-    let scale = columns.column_iter().map(|c| c.norm_squared()).fold(0.0, f64::max);
-    let mut pieces = Pieces { alpha: Vec::with_capacity(columns.ncols()), beta: Vec::with_capacity(columns.ncols()) };
-    for (i, col) in columns.column_iter().enumerate() {
-        if is_zonotope && col.norm_squared() <= 1e-28 * scale {
-            continue; // a zero generator adds nothing to h_P
-        }
-        pieces.alpha.push(alpha_all[i]);
-        pieces.beta.push([beta_all[(i, 0)], if p == 2 { beta_all[(i, 1)] } else { 0.0 }]);
-    }
-    let m = pieces.alpha.len();
-    let objective = |y: P2| -> f64 {
-        let support = match polytope {
-            ConvexPolytope::Zonotope(_) => (0..m).map(|i| (pieces.alpha[i] + dot(pieces.beta[i], y)).abs()).sum(),
-            ConvexPolytope::Vertices(_) => (0..m).map(|i| pieces.alpha[i] + dot(pieces.beta[i], y)).fold(f64::NEG_INFINITY, f64::max),
+impl LowDimensionalSum {
+    /// `None` when the dimension exceeds 3 or the enumeration would be too large.
+    pub(crate) fn new(polytope: &ConvexPolytope) -> Option<Self> {
+        let r = polytope.dim();
+        let (columns, zonotope) = match polytope {
+            ConvexPolytope::Zonotope(z) => (&z.generators, true),
+            ConvexPolytope::Vertices(v) => (v, false),
         };
-        support.max(0.0) + (1.0 + dot(y, y)).sqrt()
-    };
-    let mut best = objective([0.0; 2]);
-    let mut consider = |y: P2| {
-        if y.iter().all(|v| v.is_finite()) {
-            best = best.min(objective(y));
+        if r == 0 || r > 3 {
+            return None;
         }
-    };
-    match polytope {
-        ConvexPolytope::Zonotope(_) => {
-            let patterns = 1usize.checked_shl(m as u32)?;
-            if patterns.saturating_mul(1 + m) > MAX_CANDIDATES {
-                return None;
+        let scale = columns.column_iter().map(|c| c.norm_squared()).fold(0.0, f64::max);
+        let points: Vec<Vector3<f64>> = columns
+            .column_iter()
+            .filter(|c| !zonotope || c.norm_squared() > 1e-28 * scale) // a zero generator adds nothing
+            .map(|c| Vector3::from_fn(|i, _| if i < r { c[i] } else { 0.0 }))
+            .collect();
+        let m = points.len();
+        let candidates = if zonotope {
+            1usize.checked_shl(m as u32).map_or(usize::MAX, |p| p.saturating_mul(1 + m))
+        } else {
+            m + m * m / 2 + m * m * m / 6
+        };
+        (m <= MAX_POINTS && candidates <= MAX_CANDIDATES).then_some(Self { r, points, zonotope })
+    }
+
+    /// ρ(e) of P ⊕ unit ball along the unit vector `e` (first r coordinates used).
+    pub(crate) fn radial(&self, e: &Vector3<f64>) -> f64 {
+        let r = self.r;
+        if r == 1 {
+            // The "plane" dᵀe = 1 is the single point d = e.
+            let support: f64 = if self.zonotope {
+                self.points.iter().map(|g| (g.x * e.x).abs()).sum()
+            } else {
+                self.points.iter().map(|v| v.x * e.x).fold(f64::NEG_INFINITY, f64::max)
+            };
+            return support + 1.0;
+        }
+        let p = r - 1;
+        let (y1, y2) = orthonormal_complement(e, r);
+        let m = self.points.len();
+        let mut alpha = [0.0; MAX_POINTS];
+        let mut beta = [[0.0; 2]; MAX_POINTS];
+        for (k, x) in self.points.iter().enumerate() {
+            alpha[k] = x.dot(e);
+            beta[k] = [x.dot(&y1), x.dot(&y2)];
+        }
+        let (alpha, beta) = (&alpha[..m], &beta[..m]);
+        let objective = |y: P2| -> f64 {
+            let support: f64 = if self.zonotope {
+                (0..m).map(|i| (alpha[i] + dot(beta[i], y)).abs()).sum()
+            } else {
+                (0..m).map(|i| alpha[i] + dot(beta[i], y)).fold(f64::NEG_INFINITY, f64::max)
+            };
+            support.max(0.0) + (1.0 + dot(y, y)).sqrt()
+        };
+        if let Some(value) = self.certified_cell_minimum(alpha, beta, &objective) {
+            return value;
+        }
+        let mut best = objective([0.0; 2]);
+        let mut consider = |y: P2| {
+            if y[0].is_finite() && y[1].is_finite() {
+                best = best.min(objective(y));
             }
+        };
+        if self.zonotope {
+            let patterns = 1usize << m;
             // Cells: every sign pattern σ gives the piece Σ σᵢ (αᵢ + βᵢᵀy).
             for mask in 0..patterns {
-                let c = signed_sum(&pieces.beta, mask, usize::MAX);
-                consider(stationary_in_flat([0.0; 2], None, c, p));
+                consider(stationary_in_flat([0.0; 2], None, signed_sum(beta, mask, usize::MAX)));
             }
             // Kink lines (p = 2) and kink points.
             for i in 0..m {
-                let Some((y0, dir)) = kink_flat(pieces.alpha[i], pieces.beta[i], p) else { continue };
+                let Some((y0, dir)) = kink_flat(alpha[i], beta[i], p) else { continue };
                 match dir {
                     None => consider(y0),
                     Some(z) => {
+                        // Sign patterns of the other generators (generator i vanishes on the line).
                         for mask in 0..patterns / 2 {
-                            // Sign patterns of the other generators (generator i vanishes on the line).
-                            let full = insert_zero_bit(mask, i);
-                            let c = signed_sum(&pieces.beta, full, i);
-                            consider(stationary_in_flat(y0, Some(z), c, p));
+                            let c = signed_sum(beta, insert_zero_bit(mask, i), i);
+                            consider(stationary_in_flat(y0, Some(z), c));
                         }
-                    }
-                }
-                if p == 2 {
-                    for j in i + 1..m {
-                        if let Some(y) = solve2(pieces.beta[i], pieces.beta[j], -pieces.alpha[i], -pieces.alpha[j]) {
-                            consider(y);
-                        }
-                    }
-                }
-            }
-        }
-        ConvexPolytope::Vertices(_) => {
-            let count = m + m * m / 2 + if p == 2 { m * m * m / 6 } else { 0 };
-            if count > MAX_CANDIDATES {
-                return None;
-            }
-            for j in 0..m {
-                consider(stationary_in_flat([0.0; 2], None, pieces.beta[j], p));
-                for l in j + 1..m {
-                    let (da, db) = (pieces.alpha[j] - pieces.alpha[l], sub(pieces.beta[j], pieces.beta[l]));
-                    let Some((y0, dir)) = kink_flat(da, db, p) else { continue };
-                    match dir {
-                        None => consider(y0),
-                        Some(z) => consider(stationary_in_flat(y0, Some(z), pieces.beta[j], p)),
-                    }
-                    if p == 2 {
-                        for k in l + 1..m {
-                            let (ea, eb) = (pieces.alpha[j] - pieces.alpha[k], sub(pieces.beta[j], pieces.beta[k]));
-                            if let Some(y) = solve2(db, eb, -da, -ea) {
+                        for j in i + 1..m {
+                            if let Some(y) = solve2(beta[i], beta[j], -alpha[i], -alpha[j]) {
                                 consider(y);
                             }
                         }
                     }
                 }
             }
+        } else {
+            for j in 0..m {
+                consider(stationary_in_flat([0.0; 2], None, beta[j]));
+                for l in j + 1..m {
+                    let (da, db) = (alpha[j] - alpha[l], sub(beta[j], beta[l]));
+                    let Some((y0, dir)) = kink_flat(da, db, p) else { continue };
+                    match dir {
+                        None => consider(y0),
+                        Some(z) => {
+                            consider(stationary_in_flat(y0, Some(z), beta[j]));
+                            for k in l + 1..m {
+                                let (ea, eb) = (alpha[j] - alpha[k], sub(beta[j], beta[k]));
+                                if let Some(y) = solve2(db, eb, -da, -ea) {
+                                    consider(y);
+                                }
+                            }
+                        }
+                    }
+                }
+            }
         }
+        best
     }
-    Some(best)
+}
+
+impl LowDimensionalSum {
+    /// The fast path: guess the piece active at the minimizer by iterating "stationary point of the
+    /// piece active at the current point" from y = 0. When the stationary point lies strictly inside
+    /// the cell of its own piece, f is smooth and stationary there, hence (f convex) minimal.
+    fn certified_cell_minimum(&self, alpha: &[f64], beta: &[P2], objective: &impl Fn(P2) -> f64) -> Option<f64> {
+        let scale = alpha.iter().fold(0.0_f64, |s, a| s.max(a.abs())).max(f64::MIN_POSITIVE);
+        let margin = 1e-9 * scale;
+        // The active piece at y: its β (the gradient of h_P) and an identifier, or None on a kink.
+        let active = |y: P2| -> Option<(P2, usize)> {
+            if self.zonotope {
+                let mut c = [0.0; 2];
+                let mut mask = 0usize;
+                for (i, (a, b)) in alpha.iter().zip(beta).enumerate() {
+                    let value = a + dot(*b, y);
+                    if value.abs() <= margin {
+                        return None;
+                    }
+                    let sign = if value > 0.0 {
+                        mask |= 1 << i;
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    c[0] += sign * b[0];
+                    c[1] += sign * b[1];
+                }
+                Some((c, mask))
+            } else {
+                let values = alpha.iter().zip(beta).map(|(a, b)| a + dot(*b, y));
+                let (best, top) = values.enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
+                let runner_up = alpha.iter().zip(beta).enumerate().filter(|(i, _)| *i != best).map(|(_, (a, b))| a + dot(*b, y)).fold(f64::NEG_INFINITY, f64::max);
+                (top - runner_up > margin).then_some((beta[best], best))
+            }
+        };
+        let mut y = [0.0; 2];
+        for _ in 0..4 {
+            let (c, id) = active(y)?;
+            let next = stationary_in_flat([0.0; 2], None, c);
+            if !(next[0].is_finite() && next[1].is_finite()) {
+                return None;
+            }
+            if let Some((_, id_next)) = active(next) {
+                if id_next == id {
+                    return Some(objective(next));
+                }
+            }
+            y = next;
+        }
+        None
+    }
 }
 
 fn sub(a: P2, b: P2) -> P2 {
@@ -180,15 +245,15 @@ fn kink_flat(alpha: f64, beta: P2, p: usize) -> Option<(P2, Option<P2>)> {
 
 /// Minimizer of cᵀy + √(1 + |y|²) over y₀ + span(z) (or over the whole plane when `z` is `None`, with
 /// y₀ = 0): z* = −δβ/√(1 − β²), δ² = 1 + |y₀|², β = the component of c along the flat.
-fn stationary_in_flat(y0: P2, z: Option<P2>, c: P2, p: usize) -> P2 {
+fn stationary_in_flat(y0: P2, z: Option<P2>, c: P2) -> P2 {
     match z {
         None => {
-            let cc = if p == 1 { c[0] * c[0] } else { dot(c, c) };
+            let cc = dot(c, c);
             if cc >= 1.0 {
                 return [f64::NAN; 2];
             }
             let s = -1.0 / (1.0 - cc).sqrt();
-            [s * c[0], if p == 1 { 0.0 } else { s * c[1] }]
+            [s * c[0], s * c[1]]
         }
         Some(z) => {
             let beta = dot(z, c);
@@ -212,18 +277,14 @@ fn solve2(a: P2, b: P2, s: f64, t: f64) -> Option<P2> {
     Some([(s * b[1] - t * a[1]) / det, (a[0] * t - b[0] * s) / det])
 }
 
-/// An orthonormal basis (columns) of the complement of the unit vector `e` in R^r, r ≤ 3: the
-/// perpendicular in 2-D; in 3-D the cross products with the coordinate axis least aligned with e.
-fn orthonormal_complement(e: &DVector<f64>) -> DMatrix<f64> {
-    match e.len() {
-        1 => DMatrix::zeros(1, 0),
-        2 => DMatrix::from_column_slice(2, 1, &[-e[1], e[0]]),
-        _ => {
-            let e3 = nalgebra::Vector3::new(e[0], e[1], e[2]);
-            let axis = e3.iamin();
-            let a = e3.cross(&nalgebra::Vector3::ith(axis, 1.0)).normalize();
-            let b = e3.cross(&a);
-            DMatrix::from_column_slice(3, 2, &[a.x, a.y, a.z, b.x, b.y, b.z])
-        }
+/// An orthonormal basis of the complement of the unit vector `e` in R^r (r = 2, 3), zero-padded: the
+/// perpendicular in 2-D (second vector zero); in 3-D the cross products with the coordinate axis least
+/// aligned with e.
+fn orthonormal_complement(e: &Vector3<f64>, r: usize) -> (Vector3<f64>, Vector3<f64>) {
+    if r == 2 {
+        (Vector3::new(-e.y, e.x, 0.0), Vector3::zeros())
+    } else {
+        let a = e.cross(&Vector3::ith(e.iamin(), 1.0)).normalize();
+        (a, e.cross(&a))
     }
 }
