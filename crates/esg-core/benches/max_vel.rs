@@ -1,3 +1,4 @@
+#![allow(missing_docs)] // criterion_group! generates an undocumented function
 //! Criterion benchmarks: the paper's 3R workload (every hypothesis, both senses, 100 directions, three
 //! configurations — 1.1 s in MATLAB according to paper 000), the exact cone program as the in-run peer,
 //! and M(q), J(q) on the 7-DOF arm.
@@ -59,5 +60,9 @@ fn arm_dynamics(c: &mut Criterion) {
     });
 }
 
-criterion_group!(benches, planar_workload, arm_dynamics);
+criterion_group! {
+    name = benches;
+    config = Criterion::default();
+    targets = planar_workload, arm_dynamics
+}
 criterion_main!(benches);

@@ -14,7 +14,14 @@ impl Robot {
         let m = self.mass_matrix(q);
         let bias = self.coriolis(q, qd);
         let rhs = DVector::from_column_slice(tau) - bias;
-        let chol = m.cholesky().ok_or_else(|| Error::SingularMassMatrix { joint: self.joints[0].name.clone() })?;
-        Ok(chol.solve(&rhs))
+        match m.clone().cholesky() {
+            Some(chol) => Ok(chol.solve(&rhs)),
+            None => {
+                // Name the first joint whose leading block of M is not positive definite.
+                let n = self.dof();
+                let k = (1..=n).find(|&k| m.view((0, 0), (k, k)).clone_owned().cholesky().is_none()).unwrap_or(n);
+                Err(Error::SingularMassMatrix { joint: self.joints[k - 1].name.clone() })
+            }
+        }
     }
 }

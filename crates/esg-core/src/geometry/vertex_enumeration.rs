@@ -9,6 +9,10 @@ use crate::error::{Error, Result};
 /// Enumerations above this many k-subsets of constraints are refused.
 const MAX_SUBSETS: f64 = 2.0e7;
 
+/// Smallest |det| — the volume spanned by k unit constraint normals — of a subset that can define a
+/// vertex.
+const MIN_SUBSET_VOLUME: f64 = 1e-8;
+
 impl Halfspaces {
     /// Vertices and irredundant facets.
     ///
@@ -27,8 +31,10 @@ impl Halfspaces {
         let a = &self.normals * &hull;
         let b = &self.offsets;
         let m = a.nrows();
-        let scale = b.iter().fold(0.0_f64, |s, x| s.max(x.abs())).max(f64::MIN_POSITIVE);
-        let tol = 1e-9 * scale;
+        // Tolerance of each row's residual aᵢᵀy − bᵢ, relative to the magnitudes in it (|aᵢ| ≤ 1). One
+        // global scale such as max |b| is dominated by nearly irrelevant sliced rows (offset 8e8 on
+        // arm7's strong TMP at q = 0) and then accepts points far outside the real facets.
+        let row_tol = |bi: f64, y: &DVector<f64>| 1e-9 * (bi.abs() + y.norm());
         if binomial(m, k) > MAX_SUBSETS {
             return Err(Error::TooLarge {
                 what: "vertex enumeration".into(),
@@ -41,21 +47,28 @@ impl Halfspaces {
         }
         for subset in combinations(m, if k == 0 { m + 1 } else { k }) {
             let lu = a.select_rows(&subset).lu();
+            // Nearly parallel constraints (one facet plane computed twice from different pairs of nearly
+            // coplanar generators, normals ~1e-9 apart) meet almost anywhere along their common plane,
+            // and LU returns an arbitrary point of it that passes every test below (arm7 weak TMP: six
+            // interior points of a facet reported as vertices). Such a subset defines no vertex.
+            if lu.determinant().abs() <= MIN_SUBSET_VOLUME {
+                continue;
+            }
             let Some(y) = lu.solve(&b.select_rows(&subset)) else { continue };
-            if !y.iter().all(|v| v.is_finite()) || (&a * &y - b).iter().any(|&r| r > tol) {
+            if !y.iter().all(|v| v.is_finite()) || (&a * &y - b).iter().zip(b.iter()).any(|(&r, &bi)| r > row_tol(bi, &y)) {
                 continue;
             }
             // Reject nearly singular subsets: the solution must reproduce the active constraints.
-            if (a.select_rows(&subset) * &y - b.select_rows(&subset)).norm() > tol {
+            if subset.iter().any(|&i| ((a.row(i) * &y)[0] - b[i]).abs() > row_tol(b[i], &y)) {
                 continue;
             }
-            if !vertices.iter().any(|v| (v - &y).norm() <= 1e-9 * scale) {
+            if !vertices.iter().any(|v| (v - &y).norm() <= 1e-9 * y.norm()) {
                 vertices.push(y);
             }
         }
         let mut facets = Vec::new();
         for i in 0..m {
-            let on: Vec<&DVector<f64>> = vertices.iter().filter(|v| (a.row(i) * *v)[0] >= b[i] - tol).collect();
+            let on: Vec<&DVector<f64>> = vertices.iter().filter(|v| (a.row(i) * *v)[0] >= b[i] - row_tol(b[i], v)).collect();
             if on.len() < k.max(1) {
                 continue;
             }
@@ -67,11 +80,13 @@ impl Halfspaces {
         }
         // Report each vertex once. A vertex where more than k constraints meet (common in strong-sense
         // slices) is found from every k-subset of them; the facet normals carry rounding errors that the
-        // ill-conditioned subsets amplify, so the copies differ by up to ~1e-8·scale and escape the
-        // 1e-9 test above (arm7 strong TMP: 88 points for 60 vertices). The facets above used every copy.
+        // ill-conditioned subsets amplify, so the copies differ by up to ~1e-8 of the vertex norm and
+        // escape the 1e-9 test above (arm7 strong TMP: 88 points for 60 vertices). The facets above
+        // used every copy.
+        let radius = 1e-7 * vertices.iter().map(|v| v.norm()).fold(0.0, f64::max);
         let mut distinct: Vec<&DVector<f64>> = Vec::new();
         for v in &vertices {
-            if !distinct.iter().any(|d| (*d - v).norm() <= 1e-7 * scale) {
+            if !distinct.iter().any(|d| (*d - v).norm() <= radius) {
                 distinct.push(v);
             }
         }

@@ -23,11 +23,10 @@ pub struct ChainOptions {
 pub struct Body {
     /// The URDF links lumped into this body, the chain link first.
     pub links: Vec<String>,
-    /// Their combined inertia about the origin of F_i.
+    /// Their combined inertia about the origin of F_i. Hypothesis H2a uses it as "the link inertia
+    /// about the current axis": a URDF often splits one rigid link into several (flange, tool frames),
+    /// so the link is everything joint i moves rigidly, without the links beyond the next joint.
     pub inertia: RigidInertia,
-    /// The inertia of the chain link alone (without branches or successors), about the origin of F_i.
-    /// Hypothesis H2a uses it: "the link inertia about the current axis".
-    pub link_inertia: RigidInertia,
 }
 
 /// A serial chain of revolute, continuous and prismatic joints between a base link and a TCP link,

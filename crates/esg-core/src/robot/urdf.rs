@@ -248,14 +248,13 @@ fn build(urdf: &urdf_rs::Robot, options: &ChainOptions) -> Result<Robot> {
         carrier.insert(link, (body, parent_pose.compose(&origin_pose(joint)?)));
     }
 
-    let mut bodies: Vec<Body> =
-        vec![Body { links: Vec::new(), inertia: RigidInertia::zero(), link_inertia: RigidInertia::zero() }; joints.len()];
+    let mut bodies: Vec<Body> = vec![Body { links: Vec::new(), inertia: RigidInertia::zero() }; joints.len()];
+    // The chain link of each body first.
     for pair in path.windows(2) {
         let child = pair[1];
         if let (Some(b), _) = carrier[child] {
             if tree.parent_joint[child].joint_type != urdf_rs::JointType::Fixed {
                 bodies[b].links.push(child.to_owned());
-                bodies[b].link_inertia = link_inertia(tree.links[child])?;
             }
         }
     }

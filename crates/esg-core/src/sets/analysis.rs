@@ -132,8 +132,9 @@ impl<'r> VelocityAnalysis<'r> {
         }
     }
 
-    /// mᵢ of H2a: the inertia of the rigid body moved directly by joint i (link i with everything fixed
-    /// to it) about joint axis i; its mass for a prismatic joint.
+    /// mᵢ of H2a (paper 000 eq. (9), "the link inertia about the current axis"): the inertia of the
+    /// rigid body moved directly by joint i (link i with everything fixed to it, not the links beyond
+    /// joint i + 1) about joint axis i; its mass for a prismatic joint.
     pub fn link_inertia(&self, i: usize) -> f64 {
         let joint = &self.robot.joints()[i];
         let body = &self.robot.bodies()[i].inertia;
@@ -147,6 +148,11 @@ impl<'r> VelocityAnalysis<'r> {
     /// The energy V of the ellipsoid hypotheses: V_ch = ½ θ̇maxᵀ M θ̇max + U (H1a, eq. (4a)),
     /// V_f = V_ch + θ̇maxᵀ √(2M) √u_S (H1b, eq. (4b), √(2M) the symmetric square root, √u_S elementwise),
     /// U (the spring ellipsoid of H2c, eq. (10)).
+    ///
+    /// θ̇max enters as the vector of the positive limits, as in the paper. So V_ch and V_f depend on the
+    /// sign convention of the joint axes, and the cross term θ̇maxᵀ √(2M) √u_S can be negative when
+    /// √(2M) has negative off-diagonal entries — then V_f < V_ch and H1b lies inside H1a. The property
+    /// tests found such robots (two joints with opposite axes); on the paper's 3R robot V_f > V_ch.
     pub fn ellipsoid_energy(&self, hypothesis: Hypothesis) -> Result<f64> {
         let elastic = self.require_elastic(hypothesis)?;
         let theta = nalgebra::DVector::from_column_slice(&self.motor_limits);

@@ -163,8 +163,14 @@ impl VelocitySet {
     /// Vertices and facets of a polytope set (TMP, H2a, H2b, or H2c without spring energy); `None` for
     /// sets with curved boundary.
     pub fn polytope(&self) -> Result<Option<Polytope>> {
-        match &self.shape {
-            Shape::Polytope(h) => h.to_polytope().map(Some),
+        match (&self.shape, &self.box_limits) {
+            // A weak box set is a zonotope: its vertices come from the facets directly
+            // (`Zonotope::vertices`), and every zonotope facet is irredundant.
+            (Shape::Polytope(h), Some(limits)) if self.sense == Sense::Weak => {
+                let vertices = Zonotope::from_box(&self.task_map, limits).vertices_with_facets(h);
+                Ok(Some(Polytope { vertices, halfspaces: h.clone() }))
+            }
+            (Shape::Polytope(h), _) => h.to_polytope().map(Some),
             _ => Ok(None),
         }
     }

@@ -1,0 +1,200 @@
+//! numpy ⇄ Rust: any array-like of real numbers in (converted to float64), C-ordered float64 arrays
+//! out, and the shape checks that raise `ValueError`.
+
+use numpy::ndarray::{Array1, ArrayView1, ArrayView2, ArrayView3, ArrayViewD, IxDyn};
+use numpy::{
+    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
+    PyUntypedArrayMethods, ToPyArray,
+};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyInt, PyString};
+
+use crate::errors::value_error;
+
+/// An n-dimensional float64 array copied out of Python, in C order.
+pub(crate) struct FloatArray {
+    /// The entries in C (row-major) order.
+    pub data: Vec<f64>,
+    /// The numpy shape.
+    pub shape: Vec<usize>,
+}
+
+/// `(2, 3)` — a numpy-style shape for messages.
+pub(crate) fn shape_str(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!("({})", shape.iter().map(usize::to_string).collect::<Vec<_>>().join(", ")),
+    }
+}
+
+/// Converts any array-like of real numbers (ndarray of any real dtype and any strides, list, tuple,
+/// scalar) to float64, like `numpy.asarray(obj, dtype=numpy.float64)`. Anything else (strings,
+/// complex numbers, arbitrary objects) raises `TypeError` naming `what`.
+pub(crate) fn float_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatArray> {
+    // Fast path: already a native float64 ndarray. Copied out while holding the GIL (no borrow
+    // tracking needed for a copy).
+    if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
+        let shape = array.shape().to_vec();
+        let data = match array.is_c_contiguous().then(|| array.to_vec()) {
+            Some(Ok(data)) => data,
+            _ => array.to_owned_array().iter().copied().collect(),
+        };
+        return Ok(FloatArray { data, shape });
+    }
+    let not_numeric = |detail: String| PyTypeError::new_err(format!("{what} must be an array of real numbers, {detail}"));
+    if obj.is_none() || obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
+        return Err(not_numeric(format!("got {}", obj.get_type().name()?)));
+    }
+    if let Ok(array) = obj.cast::<PyUntypedArray>() {
+        let kind = array.dtype().kind();
+        // float, signed and unsigned integer, bool, and object arrays (converted element by element).
+        if !matches!(kind, b'f' | b'i' | b'u' | b'b' | b'O') {
+            return Err(not_numeric(format!("got an array of dtype {}", array.dtype())));
+        }
+    }
+    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
+        not_numeric(format!("got {} ({})", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default(), e))
+    })?;
+    let view = array.as_array();
+    Ok(FloatArray { shape: view.shape().to_vec(), data: copy_c_order(&view) })
+}
+
+fn copy_c_order(view: &ArrayViewD<'_, f64>) -> Vec<f64> {
+    match view.as_slice() {
+        Some(slice) => slice.to_vec(),
+        None => view.iter().copied().collect(),
+    }
+}
+
+/// Joint-space vectors: one (n,) vector or a batch (N, n), rows in `data`.
+pub(crate) struct JointBatch {
+    /// N·n values, row after row.
+    pub data: Vec<f64>,
+    /// Whether the input was 2-D (the result is then stacked).
+    pub batched: bool,
+}
+
+impl JointBatch {
+    /// The rows (one for a 1-D input).
+    pub fn rows(&self, n: usize) -> std::slice::Chunks<'_, f64> {
+        self.data.chunks(n)
+    }
+
+    /// Number of rows N.
+    pub fn count(&self, n: usize) -> usize {
+        self.data.len() / n
+    }
+}
+
+/// A (n,) vector or an (N, n) stack of vectors, e.g. joint positions; a wrong width raises
+/// `ValueError` with the esg-core message ("joint positions q: expected 7 values, got 6").
+pub(crate) fn joint_vectors(obj: &Bound<'_, PyAny>, n: usize, what: &str, name: &str) -> PyResult<JointBatch> {
+    let array = float_array(obj, what)?;
+    let wrong_length = |got: usize| {
+        let text = esg_core::Error::WrongLength { what: what.to_owned(), expected: n, got }.to_string();
+        value_error(format!("{text} ({name} has shape {})", shape_str(&array.shape)))
+    };
+    match array.shape.as_slice() {
+        [len] if *len == n => Ok(JointBatch { data: array.data, batched: false }),
+        [len] => Err(wrong_length(*len)),
+        [_, len] if *len == n => Ok(JointBatch { data: array.data, batched: true }),
+        [_, len] => Err(wrong_length(*len)),
+        shape => Err(value_error(format!(
+            "{name} must be a 1-D array of {n} values or a 2-D array of shape (N, {n}), got shape {}",
+            shape_str(shape)
+        ))),
+    }
+}
+
+/// Exactly one (n,) vector.
+pub(crate) fn joint_vector(obj: &Bound<'_, PyAny>, n: usize, what: &str, name: &str) -> PyResult<Vec<f64>> {
+    let array = float_array(obj, what)?;
+    match array.shape.as_slice() {
+        [len] if *len == n => Ok(array.data),
+        [len] => {
+            let text = esg_core::Error::WrongLength { what: what.to_owned(), expected: n, got: *len }.to_string();
+            Err(value_error(format!("{text} ({name} has shape {})", shape_str(&array.shape))))
+        }
+        shape => Err(value_error(format!("{name} must be a 1-D array of {n} values, got shape {}", shape_str(shape)))),
+    }
+}
+
+/// A per-joint parameter: `None`, one number for every joint, or a sequence (one value per joint —
+/// its length is checked by esg-core, which broadcasts a single value).
+pub(crate) fn per_joint(obj: Option<&Bound<'_, PyAny>>, what: &str, name: &str) -> PyResult<Option<Vec<f64>>> {
+    let Some(obj) = obj else { return Ok(None) };
+    let array = float_array(obj, what)?;
+    match array.shape.len() {
+        0 | 1 => Ok(Some(array.data)),
+        _ => Err(value_error(format!(
+            "{name} must be a number or a 1-D sequence (one value per joint), got shape {}",
+            shape_str(&array.shape)
+        ))),
+    }
+}
+
+/// A fixed-size vector such as the TCP offset (3,).
+pub(crate) fn fixed_vector<const N: usize>(obj: &Bound<'_, PyAny>, what: &str, name: &str) -> PyResult<[f64; N]> {
+    let array = float_array(obj, what)?;
+    match (array.shape.as_slice(), <[f64; N]>::try_from(array.data.as_slice())) {
+        ([_], Ok(v)) => Ok(v),
+        _ => Err(value_error(format!("{name} must be a 1-D array of {N} values, got shape {}", shape_str(&array.shape)))),
+    }
+}
+
+/// Directions in task coordinates: an (N, d) array, or an int N for esg's N evenly spread directions
+/// ([`esg_core::directions`]).
+pub(crate) fn directions(obj: &Bound<'_, PyAny>, d: usize) -> PyResult<Vec<Vec<f64>>> {
+    if obj.is_instance_of::<PyInt>() {
+        let count: i64 = obj.extract()?;
+        let count = usize::try_from(count).map_err(|_| value_error(format!("the number of directions must be non-negative, got {count}")))?;
+        return Ok(esg_core::directions(d, count));
+    }
+    let array = float_array(obj, "directions")?;
+    match array.shape.as_slice() {
+        [_, width] if *width == d => Ok(array.data.chunks(d).map(<[f64]>::to_vec).collect()),
+        [_, width] => {
+            let text = esg_core::Error::WrongLength { what: "direction".into(), expected: d, got: *width }.to_string();
+            Err(value_error(format!(
+                "{text} (directions has shape {}; the task axes have {d} components)",
+                shape_str(&array.shape)
+            )))
+        }
+        shape => Err(value_error(format!(
+            "directions must be a 2-D array of shape (N, {d}) (one direction per row; [[...]] for a single one) or an int, got shape {}",
+            shape_str(shape)
+        ))),
+    }
+}
+
+/// A C-ordered float64 numpy array of `shape` holding `data`.
+pub(crate) fn to_numpy<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> Bound<'py, PyAny> {
+    assert_eq!(data.len(), shape.iter().product::<usize>(), "to_numpy: shape does not match the data");
+    const SHAPE: &str = "shape matches the data";
+    // Large arrays: hand the Rust buffer over (no copy). Small ones: one numpy allocation and a memcpy.
+    if data.len() > 4096 {
+        let flat = Array1::from_vec(data).into_pyarray(py);
+        return flat.reshape(shape).expect(SHAPE).into_any();
+    }
+    match *shape {
+        [a] => ArrayView1::from_shape(a, &data).expect(SHAPE).to_pyarray(py).into_any(),
+        [a, b] => ArrayView2::from_shape((a, b), &data).expect(SHAPE).to_pyarray(py).into_any(),
+        [a, b, c] => ArrayView3::from_shape((a, b, c), &data).expect(SHAPE).to_pyarray(py).into_any(),
+        _ => ArrayViewD::from_shape(IxDyn(shape), &data).expect(SHAPE).to_pyarray(py).into_any(),
+    }
+}
+
+/// Appends the entries of `m` row after row (C order).
+pub(crate) fn push_rows(out: &mut Vec<f64>, m: &nalgebra::DMatrix<f64>) {
+    for i in 0..m.nrows() {
+        out.extend(m.row(i).iter());
+    }
+}
+
+/// The k×d matrix as a (k, d) array (also when k = 0).
+pub(crate) fn matrix_to_numpy<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>, ncols: usize) -> Bound<'py, PyAny> {
+    let mut data = Vec::with_capacity(m.len());
+    push_rows(&mut data, m);
+    to_numpy(py, data, &[m.nrows(), ncols])
+}

@@ -1,0 +1,24 @@
+//! `esg._esg`, the native module of the `esg` Python package: a thin pyo3 wrapper around esg-core.
+//! numpy arrays in (any real dtype, converted to float64), float64 arrays out; every computation is
+//! esg-core's, and batched calls release the GIL.
+
+mod convert;
+mod errors;
+mod robot;
+mod sets;
+
+use pyo3::prelude::*;
+
+/// Maximum Cartesian endpoint velocity of rigid and elastic-joint robots (native module of `esg`).
+#[pymodule]
+fn _esg(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("EsgError", m.py().get_type::<errors::EsgError>())?;
+    m.add("HYPOTHESES", esg_core::Hypothesis::ALL.map(|h| h.name()).to_vec())?;
+    m.add_class::<robot::PyRobot>()?;
+    m.add_class::<sets::PyPolytope>()?;
+    m.add_function(wrap_pyfunction!(sets::max_speed, m)?)?;
+    m.add_function(wrap_pyfunction!(sets::velocity_polytope, m)?)?;
+    m.add_function(wrap_pyfunction!(sets::directions, m)?)?;
+    Ok(())
+}

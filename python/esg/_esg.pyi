@@ -1,0 +1,227 @@
+"""Type stubs of ``esg._esg``, the native module (pyo3) behind the ``esg`` package.
+
+Conventions: n is the robot's number of movable joints (``Robot.dof``), N a batch size, d the number
+of task axes (``len(axes)``: 3 for "xyz", 2 for "xy", ...). Inputs are array-likes of real numbers
+(lists, tuples, numpy arrays of any real dtype and any strides), converted to float64; outputs are
+C-ordered float64 arrays. Units: SI (m, rad, s, kg, J).
+"""
+
+from os import PathLike
+from typing import Dict, List, Literal, Optional, Sequence, Union, final, overload
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    "EsgError",
+    "HYPOTHESES",
+    "Polytope",
+    "Robot",
+    "__version__",
+    "directions",
+    "max_speed",
+    "velocity_polytope",
+]
+
+__version__: str
+
+#: Hypothesis names, in the paper's order: tmp, h1a, h1b, h2a, h2b, h2c, h2c-simple.
+HYPOTHESES: List[str]
+
+_FloatArray = npt.NDArray[np.float64]
+_ArrayLike = npt.ArrayLike
+#: One number for every joint, or one number per joint (length n).
+_PerJoint = Union[float, Sequence[float], npt.NDArray[np.floating]]
+_HypothesisName = Literal["tmp", "h1a", "h1b", "h2a", "h2b", "h2c", "h2c-simple"]
+_SenseName = Literal["weak", "strong"]
+_Axes = Literal["xyz", "xy", "xz", "yz", "x", "y", "z"]
+_Method = Literal["geometric", "exact"]
+
+class EsgError(Exception):
+    """An error reported by esg-core (bad URDF, unknown link, missing velocity limit, non-finite
+    value, unknown hypothesis, ...). ``str(error)`` is the esg-core message, the line the ``esg``
+    command line prints."""
+
+@final
+class Robot:
+    """The serial chain of revolute, continuous and prismatic joints from a base link to a TCP link,
+    loaded from URDF: fixed joints merged, branches off the chain (e.g. gripper fingers) frozen at zero
+    and lumped into the chain link they hang on. Meshes are never opened.
+
+    Kinematics and dynamics accept one configuration ``q`` of shape (n,) or a batch of shape (N, n);
+    a batch returns the results stacked along a leading axis of length N and is computed with the
+    GIL released. A ``q`` whose last axis is not n raises ``ValueError``; a non-finite entry raises
+    ``EsgError``.
+    """
+
+    @staticmethod
+    def from_urdf(
+        path: Union[str, "PathLike[str]"],
+        tcp: Optional[str] = None,
+        base: Optional[str] = None,
+        tcp_offset: Optional[_ArrayLike] = None,
+    ) -> "Robot":
+        """Loads the chain from a URDF file.
+
+        tcp: TCP link (default: the single leaf link below the base; ``EsgError`` if there are
+        several). base: base link (default: the URDF root); every pose and Jacobian is expressed in
+        its frame. tcp_offset: (3,) TCP point in the TCP link frame [m] (default: the link origin).
+        """
+    @staticmethod
+    def from_urdf_string(
+        text: str,
+        tcp: Optional[str] = None,
+        base: Optional[str] = None,
+        tcp_offset: Optional[_ArrayLike] = None,
+    ) -> "Robot":
+        """Loads the chain from URDF text (same options as :meth:`from_urdf`)."""
+    @property
+    def name(self) -> str:
+        """Robot name from the URDF."""
+    @property
+    def dof(self) -> int:
+        """Number of movable joints n."""
+    @property
+    def joint_names(self) -> List[str]:
+        """The n movable joint names, base to TCP."""
+    @property
+    def joint_types(self) -> List[str]:
+        """The n joint types ("revolute", "continuous", "prismatic"), base to TCP."""
+    @property
+    def base_link(self) -> str:
+        """Base link name."""
+    @property
+    def tcp_link(self) -> str:
+        """TCP link name."""
+    @property
+    def tcp_offset(self) -> _FloatArray:
+        """(3,) TCP point in the TCP link frame [m]."""
+    @property
+    def motor_velocity_limits(self) -> _FloatArray:
+        """(n,) motor velocity limits θ̇max from the URDF ``<limit velocity>`` [rad/s or m/s].
+        Raises ``EsgError`` when a joint has none (a velocity of 0 counts as none)."""
+    @property
+    def position_limits(self) -> _FloatArray:
+        """(n, 2) joint position limits, rows (lower, upper); (-inf, inf) for joints without
+        limits (continuous joints, or a URDF limit with lower >= upper)."""
+    def fk(self, q: _ArrayLike) -> _FloatArray:
+        """TCP pose in the base frame as a homogeneous matrix (TCP link orientation, translation at
+        the TCP point). q: (n,) → (4, 4); q: (N, n) → (N, 4, 4)."""
+    def jacobian(self, q: _ArrayLike) -> _FloatArray:
+        """Geometric Jacobian J = [J_v; J_ω] of the TCP point, in the base frame, translational rows
+        first (Pinocchio's LOCAL_WORLD_ALIGNED frame Jacobian). q: (n,) → (6, n); q: (N, n) →
+        (N, 6, n)."""
+    def mass_matrix(self, q: _ArrayLike) -> _FloatArray:
+        """Joint-space mass matrix M(q) (composite rigid body algorithm), symmetric positive
+        definite. q: (n,) → (n, n); q: (N, n) → (N, n, n)."""
+    def coriolis(self, q: _ArrayLike, qd: _ArrayLike) -> _FloatArray:
+        """Coriolis and centrifugal torques C(q, q̇) q̇ (recursive Newton–Euler, zero gravity,
+        q̈ = 0). q, qd: (n,) → (n,); q, qd: (N, n) → (N, n). q and qd must have the same shape."""
+
+@final
+class Polytope:
+    """A convex polytope in task coordinates, in both representations:
+    { v : A v ≤ b, E v = 0 } = conv(vertices)."""
+
+    @property
+    def vertices(self) -> _FloatArray:
+        """(m, d) vertices, one per row."""
+    @property
+    def A(self) -> _FloatArray:
+        """(k, d) unit facet normals (irredundant), one per row."""
+    @property
+    def b(self) -> _FloatArray:
+        """(k,) facet offsets, all positive (the origin is inside)."""
+    @property
+    def E(self) -> _FloatArray:
+        """(e, d) orthonormal rows with E v = 0 on the set; e = 0 unless the polytope is flat
+        (e.g. a planar robot with axes "xyz")."""
+
+@overload
+def max_speed(
+    robot: Robot,
+    q: _ArrayLike,
+    directions: Union[_ArrayLike, int],
+    hypothesis: _HypothesisName = "h2c",
+    sense: _SenseName = "weak",
+    motor_velocity: Optional[_PerJoint] = None,
+    energy: Optional[_PerJoint] = None,
+    stiffness: Optional[_PerJoint] = None,
+    phi_max: Optional[_PerJoint] = None,
+    axes: _Axes = "xyz",
+    method: _Method = "geometric",
+) -> _FloatArray:
+    """Maximum TCP speed [m/s] along each direction: the radial function
+    ρ(u) = max{ s ≥ 0 : s·u ∈ S } of the velocity set S (not the support function).
+
+    q: (n,) joint positions [rad or m]. directions: (N, d) array, one direction per row (normalized
+    here; a zero row raises ``EsgError``), or an int N for N evenly spread directions (those of
+    :func:`directions`). hypothesis: one of ``HYPOTHESES``, or "all". sense: "weak" (TCP angular
+    velocity free), "strong" (angular velocity zero), or "both". motor_velocity: overrides the URDF
+    velocity limits. Springs (needed by every hypothesis but "tmp"): energy U_i [J], or stiffness K_i
+    with maximum deflection phi_max_i (U_i = ½ K_i φmax_i²); each one number for every joint or one
+    per joint. axes: the translational task rows. method: "geometric" (facets and clipping, closed
+    forms, GJK) or "exact" (second-order cone program, Clarabel).
+
+    Returns an (N,) array for one hypothesis in one sense. With hypothesis="all" or sense="both",
+    returns ``{sense: {hypothesis: (N,) array}}`` keyed like the ``speeds`` object of
+    ``esg max-vel --format json`` ("weak"/"strong"; "h2c-simple" only under "strong").
+    """
+@overload
+def max_speed(
+    robot: Robot,
+    q: _ArrayLike,
+    directions: Union[_ArrayLike, int],
+    hypothesis: Literal["all"],
+    sense: Literal["weak", "strong", "both"] = "weak",
+    motor_velocity: Optional[_PerJoint] = None,
+    energy: Optional[_PerJoint] = None,
+    stiffness: Optional[_PerJoint] = None,
+    phi_max: Optional[_PerJoint] = None,
+    axes: _Axes = "xyz",
+    method: _Method = "geometric",
+) -> Dict[str, Dict[str, _FloatArray]]: ...
+@overload
+def max_speed(
+    robot: Robot,
+    q: _ArrayLike,
+    directions: Union[_ArrayLike, int],
+    hypothesis: Union[Literal["all"], _HypothesisName] = "h2c",
+    *,
+    sense: Literal["both"],
+    motor_velocity: Optional[_PerJoint] = None,
+    energy: Optional[_PerJoint] = None,
+    stiffness: Optional[_PerJoint] = None,
+    phi_max: Optional[_PerJoint] = None,
+    axes: _Axes = "xyz",
+    method: _Method = "geometric",
+) -> Dict[str, Dict[str, _FloatArray]]: ...
+@overload
+def max_speed(
+    robot: Robot,
+    q: _ArrayLike,
+    directions: Union[_ArrayLike, int],
+    hypothesis: str = "h2c",
+    sense: str = "weak",
+    motor_velocity: Optional[_PerJoint] = None,
+    energy: Optional[_PerJoint] = None,
+    stiffness: Optional[_PerJoint] = None,
+    phi_max: Optional[_PerJoint] = None,
+    axes: str = "xyz",
+    method: str = "geometric",
+) -> Union[_FloatArray, Dict[str, Dict[str, _FloatArray]]]: ...
+
+def velocity_polytope(
+    robot: Robot,
+    q: _ArrayLike,
+    sense: _SenseName = "weak",
+    axes: _Axes = "xyz",
+    motor_velocity: Optional[_PerJoint] = None,
+) -> Polytope:
+    """The rigid robot's velocity polytope (TMP) in task coordinates: J_v · { |q̇_i| ≤ θ̇max_i }
+    (weak sense), or its slice { J_v q̇ : |q̇_i| ≤ θ̇max_i, J_ω q̇ = 0 } (strong sense).
+    q: (n,); motor_velocity: overrides the URDF limits (one number or one per joint)."""
+
+def directions(dim: int, count: int) -> _FloatArray:
+    """(count, dim) evenly spread unit directions: for dim 2, u_k = (cos 2πk/N, sin 2πk/N); for dim
+    3, the Fibonacci sphere; for dim 1, alternately +1 and -1."""
