@@ -283,9 +283,9 @@ def test_unknown_sense_and_method(planar3r):
         esg.max_speed(planar3r, Q, U2, hypothesis="tmp", sense="sideways", axes="xy")
     with raises_exactly(esg.EsgError, "unknown method 'guess' (expected one of geometric, exact)"):
         esg.max_speed(planar3r, Q, U2, hypothesis="tmp", axes="xy", method="guess")
-    with raises_exactly(esg.EsgError, "unknown sense 'sideways' (expected one of weak, strong, both)"):
+    with raises_exactly(esg.EsgError, "unknown sense 'sideways' (expected one of weak, strong)"):
         esg.velocity_polytope(planar3r, Q, sense="sideways")
-    with raises_exactly(esg.EsgError, "velocity_polytope needs one sense (weak or strong), got 'both'"):
+    with raises_exactly(esg.EsgError, "unknown sense 'both' (expected one of weak, strong)"):
         esg.velocity_polytope(planar3r, Q, sense="both")
 
 

@@ -22,13 +22,6 @@ pub fn ordered_vertices(vertices: &DMatrix<f64>) -> Vec<Vec<f64>> {
     rows
 }
 
-fn method_name(method: Method) -> &'static str {
-    match method {
-        Method::Geometric => "geometric",
-        Method::Exact => "exact",
-    }
-}
-
 pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Value {
     let mut speeds = Map::new();
     for (sense, sets) in &table.speeds {
@@ -46,7 +39,7 @@ pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: 
         "axes": analysis.axes().to_string(),
         "motor_velocity": analysis.motor_limits(),
         "spring_energy": analysis.elastic().map(|e| e.energy().to_vec()),
-        "method": method_name(method),
+        "method": method.name(),
         "directions": table.directions,
         "speeds": Value::Object(speeds),
     })
@@ -77,7 +70,7 @@ pub fn speeds_table(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method:
         let _ = writeln!(out, "spring energy [J]:    {:?} (total {:.4} J)", e.energy(), e.total_energy());
     }
     let n = table.directions.len();
-    let _ = writeln!(out, "maximum TCP speed [m/s] along {n} direction{} ({} method)", if n == 1 { "" } else { "s" }, method_name(method));
+    let _ = writeln!(out, "maximum TCP speed [m/s] along {n} direction{} ({} method)", if n == 1 { "" } else { "s" }, method.name());
     let _ = writeln!(out);
     if n <= LIST_LIMIT {
         let _ = write!(out, "{:<7} {:<11}", "sense", "set");

@@ -135,6 +135,16 @@ pub enum Error {
         /// The name given.
         name: String,
     },
+    /// A sense or method name that esg does not know.
+    #[error("unknown {what} '{name}' (expected one of {expected})")]
+    UnknownName {
+        /// What was named ("sense", "method").
+        what: String,
+        /// The name given.
+        name: String,
+        /// The accepted names, comma separated.
+        expected: String,
+    },
     /// A hypothesis that is not defined in the requested sense.
     #[error("hypothesis {hypothesis} is defined in the strong sense only")]
     StrongOnly {

@@ -8,22 +8,13 @@ use crate::convert;
 use crate::errors::{esg_error_msg, value_error, IntoPyResult};
 use crate::robot::PyRobot;
 
-/// "weak", "strong" or "both" (esg-core names the senses but parses none).
+/// "weak", "strong" or "both".
 fn parse_senses(sense: &str) -> PyResult<Vec<Sense>> {
-    match sense.trim().to_ascii_lowercase().as_str() {
-        "weak" => Ok(vec![Sense::Weak]),
-        "strong" => Ok(vec![Sense::Strong]),
-        "both" => Ok(Sense::ALL.to_vec()),
-        _ => Err(esg_error_msg(format!("unknown sense '{sense}' (expected one of weak, strong, both)"))),
-    }
+    Sense::parse_senses(sense).py()
 }
 
 fn parse_method(method: &str) -> PyResult<Method> {
-    match method.trim().to_ascii_lowercase().as_str() {
-        "geometric" => Ok(Method::Geometric),
-        "exact" => Ok(Method::Exact),
-        _ => Err(esg_error_msg(format!("unknown method '{method}' (expected one of geometric, exact)"))),
-    }
+    method.parse::<Method>().py()
 }
 
 /// The springs: spring energies U, or stiffness K with maximum deflection φmax, or none.
@@ -148,10 +139,7 @@ pub(crate) fn velocity_polytope<'py>(
 ) -> PyResult<PyPolytope> {
     let robot = &robot.get().inner;
     let q = convert::joint_vector(q, robot.dof(), "joint positions q", "q")?;
-    let sense = match parse_senses(sense)?.as_slice() {
-        [one] => *one,
-        _ => return Err(esg_error_msg(format!("velocity_polytope needs one sense (weak or strong), got '{sense}'"))),
-    };
+    let sense: Sense = sense.parse().py()?;
     let axes: TaskAxes = axes.parse().py()?;
     let d = axes.dim();
     let motor_velocity = convert::per_joint(motor_velocity, "motor velocity limits", "motor_velocity")?;

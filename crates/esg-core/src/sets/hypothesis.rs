@@ -106,6 +106,28 @@ impl fmt::Display for Sense {
     }
 }
 
+impl Sense {
+    /// "weak", "strong", or "both" (the two senses, weak first).
+    pub fn parse_senses(s: &str) -> Result<Vec<Sense>, Error> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "both" => Ok(Sense::ALL.to_vec()),
+            _ => s.parse().map(|sense| vec![sense]).map_err(|_| unknown("sense", s, "weak, strong, both")),
+        }
+    }
+}
+
+impl FromStr for Sense {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self, Error> {
+        Sense::ALL.into_iter().find(|x| x.name().eq_ignore_ascii_case(s.trim())).ok_or_else(|| unknown("sense", s, "weak, strong"))
+    }
+}
+
+fn unknown(what: &str, name: &str, expected: &str) -> Error {
+    Error::UnknownName { what: what.into(), name: name.into(), expected: expected.into() }
+}
+
 /// How radial speeds are computed.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Method {
@@ -114,4 +136,31 @@ pub enum Method {
     Geometric,
     /// The second-order cone program, solved by Clarabel.
     Exact,
+}
+
+impl Method {
+    /// "geometric" or "exact".
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Geometric => "geometric",
+            Method::Exact => "exact",
+        }
+    }
+}
+
+impl fmt::Display for Method {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.pad(self.name())
+    }
+}
+
+impl FromStr for Method {
+    type Err = Error;
+
+    fn from_str(s: &str) -> Result<Self, Error> {
+        [Method::Geometric, Method::Exact]
+            .into_iter()
+            .find(|m| m.name().eq_ignore_ascii_case(s.trim()))
+            .ok_or_else(|| unknown("method", s, "geometric, exact"))
+    }
 }

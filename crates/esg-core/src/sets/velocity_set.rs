@@ -1,5 +1,7 @@
 //! One velocity set — a hypothesis in a sense at a configuration — and its radial speed.
 
+use std::sync::OnceLock;
+
 use nalgebra::{DMatrix, DVector};
 
 use super::{Hypothesis, Method, Sense, VelocityAnalysis};
@@ -32,6 +34,8 @@ pub struct VelocitySet {
     box_limits: Option<Vec<f64>>,
     ellipsoid: Option<(DMatrix<f64>, f64)>,
     angular_null: Option<DMatrix<f64>>,
+    /// Vertices and facets of a polytope shape, enumerated on first use.
+    polytope: OnceLock<Polytope>,
 }
 
 impl VelocitySet {
@@ -94,7 +98,7 @@ impl VelocitySet {
                 }
             }
         };
-        Ok(Self { hypothesis, sense, task_dim: d, shape, pad_angular, task_map, box_limits, ellipsoid, angular_null })
+        Ok(Self { hypothesis, sense, task_dim: d, shape, pad_angular, task_map, box_limits, ellipsoid, angular_null, polytope: OnceLock::new() })
     }
 
     /// The hypothesis.
@@ -153,7 +157,10 @@ impl VelocitySet {
     pub fn support(&self, direction: &[f64]) -> Result<Option<f64>> {
         let d = self.checked_direction(direction)?;
         Ok(match &self.shape {
-            Shape::Polytope(h) => Some(h.to_polytope()?.vertices.column_iter().map(|v| v.dot(&d)).fold(f64::NEG_INFINITY, f64::max)),
+            Shape::Polytope(_) => {
+                let polytope = self.polytope()?.expect("a polytope shape has a polytope");
+                Some(polytope.vertices.column_iter().map(|v| v.dot(&d)).fold(f64::NEG_INFINITY, f64::max))
+            }
             Shape::Ellipsoid(e) if !self.pad_angular => Some(e.support(&d)),
             Shape::Sum(s) if !self.pad_angular => Some(s.support(&d)),
             _ => None,
@@ -163,16 +170,20 @@ impl VelocitySet {
     /// Vertices and facets of a polytope set (TMP, H2a, H2b, or H2c without spring energy); `None` for
     /// sets with curved boundary.
     pub fn polytope(&self) -> Result<Option<Polytope>> {
-        match (&self.shape, &self.box_limits) {
+        if let Some(p) = self.polytope.get() {
+            return Ok(Some(p.clone()));
+        }
+        let computed = match (&self.shape, &self.box_limits) {
             // A weak box set is a zonotope: its vertices come from the facets directly
             // (`Zonotope::vertices`), and every zonotope facet is irredundant.
             (Shape::Polytope(h), Some(limits)) if self.sense == Sense::Weak => {
                 let vertices = Zonotope::from_box(&self.task_map, limits).vertices_with_facets(h);
-                Ok(Some(Polytope { vertices, halfspaces: h.clone() }))
+                Polytope { vertices, halfspaces: h.clone() }
             }
-            (Shape::Polytope(h), _) => h.to_polytope().map(Some),
-            _ => Ok(None),
-        }
+            (Shape::Polytope(h), _) => h.to_polytope()?,
+            _ => return Ok(None),
+        };
+        Ok(Some(self.polytope.get_or_init(|| computed).clone()))
     }
 
     /// The direction padded with ω = 0 where the shape lives in the combined space.
