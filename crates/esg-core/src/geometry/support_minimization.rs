@@ -152,55 +152,150 @@ impl LowDimensionalSum {
 }
 
 impl LowDimensionalSum {
-    /// The fast path: guess the piece active at the minimizer by iterating "stationary point of the
-    /// piece active at the current point" from y = 0. When the stationary point lies strictly inside
-    /// the cell of its own piece, f is smooth and stationary there, hence (f convex) minimal.
+    /// The fast path: follow "stationary point of the piece active at the current point" from y = 0,
+    /// and try each stationary point, and the kink flats it crosses on the way, as the minimizer. A
+    /// candidate is accepted only with the optimality certificate 0 ∈ ∂f(y) ([`Self::is_minimizer`]),
+    /// so the answer is exact; without one the caller enumerates.
     fn certified_cell_minimum(&self, alpha: &[f64], beta: &[P2], objective: &impl Fn(P2) -> f64) -> Option<f64> {
-        let scale = alpha.iter().fold(0.0_f64, |s, a| s.max(a.abs())).max(f64::MIN_POSITIVE);
-        let margin = 1e-9 * scale;
-        // The active piece at y: its β (the gradient of h_P) and an identifier, or None on a kink.
-        let active = |y: P2| -> Option<(P2, usize)> {
-            if self.zonotope {
-                let mut c = [0.0; 2];
-                let mut mask = 0usize;
-                for (i, (a, b)) in alpha.iter().zip(beta).enumerate() {
-                    let value = a + dot(*b, y);
-                    if value.abs() <= margin {
-                        return None;
-                    }
-                    let sign = if value > 0.0 {
-                        mask |= 1 << i;
-                        1.0
-                    } else {
-                        -1.0
-                    };
-                    c[0] += sign * b[0];
-                    c[1] += sign * b[1];
-                }
-                Some((c, mask))
-            } else {
-                let values = alpha.iter().zip(beta).map(|(a, b)| a + dot(*b, y));
-                let (best, top) = values.enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
-                let runner_up = alpha.iter().zip(beta).enumerate().filter(|(i, _)| *i != best).map(|(_, (a, b))| a + dot(*b, y)).fold(f64::NEG_INFINITY, f64::max);
-                (top - runner_up > margin).then_some((beta[best], best))
-            }
-        };
+        let p = self.r - 1;
+        let accept = |y: P2| (y[0].is_finite() && y[1].is_finite() && self.is_minimizer(alpha, beta, y)).then(|| objective(y));
         let mut y = [0.0; 2];
         for _ in 0..4 {
-            let (c, id) = active(y)?;
+            let (c, id) = self.active_piece(alpha, beta, y);
             let next = stationary_in_flat([0.0; 2], None, c);
+            if let Some(value) = accept(next) {
+                return Some(value);
+            }
             if !(next[0].is_finite() && next[1].is_finite()) {
                 return None;
             }
-            if let Some((_, id_next)) = active(next) {
-                if id_next == id {
-                    return Some(objective(next));
+            let (_, id_next) = self.active_piece(alpha, beta, next);
+            // The kink flats between the two pieces.
+            if self.zonotope {
+                let changed: Vec<usize> = (0..alpha.len()).filter(|i| (id ^ id_next) & (1 << i) != 0).collect();
+                for &i in &changed {
+                    if let Some((y0, dir)) = kink_flat(alpha[i], beta[i], p) {
+                        let candidate = if dir.is_some() { stationary_in_flat(y0, dir, signed_sum(beta, id, i)) } else { y0 };
+                        if let Some(value) = accept(candidate) {
+                            return Some(value);
+                        }
+                    }
+                }
+                if p == 2 {
+                    for (k, &i) in changed.iter().enumerate() {
+                        for &j in &changed[k + 1..] {
+                            if let Some(value) = solve2(beta[i], beta[j], -alpha[i], -alpha[j]).and_then(accept) {
+                                return Some(value);
+                            }
+                        }
+                    }
+                }
+            } else if id != id_next {
+                let (da, db) = (alpha[id] - alpha[id_next], sub(beta[id], beta[id_next]));
+                if let Some((y0, dir)) = kink_flat(da, db, p) {
+                    let candidate = if dir.is_some() { stationary_in_flat(y0, dir, beta[id]) } else { y0 };
+                    if let Some(value) = accept(candidate) {
+                        return Some(value);
+                    }
                 }
             }
             y = next;
         }
         None
     }
+
+    /// The piece of h_P active at y: its gradient and an identifier (sign mask, or vertex index).
+    fn active_piece(&self, alpha: &[f64], beta: &[P2], y: P2) -> (P2, usize) {
+        if self.zonotope {
+            let mut mask = 0usize;
+            for (i, (a, b)) in alpha.iter().zip(beta).enumerate() {
+                if a + dot(*b, y) > 0.0 {
+                    mask |= 1 << i;
+                }
+            }
+            (signed_sum(beta, mask, usize::MAX), mask)
+        } else {
+            let best = (0..alpha.len()).fold(0, |best, i| if alpha[i] + dot(beta[i], y) > alpha[best] + dot(beta[best], y) { i } else { best });
+            (beta[best], best)
+        }
+    }
+
+    /// The optimality certificate 0 ∈ ∂f(y), f(y) = h_P(e + Y y) + √(1 + |y|²) convex. With g the
+    /// gradient y/√(1 + |y|²) of the ball term and K the kinks through y: for a zonotope
+    /// ∂h_P = Σ_{i∉K} σᵢβᵢ + Σ_{i∈K} [−1, 1] βᵢ; for a vertex list ∂h_P = conv{βⱼ : j ∈ K}. Up to two
+    /// kinks are checked exactly (a small linear system); more give no certificate.
+    fn is_minimizer(&self, alpha: &[f64], beta: &[P2], y: P2) -> bool {
+        let scale = alpha.iter().fold(0.0_f64, |s, a| s.max(a.abs())).max(f64::MIN_POSITIVE);
+        let margin = 1e-10 * scale;
+        let tol = 1e-10 * (1.0 + beta.iter().map(|b| dot(*b, *b).sqrt()).sum::<f64>());
+        let s = (1.0 + dot(y, y)).sqrt();
+        let ball = [y[0] / s, y[1] / s];
+        let values: Vec<f64> = alpha.iter().zip(beta).map(|(a, b)| a + dot(*b, y)).collect();
+        if self.zonotope {
+            // g0 = smooth part; need g0 + Σ_K tᵢβᵢ = 0 with |tᵢ| ≤ 1.
+            let mut g0 = ball;
+            let mut kinks = Vec::new();
+            for (i, &v) in values.iter().enumerate() {
+                if v.abs() <= margin {
+                    kinks.push(i);
+                } else {
+                    let sign = v.signum();
+                    g0[0] += sign * beta[i][0];
+                    g0[1] += sign * beta[i][1];
+                }
+            }
+            match kinks.as_slice() {
+                [] => dot(g0, g0).sqrt() <= tol,
+                &[i] => {
+                    let bb = dot(beta[i], beta[i]);
+                    if bb == 0.0 {
+                        return false;
+                    }
+                    let t = -dot(g0, beta[i]) / bb;
+                    let residual = [g0[0] + t * beta[i][0], g0[1] + t * beta[i][1]];
+                    t.abs() <= 1.0 + tol && dot(residual, residual).sqrt() <= tol
+                }
+                &[i, j] if self.r == 3 => match solve_columns(beta[i], beta[j], [-g0[0], -g0[1]]) {
+                    Some(t) => t[0].abs() <= 1.0 + tol && t[1].abs() <= 1.0 + tol,
+                    None => false,
+                },
+                kinks if self.r == 2 => g0[0].abs() <= kinks.iter().map(|&i| beta[i][0].abs()).sum::<f64>() + tol,
+                _ => false,
+            }
+        } else {
+            // −g ∈ conv{βⱼ : j maximizing}.
+            let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+            let active: Vec<usize> = (0..values.len()).filter(|&j| values[j] >= top - margin).collect();
+            let target = [-ball[0], -ball[1]];
+            match active.as_slice() {
+                &[j] => dot(sub(beta[j], target), sub(beta[j], target)).sqrt() <= tol,
+                &[j, l] => {
+                    let d = sub(beta[l], beta[j]);
+                    let dd = dot(d, d);
+                    if dd == 0.0 {
+                        return false;
+                    }
+                    let t = dot(sub(target, beta[j]), d) / dd;
+                    let residual = sub(sub(target, beta[j]), [t * d[0], t * d[1]]);
+                    (-tol..=1.0 + tol).contains(&t) && dot(residual, residual).sqrt() <= tol
+                }
+                &[j, l, k] if self.r == 3 => match solve_columns(sub(beta[l], beta[j]), sub(beta[k], beta[j]), sub(target, beta[j])) {
+                    Some(t) => t[0] >= -tol && t[1] >= -tol && t[0] + t[1] <= 1.0 + tol,
+                    None => false,
+                },
+                many if self.r == 2 => {
+                    let (lo, hi) = many.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| (lo.min(beta[j][0]), hi.max(beta[j][0])));
+                    target[0] >= lo - tol && target[0] <= hi + tol
+                }
+                _ => false,
+            }
+        }
+    }
+}
+
+/// Solves t₁ a + t₂ b = c for 2-vectors (columns a, b), if well conditioned.
+fn solve_columns(a: P2, b: P2, c: P2) -> Option<P2> {
+    solve2([a[0], b[0]], [a[1], b[1]], c[0], c[1])
 }
 
 fn sub(a: P2, b: P2) -> P2 {
