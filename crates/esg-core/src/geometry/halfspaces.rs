@@ -56,16 +56,4 @@ impl Halfspaces {
         }
         Self { normals: self.normals.select_rows(&keep), offsets: self.offsets.select_rows(&keep), equalities: self.equalities }
     }
-
-    /// Whether `x` lies in the set, to the relative tolerance `tol` (scaled by the offsets).
-    pub fn contains(&self, x: &DVector<f64>, tol: f64) -> bool {
-        let scale = self.offsets.iter().fold(0.0_f64, |m, b| m.max(b.abs())).max(f64::MIN_POSITIVE);
-        (&self.normals * x - &self.offsets).iter().all(|&r| r <= tol * scale)
-            && (&self.equalities * x).iter().all(|r| r.abs() <= tol * scale)
-    }
-
-    /// Whether the set is lower-dimensional than its ambient space.
-    pub fn is_flat(&self) -> bool {
-        self.equalities.nrows() > 0
-    }
 }

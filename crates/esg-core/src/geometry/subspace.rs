@@ -14,8 +14,6 @@ pub struct Subspace {
     pub complement: DMatrix<f64>,
     /// The r non-zero singular values, largest first.
     pub singular_values: Vec<f64>,
-    /// The n×r right singular vectors belonging to them.
-    pub right_vectors: DMatrix<f64>,
 }
 
 impl Subspace {
@@ -35,9 +33,8 @@ impl Subspace {
         // Pad with zero columns so that U is square and also spans the complement.
         let mut padded = DMatrix::zeros(d, n + d);
         padded.columns_mut(0, n).copy_from(a);
-        let svd = padded.svd(true, true);
+        let svd = padded.svd(true, false);
         let u = svd.u.expect("SVD with U");
-        let v_t = svd.v_t.expect("SVD with Vᵀ");
         let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
         order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
         let sigma_max = order.first().map_or(0.0, |&i| svd.singular_values[i]);
@@ -48,7 +45,6 @@ impl Subspace {
             basis: pick_u(&order[..rank]),
             complement: pick_u(&order[rank..d]),
             singular_values: order[..rank].iter().map(|&i| svd.singular_values[i]).collect(),
-            right_vectors: DMatrix::from_fn(n, rank, |i, j| v_t[(order[j], i)]),
         }
     }
 
@@ -62,8 +58,4 @@ impl Subspace {
         self.basis.ncols()
     }
 
-    /// Ambient dimension D.
-    pub fn ambient_dim(&self) -> usize {
-        self.basis.nrows()
-    }
 }
