@@ -46,10 +46,12 @@ impl Ellipsoid {
     /// For a full ellipsoid this is √(2V / vᵀ (T M⁻¹ Tᵀ)⁻¹ v), paper 000 eq. (6).
     pub fn radial(&self, v: &DVector<f64>) -> f64 {
         let norm = v.norm();
-        if self.span.rank() == 0 || (self.span.complement.tr_mul(v)).norm() > RANK_TOLERANCE * norm {
+        let across: f64 = self.span.complement.column_iter().map(|c| c.dot(v).powi(2)).sum();
+        if self.span.rank() == 0 || across.sqrt() > RANK_TOLERANCE * norm {
             return 0.0;
         }
-        1.0 / self.whiten(v).norm()
+        let whitened: f64 = self.span.basis.column_iter().zip(&self.span.singular_values).map(|(c, s)| (c.dot(v) / s).powi(2)).sum();
+        1.0 / whitened.sqrt()
     }
 
     /// Coordinates in which the ellipsoid is the unit ball of its span: x ↦ Σ⁻¹ Uᵀ x.

@@ -172,8 +172,8 @@ impl LowDimensionalSum {
             let (_, id_next) = self.active_piece(alpha, beta, next);
             // The kink flats between the two pieces.
             if self.zonotope {
-                let changed: Vec<usize> = (0..alpha.len()).filter(|i| (id ^ id_next) & (1 << i) != 0).collect();
-                for &i in &changed {
+                let changed = |i: &usize| (id ^ id_next) & (1 << i) != 0;
+                for i in (0..alpha.len()).filter(changed) {
                     if let Some((y0, dir)) = kink_flat(alpha[i], beta[i], p) {
                         let candidate = if dir.is_some() { stationary_in_flat(y0, dir, signed_sum(beta, id, i)) } else { y0 };
                         if let Some(value) = accept(candidate) {
@@ -182,8 +182,8 @@ impl LowDimensionalSum {
                     }
                 }
                 if p == 2 {
-                    for (k, &i) in changed.iter().enumerate() {
-                        for &j in &changed[k + 1..] {
+                    for i in (0..alpha.len()).filter(changed) {
+                        for j in (i + 1..alpha.len()).filter(changed) {
                             if let Some(value) = solve2(beta[i], beta[j], -alpha[i], -alpha[j]).and_then(accept) {
                                 return Some(value);
                             }
@@ -230,66 +230,83 @@ impl LowDimensionalSum {
         let tol = 1e-10 * (1.0 + beta.iter().map(|b| dot(*b, *b).sqrt()).sum::<f64>());
         let s = (1.0 + dot(y, y)).sqrt();
         let ball = [y[0] / s, y[1] / s];
-        let values: Vec<f64> = alpha.iter().zip(beta).map(|(a, b)| a + dot(*b, y)).collect();
+        let value = |i: usize| alpha[i] + dot(beta[i], y);
+        let mut near = Few::default();
         if self.zonotope {
             // g0 = smooth part; need g0 + Σ_K tᵢβᵢ = 0 with |tᵢ| ≤ 1.
             let mut g0 = ball;
-            let mut kinks = Vec::new();
-            for (i, &v) in values.iter().enumerate() {
+            for i in 0..alpha.len() {
+                let v = value(i);
                 if v.abs() <= margin {
-                    kinks.push(i);
+                    near.push(i);
                 } else {
-                    let sign = v.signum();
-                    g0[0] += sign * beta[i][0];
-                    g0[1] += sign * beta[i][1];
+                    g0[0] += v.signum() * beta[i][0];
+                    g0[1] += v.signum() * beta[i][1];
                 }
             }
-            match kinks.as_slice() {
-                [] => dot(g0, g0).sqrt() <= tol,
-                &[i] => {
+            let [i, j, _] = near.idx;
+            match near.len {
+                0 => dot(g0, g0).sqrt() <= tol,
+                1 => {
                     let bb = dot(beta[i], beta[i]);
-                    if bb == 0.0 {
-                        return false;
-                    }
-                    let t = -dot(g0, beta[i]) / bb;
+                    let t = if bb > 0.0 { -dot(g0, beta[i]) / bb } else { f64::INFINITY };
                     let residual = [g0[0] + t * beta[i][0], g0[1] + t * beta[i][1]];
                     t.abs() <= 1.0 + tol && dot(residual, residual).sqrt() <= tol
                 }
-                &[i, j] if self.r == 3 => match solve_columns(beta[i], beta[j], [-g0[0], -g0[1]]) {
-                    Some(t) => t[0].abs() <= 1.0 + tol && t[1].abs() <= 1.0 + tol,
-                    None => false,
-                },
-                kinks if self.r == 2 => g0[0].abs() <= kinks.iter().map(|&i| beta[i][0].abs()).sum::<f64>() + tol,
+                2 if self.r == 3 => solve_columns(beta[i], beta[j], [-g0[0], -g0[1]])
+                    .is_some_and(|t| t[0].abs() <= 1.0 + tol && t[1].abs() <= 1.0 + tol),
+                _ if self.r == 2 => {
+                    let width: f64 = (0..alpha.len()).filter(|&k| value(k).abs() <= margin).map(|k| beta[k][0].abs()).sum();
+                    g0[0].abs() <= width + tol
+                }
                 _ => false,
             }
         } else {
             // −g ∈ conv{βⱼ : j maximizing}.
-            let top = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-            let active: Vec<usize> = (0..values.len()).filter(|&j| values[j] >= top - margin).collect();
+            let top = (0..alpha.len()).map(value).fold(f64::NEG_INFINITY, f64::max);
+            for j in 0..alpha.len() {
+                if value(j) >= top - margin {
+                    near.push(j);
+                }
+            }
             let target = [-ball[0], -ball[1]];
-            match active.as_slice() {
-                &[j] => dot(sub(beta[j], target), sub(beta[j], target)).sqrt() <= tol,
-                &[j, l] => {
+            let [j, l, k] = near.idx;
+            match near.len {
+                1 => dot(sub(beta[j], target), sub(beta[j], target)).sqrt() <= tol,
+                2 => {
                     let d = sub(beta[l], beta[j]);
                     let dd = dot(d, d);
-                    if dd == 0.0 {
-                        return false;
-                    }
-                    let t = dot(sub(target, beta[j]), d) / dd;
+                    let t = if dd > 0.0 { dot(sub(target, beta[j]), d) / dd } else { f64::INFINITY };
                     let residual = sub(sub(target, beta[j]), [t * d[0], t * d[1]]);
                     (-tol..=1.0 + tol).contains(&t) && dot(residual, residual).sqrt() <= tol
                 }
-                &[j, l, k] if self.r == 3 => match solve_columns(sub(beta[l], beta[j]), sub(beta[k], beta[j]), sub(target, beta[j])) {
-                    Some(t) => t[0] >= -tol && t[1] >= -tol && t[0] + t[1] <= 1.0 + tol,
-                    None => false,
-                },
-                many if self.r == 2 => {
-                    let (lo, hi) = many.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &j| (lo.min(beta[j][0]), hi.max(beta[j][0])));
+                3 if self.r == 3 => solve_columns(sub(beta[l], beta[j]), sub(beta[k], beta[j]), sub(target, beta[j]))
+                    .is_some_and(|t| t[0] >= -tol && t[1] >= -tol && t[0] + t[1] <= 1.0 + tol),
+                _ if self.r == 2 => {
+                    let (lo, hi) = (0..alpha.len())
+                        .filter(|&i| value(i) >= top - margin)
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), i| (lo.min(beta[i][0]), hi.max(beta[i][0])));
                     target[0] >= lo - tol && target[0] <= hi + tol
                 }
                 _ => false,
             }
         }
+    }
+}
+
+/// Up to three indices, and how many were pushed in all.
+#[derive(Default)]
+struct Few {
+    idx: [usize; 3],
+    len: usize,
+}
+
+impl Few {
+    fn push(&mut self, i: usize) {
+        if self.len < 3 {
+            self.idx[self.len] = i;
+        }
+        self.len += 1;
     }
 }
 

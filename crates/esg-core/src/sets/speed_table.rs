@@ -36,21 +36,23 @@ pub fn max_speeds(
     method: Method,
 ) -> Result<SpeedTable> {
     let mut speeds = Vec::new();
+    // Checked and normalized once, shared by every set.
+    let mut unit: Option<Vec<nalgebra::DVector<f64>>> = None;
     for &sense in senses {
         let mut sets = Vec::new();
         for &hypothesis in hypotheses.iter().filter(|h| h.is_defined_in(sense)) {
             let set = analysis.velocity_set(hypothesis, sense)?;
-            let values = directions.iter().map(|u| set.radial_speed(u, method)).collect::<Result<Vec<_>>>()?;
+            if unit.is_none() {
+                unit = Some(directions.iter().map(|u| set.unit_direction(u)).collect::<Result<_>>()?);
+            }
+            let values = unit.iter().flatten().map(|u| set.radial_speed_unit(u, method)).collect::<Result<Vec<_>>>()?;
             sets.push((hypothesis, values));
         }
         speeds.push((sense, sets));
     }
-    let unit = directions
-        .iter()
-        .map(|u| {
-            let n = u.iter().map(|x| x * x).sum::<f64>().sqrt();
-            u.iter().map(|x| x / n).collect()
-        })
-        .collect();
-    Ok(SpeedTable { directions: unit, speeds })
+    let directions = match unit {
+        Some(unit) => unit.iter().map(|u| u.iter().copied().collect()).collect(),
+        None => directions.to_vec(),
+    };
+    Ok(SpeedTable { directions, speeds })
 }

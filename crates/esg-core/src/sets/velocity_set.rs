@@ -120,18 +120,29 @@ impl VelocitySet {
     /// ρ(u) = max { s ≥ 0 : s u ∈ S } [m/s] — not the support function.
     pub fn radial_speed(&self, direction: &[f64], method: Method) -> Result<f64> {
         let u = self.unit_direction(direction)?;
+        self.radial_speed_unit(&u, method)
+    }
+
+    /// [`VelocitySet::radial_speed`] along a direction already checked and normalized.
+    pub(crate) fn radial_speed_unit(&self, u: &DVector<f64>, method: Method) -> Result<f64> {
         match method {
-            Method::Geometric => self.radial_geometric(&u),
-            Method::Exact => self.radial_exact(&u),
+            Method::Geometric => self.radial_geometric(u),
+            Method::Exact => self.radial_exact(u),
         }
     }
 
     fn radial_geometric(&self, u: &DVector<f64>) -> Result<f64> {
-        let v = self.ray(u);
+        let padded;
+        let v = if self.pad_angular {
+            padded = pad(u, 3);
+            &padded
+        } else {
+            u
+        };
         match &self.shape {
-            Shape::Polytope(h) => Ok(h.radial(&v)),
-            Shape::Ellipsoid(e) => Ok(e.radial(&v)),
-            Shape::Sum(s) => s.radial(&v),
+            Shape::Polytope(h) => Ok(h.radial(v)),
+            Shape::Ellipsoid(e) => Ok(e.radial(v)),
+            Shape::Sum(s) => s.radial(v),
         }
     }
 
@@ -186,15 +197,6 @@ impl VelocitySet {
         Ok(Some(self.polytope.get_or_init(|| computed).clone()))
     }
 
-    /// The direction padded with ω = 0 where the shape lives in the combined space.
-    fn ray(&self, u: &DVector<f64>) -> DVector<f64> {
-        if self.pad_angular {
-            pad(u, 3)
-        } else {
-            u.clone()
-        }
-    }
-
     /// The direction in the rows of the task map (combined for strong sets other than H2c-simple).
     fn ray_for_task_map(&self, u: &DVector<f64>) -> DVector<f64> {
         pad(u, self.task_map.nrows() - self.task_dim)
@@ -206,13 +208,14 @@ impl VelocitySet {
         Ok(DVector::from_column_slice(direction))
     }
 
-    fn unit_direction(&self, direction: &[f64]) -> Result<DVector<f64>> {
-        let d = self.checked_direction(direction)?;
+    pub(crate) fn unit_direction(&self, direction: &[f64]) -> Result<DVector<f64>> {
+        let mut d = self.checked_direction(direction)?;
         let norm = d.norm();
         if norm == 0.0 {
             return Err(Error::ZeroDirection { direction: direction.to_vec() });
         }
-        Ok(d / norm)
+        d.unscale_mut(norm);
+        Ok(d)
     }
 }
 
