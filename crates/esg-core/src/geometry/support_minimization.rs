@@ -235,13 +235,13 @@ impl LowDimensionalSum {
         if self.zonotope {
             // g0 = smooth part; need g0 + Σ_K tᵢβᵢ = 0 with |tᵢ| ≤ 1.
             let mut g0 = ball;
-            for i in 0..alpha.len() {
+            for (i, b) in beta.iter().enumerate() {
                 let v = value(i);
                 if v.abs() <= margin {
                     near.push(i);
                 } else {
-                    g0[0] += v.signum() * beta[i][0];
-                    g0[1] += v.signum() * beta[i][1];
+                    g0[0] += v.signum() * b[0];
+                    g0[1] += v.signum() * b[1];
                 }
             }
             let [i, j, _] = near.idx;
