@@ -150,12 +150,11 @@ impl VelocitySet {
         let v = if self.hypothesis == Hypothesis::H2cSimple { u.clone() } else { self.ray_for_task_map(u) };
         let program = RadialProgram {
             task: &self.task_map,
-            box_limits: self.box_limits.as_deref().filter(|_| self.hypothesis != Hypothesis::H1a && self.hypothesis != Hypothesis::H1b),
-            ellipsoid: self
-                .ellipsoid
-                .as_ref()
-                .filter(|(_, energy)| *energy > 0.0 || matches!(self.hypothesis, Hypothesis::H1a | Hypothesis::H1b))
-                .map(|(l, e)| (l, *e)),
+            box_limits: self.box_limits.as_deref(),
+            // An ellipsoid of zero energy is the point 0 and is left out (H2c without springs). H1 sets
+            // have no box part, and their energies are non-negative: V_ch ≥ ½ θ̇maxᵀ M θ̇max > 0 and
+            // V_f = ‖½ √(2M) θ̇max + √u_S‖² ≥ 0.
+            ellipsoid: self.ellipsoid.as_ref().filter(|(_, energy)| *energy > 0.0).map(|(l, e)| (l, *e)),
             null_a: self.angular_null.as_ref(),
             null_b: self.angular_null.as_ref(),
         };
