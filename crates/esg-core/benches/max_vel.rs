@@ -21,7 +21,7 @@ fn paper_configurations() -> Vec<Vec<f64>> {
 fn planar_workload(c: &mut Criterion) {
     let robot = data("planar3r.urdf");
     let springs = ElasticJoints::from_energy(&robot, &[2.0]).unwrap();
-    let dirs = directions(2, 100);
+    let dirs = directions(2, 100).unwrap();
     let axes: TaskAxes = "xy".parse().unwrap();
     let configs = paper_configurations();
     c.bench_function("planar3r: all sets, both senses, 100 directions, 3 configurations (geometric)", |b| {
@@ -51,7 +51,7 @@ fn arm_dynamics(c: &mut Criterion) {
     c.bench_function("arm7: mass matrix M(q) (CRBA)", |b| b.iter(|| black_box(robot.mass_matrix(black_box(&q)))));
     c.bench_function("arm7: Jacobian J(q)", |b| b.iter(|| black_box(robot.jacobian(black_box(&q)))));
     let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
-    let dirs = directions(3, 100);
+    let dirs = directions(3, 100).unwrap();
     c.bench_function("arm7: all sets, both senses, 100 directions (geometric)", |b| {
         b.iter(|| {
             let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), TaskAxes::xyz()).unwrap();

@@ -18,7 +18,7 @@ fn main() -> Result<()> {
     let robot = robot()?;
     let springs = ElasticJoints::from_energy(&robot, &[2.0])?;
     if std::env::args().nth(1).as_deref() == Some("workload") {
-        let dirs = directions(2, 100);
+        let dirs = directions(2, 100).unwrap();
         for _ in 0..20 {
             for q in [[140.0, -100.0, -100.0], [110.0, -70.0, -70.0], [70.0, 30.0, 30.0]] {
                 let analysis = VelocityAnalysis::new(&robot, &degrees(q), None, Some(springs.clone()), "xy".parse()?)?;
@@ -32,7 +32,7 @@ fn main() -> Result<()> {
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
             let set = analysis.velocity_set(h, sense)?;
-            for u in directions(2, 4) {
+            for u in directions(2, 4).unwrap() {
                 let g = set.radial_speed(&u, Method::Geometric)?;
                 let e = set.radial_speed(&u, Method::Exact)?;
                 let label = format!("({:.2}, {:.2})", u[0], u[1]);

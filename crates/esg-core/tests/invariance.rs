@@ -122,7 +122,7 @@ fn rotation_about_z_rotates_planar_sets() {
         let alpha = rng.uniform(-3.0, 3.0);
         let rotated = Robot::from_urdf_str(&rotated_urdf(&chain, [0.0, 0.0, alpha]), &ChainOptions::default()).unwrap();
         assert_eq!(rotated.base_link(), "world");
-        for u in esg_core::directions(2, 8) {
+        for u in esg_core::directions(2, 8).unwrap() {
             let ru = [alpha.cos() * u[0] - alpha.sin() * u[1], alpha.sin() * u[0] + alpha.cos() * u[1]];
             for (s, h) in all_sets() {
                 let a = rho(&robot, &q, None, &energies(n), "xy", h, s, &u);
@@ -144,7 +144,7 @@ fn arbitrary_rotation_rotates_spatial_sets() {
         let rpy = [rng.uniform(-3.0, 3.0), rng.uniform(-1.5, 1.5), rng.uniform(-3.0, 3.0)];
         let r: Matrix3<f64> = rot_rpy(rpy);
         let rotated = Robot::from_urdf_str(&rotated_urdf(&chain, rpy), &ChainOptions::default()).unwrap();
-        for u in esg_core::directions(3, 10) {
+        for u in esg_core::directions(3, 10).unwrap() {
             let ru = r * nalgebra::Vector3::new(u[0], u[1], u[2]);
             for (s, h) in all_sets() {
                 let a = rho(&robot, &q, None, &energies(n), "xyz", h, s, &u);
@@ -171,7 +171,7 @@ fn tcp_offset_option_equals_fixed_link() {
     let q = rng.vec(4, -3.0, 3.0);
     let (p1, p2) = (with_option.forward_kinematics(&q).translation, with_link.forward_kinematics(&q).translation);
     assert!((p1 - p2).norm() < 1e-12, "FK {p1} vs {p2}");
-    for u in esg_core::directions(3, 6) {
+    for u in esg_core::directions(3, 6).unwrap() {
         for (s, h) in all_sets() {
             let a = rho(&with_option, &q, None, &energies(4), "xyz", h, s, &u);
             let b = rho(&with_link, &q, None, &energies(4), "xyz", h, s, &u);
@@ -190,7 +190,7 @@ fn speeds_are_homogeneous_in_motor_limits_and_sqrt_energy() {
     let scaled_limits: Vec<f64> = base_limits.iter().map(|l| c * l).collect();
     let base_energy = [2.0, 1.0, 3.0];
     let scaled_energy: Vec<f64> = base_energy.iter().map(|u| c * c * u).collect();
-    for u in esg_core::directions(2, 12) {
+    for u in esg_core::directions(2, 12).unwrap() {
         for (s, h) in all_sets() {
             let a = rho(&robot, &q, Some(&base_limits), &base_energy, "xy", h, s, &u);
             let b = rho(&robot, &q, Some(&scaled_limits), &scaled_energy, "xy", h, s, &u);

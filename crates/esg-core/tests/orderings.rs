@@ -115,7 +115,7 @@ fn planar3r_h1a_le_h1b() {
     let mut qs = paper_configurations();
     qs.extend((0..20).map(|_| rng.vec(3, -3.1, 3.1)));
     for q in qs {
-        for u in esg_core::directions(2, 16) {
+        for u in esg_core::directions(2, 16).unwrap() {
             check_h1a_le_h1b(&robot, &q, &[2.0], "xy", &u).unwrap();
         }
     }

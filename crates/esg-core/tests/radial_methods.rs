@@ -58,7 +58,7 @@ fn arm7_configurations() -> Vec<Vec<f64>> {
 #[test]
 fn planar3r_geometric_matches_exact() {
     let robot = planar3r();
-    let dirs = directions(2, 24);
+    let dirs = directions(2, 24).unwrap();
     let mut n = 0;
     for q in paper_configurations() {
         n += compare_methods(&planar3r_analysis(&robot, &q), &dirs, &format!("planar3r q = {q:?}"));
@@ -71,7 +71,7 @@ fn planar3r_geometric_matches_exact() {
 #[test]
 fn arm7_xyz_geometric_matches_exact() {
     let robot = arm7();
-    let dirs = directions(3, 12);
+    let dirs = directions(3, 12).unwrap();
     for q in arm7_configurations() {
         compare_methods(&arm7_analysis(&robot, &q, "xyz"), &dirs, &format!("arm7 xyz q = {q:?}"));
     }
@@ -81,7 +81,7 @@ fn arm7_xyz_geometric_matches_exact() {
 #[test]
 fn arm7_xy_geometric_matches_exact() {
     let robot = arm7();
-    let dirs = directions(2, 12);
+    let dirs = directions(2, 12).unwrap();
     for q in arm7_configurations() {
         compare_methods(&arm7_analysis(&robot, &q, "xy"), &dirs, &format!("arm7 xy q = {q:?}"));
     }
@@ -155,7 +155,7 @@ fn planar3r_weak_radial_matches_support_function_minimum() {
                 .collect();
             let v = if h == Hypothesis::H1b { v_f } else { v_ch };
             let set = analysis.velocity_set(h, Sense::Weak).unwrap();
-            for u in directions(2, 24) {
+            for u in directions(2, 24).unwrap() {
                 let reference = radial_from_support(weak_support(h, &j, &m_inv, &theta, &boxes, v, u_total), &u);
                 for method in [Method::Geometric, Method::Exact] {
                     let got = set.radial_speed(&u, method).unwrap();

@@ -84,7 +84,7 @@ fn planar3r_mass_at_zero() -> DMatrix<f64> {
 fn planar3r_stretched_all_sets_finite() {
     let robot = planar3r();
     let a = analysis(&robot, &[0.0; 3], ElasticJoints::from_energy(&robot, &[2.0]).unwrap(), "xy");
-    check_all_finite_and_agreeing(&a, &directions(2, 72), "planar3r q = 0");
+    check_all_finite_and_agreeing(&a, &directions(2, 72).unwrap(), "planar3r q = 0");
 }
 
 /// planar3r at q = 0 along ±x (the arm's own line): every weak and strong speed is 0 by both methods.
@@ -191,11 +191,11 @@ fn arm7_column_tcp_position() {
 fn arm7_column_all_sets_finite() {
     let robot = arm7();
     let a = analysis(&robot, &[0.0; 7], arm7_springs(&robot), "xyz");
-    let mut dirs = directions(3, 20);
+    let mut dirs = directions(3, 20).unwrap();
     dirs.extend([vec![1.0, 0.0, 0.0], vec![0.0, 1.0, 0.0], vec![0.0, 0.0, 1.0], vec![0.0, 0.0, -1.0]]);
     check_all_finite_and_agreeing(&a, &dirs, "arm7 xyz q = 0");
     let a = analysis(&robot, &[0.0; 7], arm7_springs(&robot), "xy");
-    check_all_finite_and_agreeing(&a, &directions(2, 12), "arm7 xy q = 0");
+    check_all_finite_and_agreeing(&a, &directions(2, 12).unwrap(), "arm7 xy q = 0");
 }
 
 /// arm7 at q = 0 along x: weak tmp = 1.75·1.18 + 2.2·0.72 + 2.55·0.26 (θ̇max_i · lever_i of joints

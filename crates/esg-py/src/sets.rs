@@ -170,6 +170,6 @@ pub(crate) fn directions(py: Python<'_>, dim: usize, count: usize) -> PyResult<B
     if !(1..=3).contains(&dim) {
         return Err(value_error(format!("dim must be 1, 2 or 3, got {dim}")));
     }
-    let data = esg_core::directions(dim, count).concat();
+    let data = esg_core::directions(dim, count).map_err(crate::errors::esg_error)?.concat();
     Ok(convert::to_numpy(py, data, &[count, dim]))
 }

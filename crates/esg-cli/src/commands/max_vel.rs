@@ -33,7 +33,7 @@ pub fn run(args: &MaxVelArgs) -> Result<()> {
             vec![u.clone()]
         }
         None if args.directions == 0 => bail!("--directions must be at least 1"),
-        None => directions(d, args.directions),
+        None => directions(d, args.directions)?,
     };
     let method = match args.method {
         MethodArg::Geometric => Method::Geometric,
@@ -49,7 +49,7 @@ pub fn run(args: &MaxVelArgs) -> Result<()> {
         if d != 2 {
             bail!("--plot draws the task plane: choose two task axes (--axes xy, xz or yz), not {}", analysis.axes());
         }
-        let curves = max_speeds(&analysis, &hypotheses, &senses, &directions(2, PLOT_DIRECTIONS), Method::Geometric)
+        let curves = max_speeds(&analysis, &hypotheses, &senses, &directions(2, PLOT_DIRECTIONS)?, Method::Geometric)
             .context("computing the curves for --plot")?;
         crate::plot::draw_sets(path, &analysis, &curves).with_context(|| format!("writing {}", path.display()))?;
         eprintln!("wrote {}", path.display());

@@ -9,7 +9,7 @@ mod task_axes;
 mod velocity_set;
 
 pub use analysis::VelocityAnalysis;
-pub use directions::directions;
+pub use directions::{directions, MAX_DIRECTIONS};
 pub use hypothesis::{Hypothesis, Method, Sense};
 pub use speed_table::{max_speeds, SenseSpeeds, SpeedTable};
 pub use task_axes::TaskAxes;
