@@ -149,7 +149,7 @@ pub(crate) fn directions(obj: &Bound<'_, PyAny>, d: usize) -> PyResult<Vec<Vec<f
     if obj.is_instance_of::<PyInt>() {
         let count: i64 = obj.extract()?;
         let count = usize::try_from(count).map_err(|_| value_error(format!("the number of directions must be non-negative, got {count}")))?;
-        return Ok(esg_core::directions(d, count));
+        return esg_core::directions(d, count).map_err(crate::errors::esg_error);
     }
     let array = float_array(obj, "directions")?;
     match array.shape.as_slice() {
