@@ -1,4 +1,9 @@
 //! Command-line arguments.
+//!
+//! Every option that takes numbers has `allow_hyphen_values`, so that a value may begin with a minus
+//! sign (`--q -110,70,70`, `--direction -1,0`); clap's `allow_negative_numbers` is not enough because
+//! `-110,70,70` as a whole is not a number. Values out of range (a negative energy) are then refused by
+//! the checks of esg-core with a clear message.
 
 use std::path::PathBuf;
 
@@ -35,7 +40,7 @@ pub struct ChainArgs {
     #[arg(long, value_name = "LINK")]
     pub base: Option<String>,
     /// TCP point in the TCP link frame [m].
-    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',', allow_negative_numbers = true, num_args = 1)]
+    #[arg(long, value_name = "X,Y,Z", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     pub tcp_offset: Option<Vec<f64>>,
 }
 
@@ -43,7 +48,7 @@ pub struct ChainArgs {
 #[derive(Debug, Args)]
 pub struct StateArgs {
     /// Joint positions, base to TCP [rad, or degrees with --deg; m for prismatic joints].
-    #[arg(long, value_name = "Q1,Q2,...", value_delimiter = ',', allow_negative_numbers = true, required = true, num_args = 1)]
+    #[arg(long, value_name = "Q1,Q2,...", value_delimiter = ',', allow_hyphen_values = true, required = true, num_args = 1)]
     pub q: Vec<f64>,
     /// --q and --phi-max are in degrees.
     #[arg(long)]
@@ -53,7 +58,7 @@ pub struct StateArgs {
     pub axes: String,
     /// Motor velocity limits θ̇max [rad/s]: one value for all joints or one per joint (default: URDF
     /// <limit velocity>).
-    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1)]
+    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     pub motor_velocity: Option<Vec<f64>>,
 }
 
@@ -65,13 +70,13 @@ pub struct SpringArgs {
     #[arg(long, value_name = "FILE.toml", conflicts_with_all = ["energy", "stiffness", "phi_max"])]
     pub springs: Option<std::path::PathBuf>,
     /// Exploitable spring energy per joint U_i [J]: one value for all joints or one per joint.
-    #[arg(long, value_name = "U|U1,U2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1, conflicts_with_all = ["stiffness", "phi_max"])]
+    #[arg(long, value_name = "U|U1,U2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1, conflicts_with_all = ["stiffness", "phi_max"])]
     pub energy: Option<Vec<f64>>,
     /// Joint stiffness K_i [Nm/rad]; U_i = ½ K_i φmax_i².
-    #[arg(long, value_name = "K|K1,K2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1, requires = "phi_max")]
+    #[arg(long, value_name = "K|K1,K2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1, requires = "phi_max")]
     pub stiffness: Option<Vec<f64>>,
     /// Maximum spring deflection φmax_i [rad, or degrees with --deg].
-    #[arg(long, value_name = "P|P1,P2,...", value_delimiter = ',', allow_negative_numbers = true, num_args = 1, requires = "stiffness")]
+    #[arg(long, value_name = "P|P1,P2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1, requires = "stiffness")]
     pub phi_max: Option<Vec<f64>>,
 }
 
@@ -99,10 +104,10 @@ pub struct MaxVelArgs {
     #[arg(long, value_enum, default_value_t = SenseArg::Both)]
     pub sense: SenseArg,
     /// Number of evenly spread directions (circle in 2-D, Fibonacci sphere in 3-D).
-    #[arg(long, value_name = "N", default_value_t = 100, conflicts_with = "direction")]
+    #[arg(long, value_name = "N", default_value_t = 100, allow_hyphen_values = true, conflicts_with = "direction")]
     pub directions: usize,
     /// One direction instead (normalized), with one component per task axis.
-    #[arg(long, value_name = "UX,UY[,UZ]", value_delimiter = ',', allow_negative_numbers = true, num_args = 1)]
+    #[arg(long, value_name = "UX,UY[,UZ]", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
     pub direction: Option<Vec<f64>>,
     /// Geometric methods (fast) or the exact cone program (Clarabel).
     #[arg(long, value_enum, default_value_t = MethodArg::Geometric)]

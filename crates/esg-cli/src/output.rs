@@ -1,7 +1,8 @@
-//! Table, JSON and CSV renderings.
+//! Table, JSON and CSV renderings, written to any [`Write`] (standard output in practice).
 
-use std::fmt::Write;
+use std::io::Write;
 
+use anyhow::Result;
 use esg_core::{Method, SpeedTable, VelocityAnalysis};
 use nalgebra::DMatrix;
 use serde_json::{json, Map, Value};
@@ -45,60 +46,80 @@ pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: 
     })
 }
 
-pub fn speeds_csv(analysis: &VelocityAnalysis<'_>, table: &SpeedTable) -> String {
+/// One CSV row per (sense, set, direction): `sense,hypothesis,direction,u<axis>…,speed`.
+pub fn write_speeds_csv(out: &mut dyn Write, analysis: &VelocityAnalysis<'_>, table: &SpeedTable) -> Result<()> {
+    let mut csv = csv_writer(out);
     let axes = analysis.axes().to_string();
-    let mut out = String::new();
-    let _ = writeln!(out, "sense,hypothesis,direction,{},speed", axes.chars().map(|c| format!("u{c}")).collect::<Vec<_>>().join(","));
+    let mut header = vec!["sense".to_owned(), "hypothesis".to_owned(), "direction".to_owned()];
+    header.extend(axes.chars().map(|c| format!("u{c}")));
+    header.push("speed".to_owned());
+    csv.write_record(&header)?;
     for (sense, sets) in &table.speeds {
         for (h, values) in sets {
             for (k, (u, s)) in table.directions.iter().zip(values).enumerate() {
-                let u: Vec<String> = u.iter().map(|x| x.to_string()).collect();
-                let _ = writeln!(out, "{sense},{h},{k},{},{s}", u.join(","));
+                let mut row = vec![sense.name().to_owned(), h.name().to_owned(), k.to_string()];
+                row.extend(u.iter().map(f64::to_string));
+                row.push(s.to_string());
+                csv.write_record(&row)?;
             }
         }
     }
-    out
+    csv.flush()?;
+    Ok(())
 }
 
-pub fn speeds_table(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> String {
+/// A CSV writer onto `out`: fields quoted where needed (RFC 4180: commas, quotes, line breaks), `\n`
+/// line ends. The caller must `flush` it to see write errors (dropping it flushes too, but silently).
+pub fn csv_writer(out: &mut dyn Write) -> csv::Writer<&mut dyn Write> {
+    csv::Writer::from_writer(out)
+}
+
+/// Pretty JSON and a final newline.
+pub fn write_json(out: &mut dyn Write, value: &Value) -> Result<()> {
+    serde_json::to_writer_pretty(&mut *out, value)?;
+    writeln!(out)?;
+    Ok(())
+}
+
+/// The human-readable table: every speed up to [`LIST_LIMIT`] directions, else min / mean / max per set.
+pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Result<()> {
     let robot = analysis.robot();
-    let mut out = String::new();
     let q_deg: Vec<String> = analysis.q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
-    let _ = writeln!(out, "{}: {} joints, TCP {}, q = [{}] deg, task axes {}", robot.name(), robot.dof(), robot.tcp_link(), q_deg.join(", "), analysis.axes());
-    let _ = writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits());
+    writeln!(out, "{}: {} joints, TCP {}, q = [{}] deg, task axes {}", robot.name(), robot.dof(), robot.tcp_link(), q_deg.join(", "), analysis.axes())?;
+    writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits())?;
     if let Some(e) = analysis.elastic() {
-        let _ = writeln!(out, "spring energy [J]:    {:?} (total {:.4} J)", e.energy(), e.total_energy());
+        writeln!(out, "spring energy [J]:    {:?} (total {:.4} J)", e.energy(), e.total_energy())?;
     }
     let n = table.directions.len();
-    let _ = writeln!(out, "maximum TCP speed [m/s] along {n} direction{} ({} method)", if n == 1 { "" } else { "s" }, method.name());
-    let _ = writeln!(out);
+    writeln!(out, "maximum TCP speed [m/s] along {n} direction{} ({} method)", if n == 1 { "" } else { "s" }, method.name())?;
+    writeln!(out)?;
     if n <= LIST_LIMIT {
-        let _ = write!(out, "{:<7} {:<11}", "sense", "set");
+        write!(out, "{:<7} {:<11}", "sense", "set")?;
         for u in &table.directions {
             let label = u.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(",");
-            let _ = write!(out, " {:>14}", format!("u=({label})"));
+            write!(out, " {:>14}", format!("u=({label})"))?;
         }
-        let _ = writeln!(out);
+        writeln!(out)?;
         for (sense, sets) in &table.speeds {
             for (h, values) in sets {
-                let _ = write!(out, "{:<7} {:<11}", sense.name(), h.name());
+                write!(out, "{:<7} {:<11}", sense.name(), h.name())?;
                 for s in values {
-                    let _ = write!(out, " {s:>14.6}");
+                    write!(out, " {s:>14.6}")?;
                 }
-                let _ = writeln!(out);
+                writeln!(out)?;
             }
         }
     } else {
-        let _ = writeln!(out, "{:<7} {:<11} {:>10} {:>10} {:>10}   fastest direction", "sense", "set", "min", "mean", "max");
+        writeln!(out, "{:<7} {:<11} {:>10} {:>10} {:>10}   fastest direction", "sense", "set", "min", "mean", "max")?;
         for (sense, sets) in &table.speeds {
             for (h, values) in sets {
                 let (imax, max) = values.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
                 let min = values.iter().copied().fold(f64::INFINITY, f64::min);
                 let mean = values.iter().sum::<f64>() / values.len() as f64;
                 let u = table.directions[imax].iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ");
-                let _ = writeln!(out, "{:<7} {:<11} {min:>10.5} {mean:>10.5} {max:>10.5}   ({u})", sense.name(), h.name());
+                writeln!(out, "{:<7} {:<11} {min:>10.5} {mean:>10.5} {max:>10.5}   ({u})", sense.name(), h.name())?;
             }
         }
     }
-    out
+    Ok(())
 }

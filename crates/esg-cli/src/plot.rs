@@ -1,8 +1,10 @@
 //! `--plot`: the velocity sets as closed curves in the task plane (like paper 000, Fig. 3).
 
-use std::path::Path;
+use std::fs::{File, OpenOptions};
+use std::io::Write;
+use std::path::{Path, PathBuf};
 
-use anyhow::{anyhow, Result};
+use anyhow::{anyhow, bail, Context, Result};
 use esg_core::{Hypothesis, SpeedTable, VelocityAnalysis};
 use plotters::prelude::*;
 
@@ -18,11 +20,66 @@ fn colour(h: Hypothesis) -> RGBColor {
     }
 }
 
-/// One panel per sense; each set a closed curve ρ(u)·u over the directions of `curves`; the rigid TMP
-/// drawn thick and black.
-pub fn draw_sets(path: &Path, analysis: &VelocityAnalysis<'_>, curves: &SpeedTable) -> Result<()> {
+/// The `--plot` file, opened before anything is computed so that a path that cannot be written fails
+/// up front. An existing file is kept until [`PlotFile::write`]; a file created here is removed again
+/// if nothing is written to it.
+pub struct PlotFile {
+    path: PathBuf,
+    file: File,
+    created: bool,
+    written: bool,
+}
+
+impl PlotFile {
+    pub fn open(path: &Path) -> Result<Self> {
+        if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+            if !dir.is_dir() {
+                bail!("--plot {}: directory {} does not exist", path.display(), dir.display());
+            }
+        }
+        let created = std::fs::symlink_metadata(path).is_err();
+        let file = OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(path)
+            .with_context(|| format!("--plot {}: cannot create the file", path.display()))?;
+        Ok(PlotFile { path: path.to_owned(), file, created, written: false })
+    }
+
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Replaces the file's content by `svg` (a device such as /dev/null is just written to).
+    pub fn write(&mut self, svg: &str) -> Result<()> {
+        let file = &mut self.file;
+        let result = file.metadata().and_then(|m| if m.is_file() { file.set_len(0) } else { Ok(()) }).and_then(|()| file.write_all(svg.as_bytes()));
+        result.with_context(|| format!("writing {}", self.path.display()))?;
+        self.written = true;
+        Ok(())
+    }
+}
+
+impl Drop for PlotFile {
+    fn drop(&mut self) {
+        if self.created && !self.written {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// The SVG drawing: one panel per sense; each set a closed curve ρ(u)·u over the directions of
+/// `curves`; the rigid TMP drawn thick and black.
+pub fn render_sets(analysis: &VelocityAnalysis<'_>, curves: &SpeedTable) -> Result<String> {
+    let mut svg = String::new();
+    draw_sets(&mut svg, analysis, curves)?;
+    Ok(svg)
+}
+
+fn draw_sets(svg: &mut String, analysis: &VelocityAnalysis<'_>, curves: &SpeedTable) -> Result<()> {
     let panels = curves.speeds.len().max(1);
-    let root = SVGBackend::new(path, (560 * panels as u32, 600)).into_drawing_area();
+    let root = SVGBackend::with_string(svg, (560 * panels as u32, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
     let extent = curves
         .speeds

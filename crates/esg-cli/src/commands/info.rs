@@ -1,12 +1,15 @@
 //! `esg info`: the chain esg builds from a URDF.
 
+use std::io::Write;
+
 use anyhow::Result;
 use serde_json::json;
 
 use super::load_robot;
 use crate::args::{Format, InfoArgs};
+use crate::output::{csv_writer, write_json};
 
-pub fn run(args: &InfoArgs) -> Result<()> {
+pub fn run(args: &InfoArgs, out: &mut dyn Write) -> Result<()> {
     let robot = load_robot(&args.chain)?;
     let joints: Vec<_> = robot
         .joints()
@@ -35,38 +38,39 @@ pub fn run(args: &InfoArgs) -> Result<()> {
                 "moving_mass": robot.moving_mass(),
                 "joints": joints,
             });
-            println!("{}", serde_json::to_string_pretty(&value)?);
+            write_json(out, &value)?;
         }
         Format::Csv => {
-            println!("joint,type,axis_x,axis_y,axis_z,velocity_limit,lower,upper,body_mass,body_links");
+            let mut csv = csv_writer(out);
+            csv.write_record(["joint", "type", "axis_x", "axis_y", "axis_z", "velocity_limit", "lower", "upper", "body_mass", "body_links"])?;
             for (j, b) in robot.joints().iter().zip(robot.bodies()) {
                 let (lo, hi) = j.position_limits.map_or((String::new(), String::new()), |(l, h)| (l.to_string(), h.to_string()));
-                println!(
-                    "{},{},{},{},{},{},{},{},{},{}",
-                    j.name,
-                    j.kind,
-                    j.axis.x,
-                    j.axis.y,
-                    j.axis.z,
+                csv.write_record([
+                    j.name.clone(),
+                    j.kind.to_string(),
+                    j.axis.x.to_string(),
+                    j.axis.y.to_string(),
+                    j.axis.z.to_string(),
                     j.velocity_limit.map_or(String::new(), |v| v.to_string()),
                     lo,
                     hi,
-                    b.inertia.mass,
-                    b.links.join(" ")
-                );
+                    b.inertia.mass.to_string(),
+                    b.links.join(" "),
+                ])?;
             }
+            csv.flush()?;
         }
         Format::Table => {
-            println!("robot  {}", robot.name());
-            println!("chain  {} -> {} ({} movable joints), TCP offset {:?} m", robot.base_link(), robot.tcp_link(), robot.dof(), robot.tcp_offset());
-            println!("mass   {:.4} kg moved by the chain", robot.moving_mass());
-            println!();
-            println!("{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9}  body", "#", "joint", "type", "axis (joint frame)", "vel. limit", "position limits", "mass kg");
+            writeln!(out, "robot  {}", robot.name())?;
+            writeln!(out, "chain  {} -> {} ({} movable joints), TCP offset {:?} m", robot.base_link(), robot.tcp_link(), robot.dof(), robot.tcp_offset())?;
+            writeln!(out, "mass   {:.4} kg moved by the chain", robot.moving_mass())?;
+            writeln!(out)?;
+            writeln!(out, "{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9}  body", "#", "joint", "type", "axis (joint frame)", "vel. limit", "position limits", "mass kg")?;
             for (i, (j, b)) in robot.joints().iter().zip(robot.bodies()).enumerate() {
                 let axis = format!("({:.3}, {:.3}, {:.3})", j.axis.x, j.axis.y, j.axis.z);
                 let vel = j.velocity_limit.map_or("none".to_owned(), |v| format!("{v:.3}"));
                 let pos = j.position_limits.map_or("none".to_owned(), |(lo, hi)| format!("[{lo:.3}, {hi:.3}]"));
-                println!("{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9.4}  {}", i + 1, j.name, j.kind, axis, vel, pos, b.inertia.mass, b.links.join(", "));
+                writeln!(out, "{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9.4}  {}", i + 1, j.name, j.kind, axis, vel, pos, b.inertia.mass, b.links.join(", "))?;
             }
         }
     }

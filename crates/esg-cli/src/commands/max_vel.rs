@@ -1,15 +1,21 @@
 //! `esg max-vel`: maximum TCP speed along directions for every velocity set.
 
+use std::io::Write;
+
 use anyhow::{bail, Context, Result};
-use esg_core::{directions, max_speeds, Hypothesis, Method, Sense};
+use esg_core::{directions, max_speeds, Hypothesis, Method, Sense, MAX_DIRECTIONS};
 
 use super::{analysis, load_robot, springs};
 use crate::args::{Format, MaxVelArgs, MethodArg, SenseArg};
+use crate::output::{speeds_json, write_json, write_speeds_csv, write_speeds_table};
+use crate::plot::{render_sets, PlotFile};
 
 /// Directions used for the curves of `--plot`.
 const PLOT_DIRECTIONS: usize = 720;
 
-pub fn run(args: &MaxVelArgs) -> Result<()> {
+/// Checks every argument (and opens the `--plot` file) before computing, computes, writes the plot,
+/// and only then the result on `out`: on error, nothing is written to standard output.
+pub fn run(args: &MaxVelArgs, out: &mut dyn Write) -> Result<()> {
     let robot = load_robot(&args.chain)?;
     let springs = springs(&robot, &args.springs, args.state.deg)?;
     let hypotheses = parse_hypotheses(&args.hypothesis)?;
@@ -18,12 +24,13 @@ pub fn run(args: &MaxVelArgs) -> Result<()> {
             bail!("hypothesis {h} needs spring data: give --energy U, or --stiffness K with --phi-max P (or ask for --hypothesis tmp)");
         }
     }
-    let analysis = analysis(&robot, &args.state, springs)?;
     let senses: Vec<Sense> = match args.sense {
         SenseArg::Weak => vec![Sense::Weak],
         SenseArg::Strong => vec![Sense::Strong],
         SenseArg::Both => Sense::ALL.to_vec(),
     };
+    check_some_set_defined(&hypotheses, &senses)?;
+    let analysis = analysis(&robot, &args.state, springs)?;
     let d = analysis.axes().dim();
     let dirs = match &args.direction {
         Some(u) => {
@@ -32,27 +39,35 @@ pub fn run(args: &MaxVelArgs) -> Result<()> {
             }
             vec![u.clone()]
         }
-        None if args.directions == 0 => bail!("--directions must be at least 1"),
-        None => directions(d, args.directions)?,
+        None if !(1..=MAX_DIRECTIONS).contains(&args.directions) => {
+            bail!("--directions must be at least 1 and at most {MAX_DIRECTIONS}, got {}", args.directions)
+        }
+        None => directions(d, args.directions).context("--directions")?,
     };
     let method = match args.method {
         MethodArg::Geometric => Method::Geometric,
         MethodArg::Exact => Method::Exact,
     };
+    let mut plot = match &args.plot {
+        Some(_) if d != 2 => bail!("--plot draws the task plane: choose two task axes (--axes xy, xz or yz), not {}", analysis.axes()),
+        Some(path) => Some(PlotFile::open(path)?),
+        None => None,
+    };
     let table = max_speeds(&analysis, &hypotheses, &senses, &dirs, method).context("computing the maximum speeds")?;
-    match args.format {
-        Format::Json => println!("{}", serde_json::to_string_pretty(&crate::output::speeds_json(&analysis, &table, method))?),
-        Format::Csv => print!("{}", crate::output::speeds_csv(&analysis, &table)),
-        Format::Table => print!("{}", crate::output::speeds_table(&analysis, &table, method)),
-    }
-    if let Some(path) = &args.plot {
-        if d != 2 {
-            bail!("--plot draws the task plane: choose two task axes (--axes xy, xz or yz), not {}", analysis.axes());
-        }
+    if let Some(plot) = &mut plot {
         let curves = max_speeds(&analysis, &hypotheses, &senses, &directions(2, PLOT_DIRECTIONS)?, Method::Geometric)
             .context("computing the curves for --plot")?;
-        crate::plot::draw_sets(path, &analysis, &curves).with_context(|| format!("writing {}", path.display()))?;
-        eprintln!("wrote {}", path.display());
+        let svg = render_sets(&analysis, &curves).with_context(|| format!("drawing {}", plot.path().display()))?;
+        plot.write(&svg)?;
+    }
+    match args.format {
+        Format::Json => write_json(out, &speeds_json(&analysis, &table, method))?,
+        Format::Csv => write_speeds_csv(out, &analysis, &table)?,
+        Format::Table => write_speeds_table(out, &analysis, &table, method)?,
+    }
+    if let Some(plot) = &plot {
+        // A note only: if standard error is gone, there is no one to tell.
+        let _ = writeln!(std::io::stderr(), "wrote {}", plot.path().display());
     }
     Ok(())
 }
@@ -69,4 +84,19 @@ fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
         }
     }
     Ok(out)
+}
+
+/// Refuses a request in which no (hypothesis, sense) pair is defined — `--hypothesis h2c-simple
+/// --sense weak` — instead of printing an empty table. Pairs that are not defined are otherwise
+/// skipped (h2c-simple among the weak sets of `--sense both`).
+fn check_some_set_defined(hypotheses: &[Hypothesis], senses: &[Sense]) -> Result<()> {
+    if hypotheses.iter().any(|h| senses.iter().any(|&s| h.is_defined_in(s))) {
+        return Ok(());
+    }
+    let join = |senses: Vec<Sense>| senses.iter().map(|s| s.name()).collect::<Vec<_>>().join(" and ");
+    let reasons: Vec<String> = hypotheses
+        .iter()
+        .map(|&h| format!("{h} is defined in the {} sense only", join(Sense::ALL.into_iter().filter(|&s| h.is_defined_in(s)).collect())))
+        .collect();
+    bail!("no requested set is defined in the {} sense: {} (choose another --sense)", join(senses.to_vec()), reasons.join(", "))
 }

@@ -4,18 +4,26 @@ mod info;
 mod max_vel;
 mod polytope;
 
-use anyhow::{Context, Result};
+use std::ops::Range;
+use std::path::Path;
+
+use anyhow::{anyhow, Context, Result};
 use esg_core::{ChainOptions, ElasticJoints, Robot, TaskAxes, VelocityAnalysis};
+use toml::{Spanned, Value};
 
 use crate::args::{ChainArgs, Cli, Command, SpringArgs, StateArgs};
+use crate::stdout::StdoutWriter;
 
-/// Runs one subcommand, printing its result on standard output.
+/// Runs one subcommand, writing its result on standard output. A reader that closes the pipe early
+/// ends the program quietly; any other failure to write is an error.
 pub fn run(cli: Cli) -> Result<()> {
-    match cli.command {
-        Command::Info(args) => info::run(&args),
-        Command::MaxVel(args) => max_vel::run(&args),
-        Command::Polytope(args) => polytope::run(&args),
-    }
+    let mut out = StdoutWriter::new();
+    let result = match cli.command {
+        Command::Info(args) => info::run(&args, &mut out),
+        Command::MaxVel(args) => max_vel::run(&args, &mut out),
+        Command::Polytope(args) => polytope::run(&args, &mut out),
+    };
+    out.finish(result)
 }
 
 fn load_robot(chain: &ChainArgs) -> Result<Robot> {
@@ -50,45 +58,84 @@ fn configuration(robot: &Robot, state: &StateArgs) -> Vec<f64> {
         .collect()
 }
 
-/// One value for every joint, or one per joint.
-#[derive(Debug, serde::Deserialize)]
-#[serde(untagged)]
-enum PerJoint {
-    One(f64),
-    Each(Vec<f64>),
-}
-
-impl PerJoint {
-    fn values(&self) -> Vec<f64> {
-        match self {
-            PerJoint::One(v) => vec![*v],
-            PerJoint::Each(v) => v.clone(),
-        }
-    }
-}
-
-/// The `--springs` file.
+/// The `--springs` file. Each value is one number for every joint or an array of one number per
+/// joint; kept as raw TOML with its position so that a wrong type is reported with key and line.
 #[derive(Debug, serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct SpringFile {
-    energy: Option<PerJoint>,
-    stiffness: Option<PerJoint>,
-    phi_max: Option<PerJoint>,
-    phi_max_deg: Option<PerJoint>,
+    energy: Option<Spanned<Value>>,
+    stiffness: Option<Spanned<Value>>,
+    phi_max: Option<Spanned<Value>>,
+    phi_max_deg: Option<Spanned<Value>>,
 }
 
-fn springs_from_file(robot: &Robot, path: &std::path::Path) -> Result<ElasticJoints> {
+/// The text of a `--springs` file, for one-line error messages naming the file and the line.
+struct SpringSource<'a> {
+    path: &'a Path,
+    text: String,
+}
+
+impl SpringSource<'_> {
+    /// `spring file F, line N: message`, the message (toml's are several lines) joined into one line.
+    fn error(&self, span: Option<Range<usize>>, message: &str) -> anyhow::Error {
+        let message = message.lines().map(str::trim).filter(|l| !l.is_empty()).collect::<Vec<_>>().join("; ");
+        match span {
+            Some(span) => {
+                let before = &self.text.as_bytes()[..span.start.min(self.text.len())];
+                let line = 1 + before.iter().filter(|&&b| b == b'\n').count();
+                anyhow!("spring file {}, line {line}: {message}", self.path.display())
+            }
+            None => anyhow!("spring file {}: {message}", self.path.display()),
+        }
+    }
+
+    fn parse(&self) -> Result<SpringFile> {
+        toml::from_str(&self.text).map_err(|e| self.error(e.span(), e.message()))
+    }
+
+    /// The numbers of `key`: a number, or an array of numbers (integers count as numbers).
+    fn values(&self, key: &str, value: Option<&Spanned<Value>>) -> Result<Option<Vec<f64>>> {
+        let Some(value) = value else { return Ok(None) };
+        let number = |v: &Value| match v {
+            Value::Float(x) => Some(*x),
+            Value::Integer(i) => Some(*i as f64),
+            _ => None,
+        };
+        let found = match value.get_ref() {
+            Value::Array(items) => match items.iter().find(|v| number(v).is_none()) {
+                None => return Ok(Some(items.iter().filter_map(number).collect())),
+                Some(item) => format!("an array with {}", with_article(item.type_str())),
+            },
+            other => match number(other) {
+                Some(x) => return Ok(Some(vec![x])),
+                None => with_article(other.type_str()),
+            },
+        };
+        Err(self.error(Some(value.span()), &format!("`{key}` must be a number or an array of numbers, not {found}")))
+    }
+}
+
+/// "a string", "an integer".
+fn with_article(noun: &str) -> String {
+    let article = if noun.starts_with(['a', 'e', 'i', 'o', 'u']) { "an" } else { "a" };
+    format!("{article} {noun}")
+}
+
+fn springs_from_file(robot: &Robot, path: &Path) -> Result<ElasticJoints> {
     let text = std::fs::read_to_string(path).with_context(|| format!("reading spring file {}", path.display()))?;
-    let file: SpringFile = toml::from_str(&text).with_context(|| format!("parsing spring file {}", path.display()))?;
-    let phi = match (&file.phi_max, &file.phi_max_deg) {
-        (Some(p), None) => Some(p.values()),
-        (None, Some(p)) => Some(p.values().iter().map(|d| d.to_radians()).collect()),
+    let source = SpringSource { path, text };
+    let file = source.parse()?;
+    let energy = source.values("energy", file.energy.as_ref())?;
+    let stiffness = source.values("stiffness", file.stiffness.as_ref())?;
+    let phi = match (source.values("phi_max", file.phi_max.as_ref())?, source.values("phi_max_deg", file.phi_max_deg.as_ref())?) {
+        (Some(p), None) => Some(p),
+        (None, Some(p)) => Some(p.iter().map(|d| d.to_radians()).collect()),
         (None, None) => None,
         (Some(_), Some(_)) => anyhow::bail!("spring file {}: give phi_max or phi_max_deg, not both", path.display()),
     };
-    let springs = match (&file.energy, &file.stiffness, phi) {
-        (Some(u), None, None) => ElasticJoints::from_energy(robot, &u.values()),
-        (None, Some(k), Some(phi)) => ElasticJoints::from_stiffness(robot, &k.values(), &phi),
+    let springs = match (energy, stiffness, phi) {
+        (Some(u), None, None) => ElasticJoints::from_energy(robot, &u),
+        (None, Some(k), Some(phi)) => ElasticJoints::from_stiffness(robot, &k, &phi),
         _ => anyhow::bail!("spring file {}: give either energy, or stiffness with phi_max", path.display()),
     };
     springs.with_context(|| format!("spring file {}", path.display()))

@@ -1,13 +1,16 @@
 //! `esg polytope`: vertices and facets of the rigid velocity polytope.
 
+use std::io::Write;
+
 use anyhow::{Context, Result};
 use esg_core::{Hypothesis, Sense};
 use serde_json::json;
 
 use super::{analysis, load_robot};
 use crate::args::{Format, OneSense, PolytopeArgs};
+use crate::output::{csv_writer, fmt_vector, write_json};
 
-pub fn run(args: &PolytopeArgs) -> Result<()> {
+pub fn run(args: &PolytopeArgs, out: &mut dyn Write) -> Result<()> {
     let robot = load_robot(&args.chain)?;
     let analysis = analysis(&robot, &args.state, None)?;
     let sense = match args.sense {
@@ -33,35 +36,46 @@ pub fn run(args: &PolytopeArgs) -> Result<()> {
                 "vertices": vertices,
                 "halfspaces": { "A": rows(h), "b": h.offsets.as_slice(), "equalities": equalities },
             });
-            println!("{}", serde_json::to_string_pretty(&value)?);
+            write_json(out, &value)?;
         }
         Format::Csv => {
-            let axes = analysis.axes().to_string();
-            println!("kind,index,{},b", axes.chars().map(|c| format!("{c}")).collect::<Vec<_>>().join(","));
+            // kind,index,<one column per task axis>,b — b is empty for vertices, 0 for equalities.
+            let record = |kind: &str, index: usize, values: &[f64], b: String| -> Vec<String> {
+                let mut row = vec![kind.to_owned(), index.to_string()];
+                row.extend(values.iter().map(f64::to_string));
+                row.push(b);
+                row
+            };
+            let mut csv = csv_writer(out);
+            let mut header = vec!["kind".to_owned(), "index".to_owned()];
+            header.extend(analysis.axes().to_string().chars().map(String::from));
+            header.push("b".to_owned());
+            csv.write_record(&header)?;
             for (i, v) in vertices.iter().enumerate() {
-                println!("vertex,{i},{},", v.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
+                csv.write_record(record("vertex", i, v, String::new()))?;
             }
             for (i, (a, b)) in rows(h).iter().zip(h.offsets.iter()).enumerate() {
-                println!("halfspace,{i},{},{b}", a.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
+                csv.write_record(record("halfspace", i, a, b.to_string()))?;
             }
             for (i, e) in equalities.iter().enumerate() {
-                println!("equality,{i},{},0", e.iter().map(|x| x.to_string()).collect::<Vec<_>>().join(","));
+                csv.write_record(record("equality", i, e, "0".to_owned()))?;
             }
+            csv.flush()?;
         }
         Format::Table => {
-            println!("TMP ({} sense) of {} at q = {:?} rad, axes {}", sense, robot.name(), analysis.q(), analysis.axes());
-            println!("{} vertices [m/s]:", vertices.len());
+            writeln!(out, "TMP ({} sense) of {} at q = {:?} rad, axes {}", sense, robot.name(), analysis.q(), analysis.axes())?;
+            writeln!(out, "{} vertices [m/s]:", vertices.len())?;
             for v in &vertices {
-                println!("  {}", crate::output::fmt_vector(v));
+                writeln!(out, "  {}", fmt_vector(v))?;
             }
-            println!("{} facets a·v <= b (unit normals a):", h.offsets.len());
+            writeln!(out, "{} facets a·v <= b (unit normals a):", h.offsets.len())?;
             for (a, b) in rows(h).iter().zip(h.offsets.iter()) {
-                println!("  a = {}  b = {b:.6}", crate::output::fmt_vector(a));
+                writeln!(out, "  a = {}  b = {b:.6}", fmt_vector(a))?;
             }
             if !equalities.is_empty() {
-                println!("flat set: e·v = 0 for e in");
+                writeln!(out, "flat set: e·v = 0 for e in")?;
                 for e in &equalities {
-                    println!("  {}", crate::output::fmt_vector(e));
+                    writeln!(out, "  {}", fmt_vector(e))?;
                 }
             }
         }
