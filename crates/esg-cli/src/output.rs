@@ -10,6 +10,7 @@ use serde_json::{json, Map, Value};
 /// Up to this many directions the table lists every speed; beyond, min / mean / max.
 const LIST_LIMIT: usize = 8;
 
+/// `(  1.00000,  -2.50000)`: fixed width, five decimals.
 pub fn fmt_vector(v: &[f64]) -> String {
     format!("({})", v.iter().map(|x| format!("{x:>9.5}")).collect::<Vec<_>>().join(", "))
 }
@@ -23,6 +24,7 @@ pub fn ordered_vertices(vertices: &DMatrix<f64>) -> Vec<Vec<f64>> {
     rows
 }
 
+/// The `--format json` document of `max-vel` (keys as documented in the README).
 pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Value {
     let mut speeds = Map::new();
     for (sense, sets) in &table.speeds {

@@ -31,6 +31,8 @@ pub struct PlotFile {
 }
 
 impl PlotFile {
+    /// Fails if the directory of `path` does not exist or the file cannot be opened for writing
+    /// (created if missing).
     pub fn open(path: &Path) -> Result<Self> {
         if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
             if !dir.is_dir() {
@@ -47,6 +49,7 @@ impl PlotFile {
         Ok(PlotFile { path: path.to_owned(), file, created, written: false })
     }
 
+    /// The path given to `--plot`.
     pub fn path(&self) -> &Path {
         &self.path
     }

@@ -13,6 +13,7 @@ pub struct StdoutWriter {
 }
 
 impl StdoutWriter {
+    /// Locks standard output for the rest of the run.
     pub fn new() -> Self {
         StdoutWriter { inner: BufWriter::new(io::stdout().lock()), failure: None }
     }
