@@ -2,6 +2,7 @@
 
 use crate::error::{ensure_finite, Result};
 use crate::robot::Robot;
+use crate::supported_range;
 
 /// The exploitable spring energy U_i of every joint (paper 000 Sec. II: U_S,dyn,i), for a linear spring
 /// U_i = ½ K_i φmax_i².
@@ -15,7 +16,7 @@ impl ElasticJoints {
     pub fn from_energy(robot: &Robot, energy: &[f64]) -> Result<Self> {
         let energy = crate::robot::chain::broadcast("spring energy", energy, robot.dof())?;
         crate::robot::chain::ensure_non_negative("spring energy", &energy)?;
-        Ok(Self { energy })
+        Self::checked(robot, energy)
     }
 
     /// Linear springs of stiffness K_i [Nm/rad or N/m] and maximum deflection φmax_i [rad or m]:
@@ -27,7 +28,15 @@ impl ElasticJoints {
         crate::robot::chain::ensure_non_negative("stiffness", &k)?;
         crate::robot::chain::ensure_non_negative("maximum deflection", &phi)?;
         ensure_finite("stiffness", &k)?;
-        Ok(Self { energy: k.iter().zip(&phi).map(|(k, p)| 0.5 * k * p * p).collect() })
+        Self::checked(robot, k.iter().zip(&phi).map(|(k, p)| 0.5 * k * p * p).collect())
+    }
+
+    /// Every U_i within [`supported_range::SPRING_ENERGY`].
+    fn checked(robot: &Robot, energy: Vec<f64>) -> Result<Self> {
+        for (joint, &u) in robot.joints().iter().zip(&energy) {
+            supported_range::SPRING_ENERGY.check(&format!("spring energy of joint '{}'", joint.name), &[u])?;
+        }
+        Ok(Self { energy })
     }
 
     /// U_i per joint [J].

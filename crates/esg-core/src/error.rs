@@ -30,7 +30,7 @@ pub enum Error {
         reason: String,
     },
     /// A link named on the command line or in the API does not exist.
-    #[error("unknown link '{name}' (links: {available})")]
+    #[error("unknown link '{}' (links: {available})", .name.escape_debug())]
     UnknownLink {
         /// The name asked for.
         name: String,
@@ -38,7 +38,7 @@ pub enum Error {
         available: String,
     },
     /// The TCP link is not below the base link.
-    #[error("link '{tcp}' is not a descendant of base link '{base}'")]
+    #[error("link '{}' is not a descendant of base link '{}'", .tcp.escape_debug(), .base.escape_debug())]
     NotADescendant {
         /// The base link.
         base: String,
@@ -115,6 +115,27 @@ pub enum Error {
         /// The requirement, e.g. "positive" or "non-negative".
         requirement: String,
         /// The value.
+        value: f64,
+    },
+    /// A finite value outside the magnitudes esg computes with (see [`crate::supported_range`]).
+    #[error("{what} = {value:e} {unit} is outside the range esg supports ({range})")]
+    UnsupportedMagnitude {
+        /// What the value is.
+        what: String,
+        /// The value.
+        value: f64,
+        /// Its unit.
+        unit: String,
+        /// The supported range, e.g. "1e-6 to 1e6 rad/s".
+        range: String,
+    },
+    /// A computed quantity came out NaN or infinite although every input was in range: a defect of
+    /// esg, reported instead of printing the number.
+    #[error("internal numerical failure: {what} is {value} (please report this with the command line)")]
+    NonFiniteResult {
+        /// The quantity.
+        what: String,
+        /// The value (NaN or ±inf).
         value: f64,
     },
     /// A direction of zero length.

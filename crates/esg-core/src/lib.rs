@@ -37,6 +37,7 @@ pub mod geometry;
 pub mod kinematics;
 pub mod robot;
 pub mod sets;
+pub mod supported_range;
 
 pub use elastic::ElasticJoints;
 pub use error::{Error, Result};

@@ -36,7 +36,7 @@ proptest! {
     ) {
         let mut b = matrix(dim, dim, &shape);
         for i in 0..dim { b[(i, i)] += 1.5; } // well-conditioned, full ellipsoid
-        let sum = MinkowskiSum::new(ConvexPolytope::Zonotope(Zonotope { generators: matrix(dim, n, &gens) }), Ellipsoid::new(b));
+        let sum = MinkowskiSum::new(ConvexPolytope::Zonotope(Zonotope { generators: matrix(dim, n, &gens) }), Ellipsoid::new(b).unwrap()).unwrap();
         let u = DVector::from_column_slice(&u[..dim]);
         prop_assume!(u.norm() > 1e-3);
         check(&sum, &u)?;
@@ -55,7 +55,7 @@ proptest! {
         let vertices = DMatrix::from_fn(dim, 2 * half, |i, j| if j < half { p[(i, j)] } else { -p[(i, j - half)] });
         let mut b = matrix(dim, dim, &shape);
         for i in 0..dim { b[(i, i)] += 1.5; }
-        let sum = MinkowskiSum::new(ConvexPolytope::Vertices(vertices), Ellipsoid::new(b));
+        let sum = MinkowskiSum::new(ConvexPolytope::Vertices(vertices), Ellipsoid::new(b).unwrap()).unwrap();
         let u = DVector::from_column_slice(&u[..dim]);
         prop_assume!(u.norm() > 1e-3);
         check(&sum, &u)?;

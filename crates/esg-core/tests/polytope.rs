@@ -241,7 +241,7 @@ fn arm7_weak_xyz_vertex_enumeration() {
         let q = rng.vec(7, -2.0, 2.0);
         let a = analysis(&robot, &q, "xyz");
         let j = a.task_jacobian();
-        let p = Zonotope::from_box(&j, &limits).halfspaces().to_polytope().unwrap();
+        let p = Zonotope::from_box(&j, &limits).halfspaces().unwrap().to_polytope().unwrap();
         check_weak(&p, &j, &limits, 1e-8, &format!("arm7 zonotope facets → vertices q = {q:?}"));
     }
 }

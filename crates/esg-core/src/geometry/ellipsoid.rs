@@ -3,6 +3,14 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::{Subspace, RANK_TOLERANCE};
+use crate::error::Result;
+
+/// Singular values of the shape matrix at most this fraction of the largest are rounding noise (the
+/// exact value is zero: an exactly singular Jacobian). Larger ones, however small, are real and are
+/// kept: the radial value 1/‖B⁺v‖ is then exact to ~ε·σ_max/σ_min relative, the conditioning of the
+/// problem itself. (Cutting them at the rank tolerance instead made the radial value jump near
+/// singular configurations, off by up to 1e-4 against the cone program.)
+const NOISE_FLOOR: f64 = 1e-13;
 
 /// The ellipsoid E = { B z : ‖z‖ ≤ 1 } ⊂ R^D (possibly flat). The joint-space energy ellipsoid
 /// q̇ᵀ M q̇ ≤ 2V mapped by a Jacobian T is B = √(2V) T L⁻ᵀ with M = L Lᵀ (paper 000 eqs. (5), (6), (10)).
@@ -15,15 +23,18 @@ pub struct Ellipsoid {
 
 impl Ellipsoid {
     /// The ellipsoid B · unit ball.
-    pub fn new(shape: DMatrix<f64>) -> Self {
-        let span = Subspace::range_of(&shape);
-        Self { shape, span }
+    pub fn new(shape: DMatrix<f64>) -> Result<Self> {
+        let span = Subspace::range_of_relative(&shape, NOISE_FLOOR)?;
+        Ok(Self { shape, span })
     }
 
     /// The image under `task` of the joint-space energy ellipsoid { q̇ : q̇ᵀ M q̇ ≤ 2V }, given the
     /// lower Cholesky factor L of M: B = √(2V) (L⁻¹ Tᵀ)ᵀ.
-    pub fn from_energy(task: &DMatrix<f64>, cholesky_l: &DMatrix<f64>, energy: f64) -> Self {
-        let x = cholesky_l.solve_lower_triangular(&task.transpose()).expect("Cholesky factor is invertible");
+    pub fn from_energy(task: &DMatrix<f64>, cholesky_l: &DMatrix<f64>, energy: f64) -> Result<Self> {
+        let x = cholesky_l.solve_lower_triangular(&task.transpose()).ok_or_else(|| crate::error::Error::NonFiniteResult {
+            what: "L⁻¹ Jᵀ (the Cholesky factor of M has a zero pivot)".into(),
+            value: f64::NAN,
+        })?;
         Self::new(x.transpose() * (2.0 * energy).sqrt())
     }
 
@@ -32,7 +43,7 @@ impl Ellipsoid {
         self.shape.nrows()
     }
 
-    /// The subspace the ellipsoid spans.
+    /// The subspace the ellipsoid spans (singular values above the noise floor).
     pub fn span(&self) -> &Subspace {
         &self.span
     }
@@ -52,23 +63,5 @@ impl Ellipsoid {
         }
         let whitened: f64 = self.span.basis.column_iter().zip(&self.span.singular_values).map(|(c, s)| (c.dot(v) / s).powi(2)).sum();
         1.0 / whitened.sqrt()
-    }
-
-    /// Coordinates in which the ellipsoid is the unit ball of its span: x ↦ Σ⁻¹ Uᵀ x.
-    pub fn whiten(&self, x: &DVector<f64>) -> DVector<f64> {
-        let mut w = self.span.basis.tr_mul(x);
-        for (wi, s) in w.iter_mut().zip(&self.span.singular_values) {
-            *wi /= s;
-        }
-        w
-    }
-
-    /// The whitening map as a matrix (r×D).
-    pub fn whitening_matrix(&self) -> DMatrix<f64> {
-        let mut w = self.span.basis.transpose();
-        for (mut row, s) in w.row_iter_mut().zip(&self.span.singular_values) {
-            row /= *s;
-        }
-        w
     }
 }

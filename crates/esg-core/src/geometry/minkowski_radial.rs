@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector, Vector3};
 
 use super::support_minimization::LowDimensionalSum;
-use super::{gjk_distance, ConvexPolytope, Ellipsoid, RANK_TOLERANCE};
+use super::{gjk_distance, ConvexPolytope, Ellipsoid, Subspace, RANK_TOLERANCE};
 use crate::error::{Error, Result};
 
 const MAX_NEWTON_STEPS: usize = 100;
@@ -16,6 +16,9 @@ pub struct MinkowskiSum {
     ellipsoid: Ellipsoid,
     /// The polytope in whitened coordinates, where the ellipsoid is the unit ball.
     whitened: ConvexPolytope,
+    /// The span of the ellipsoid at the rank tolerance: the whitening divides by its singular values,
+    /// so noise-level ones (kept by the ellipsoid's own radial function) are cut here.
+    span: Subspace,
     /// The whitening map x ↦ Σ⁻¹ Uᵀ x (r×D).
     whitening: DMatrix<f64>,
     /// The exact support-function method, when r ≤ 3.
@@ -25,11 +28,15 @@ pub struct MinkowskiSum {
 impl MinkowskiSum {
     /// P ⊕ E. The ellipsoid must span the polytope, as the energy ellipsoid of a velocity set does
     /// (both are images of the same Jacobian, and M is positive definite).
-    pub fn new(polytope: ConvexPolytope, ellipsoid: Ellipsoid) -> Self {
-        let whitening = ellipsoid.whitening_matrix();
+    pub fn new(polytope: ConvexPolytope, ellipsoid: Ellipsoid) -> Result<Self> {
+        let span = Subspace::range_of(&ellipsoid.shape)?;
+        let mut whitening = span.basis.transpose();
+        for (mut row, s) in whitening.row_iter_mut().zip(&span.singular_values) {
+            row /= *s;
+        }
         let whitened = polytope.linear_image(&whitening);
         let low_dimensional = LowDimensionalSum::new(&whitened);
-        Self { polytope, ellipsoid, whitened, whitening, low_dimensional }
+        Ok(Self { polytope, ellipsoid, whitened, span, whitening, low_dimensional })
     }
 
     /// The polytope summand.
@@ -68,7 +75,7 @@ impl MinkowskiSum {
 
     fn radial_with(&self, v: &DVector<f64>, allow_support: bool) -> Result<f64> {
         let norm = v.norm();
-        let span = self.ellipsoid.span();
+        let span = &self.span;
         let across: f64 = span.complement.column_iter().map(|c| c.dot(v).powi(2)).sum();
         if span.rank() == 0 || across.sqrt() > RANK_TOLERANCE * norm {
             return Ok(0.0);

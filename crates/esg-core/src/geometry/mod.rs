@@ -11,6 +11,7 @@ mod polytope;
 mod socp_radial;
 mod subspace;
 mod support_minimization;
+pub mod tolerances;
 mod vertex_enumeration;
 mod zonotope;
 
@@ -24,5 +25,5 @@ pub use zonotope::Zonotope;
 
 pub(crate) use gjk_distance::gjk_distance;
 
-/// Relative tolerance below which a singular value counts as zero (rank decisions).
-pub const RANK_TOLERANCE: f64 = 1e-9;
+/// Relative tolerance below which a singular value counts as zero (rank decisions): [`tolerances::RANK`].
+pub const RANK_TOLERANCE: f64 = tolerances::RANK;

@@ -25,7 +25,7 @@ impl Halfspaces {
         let hull = if self.equalities.nrows() == 0 {
             DMatrix::identity(dim, dim)
         } else {
-            Subspace::null_space_of(&self.equalities)
+            Subspace::null_space_of(&self.equalities)?
         };
         let k = hull.ncols();
         let a = &self.normals * &hull;
@@ -73,7 +73,7 @@ impl Halfspaces {
                 continue;
             }
             let spread = DMatrix::from_columns(&on.iter().map(|v| *v - on[0]).collect::<Vec<_>>());
-            let affine_rank = if k <= 1 { 0 } else { Subspace::range_of(&spread).rank() };
+            let affine_rank = if k <= 1 { 0 } else { Subspace::range_of(&spread)?.rank() };
             if affine_rank + 1 >= k {
                 facets.push(i);
             }

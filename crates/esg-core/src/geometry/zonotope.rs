@@ -2,22 +2,34 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 
-use super::{Halfspaces, Subspace};
+use super::{tolerances, Halfspaces, Subspace};
+use crate::error::Result;
 
 /// The zonotope Z = { G a : |a_i| ≤ 1 } ⊂ R^D with generators the columns of G — the image of the joint
 /// velocity box |q̇_i| ≤ l_i under a Jacobian J, with G = J diag(l).
+///
+/// Every combinatorial decision about Z — its span, which generators a facet plane contains, whether
+/// r − 1 generators are independent — depends only on the *directions* of the generators, not on their
+/// lengths: scaling a generator moves facets but never creates or removes one. So these decisions are
+/// made on the unit directions ĝᵢ = gᵢ/|gᵢ|, where tolerances are absolute and meaningful whatever the
+/// spread of the joint limits (a 300 rad/s joint beside 2 rad/s ones used to push every facet of the
+/// others below a threshold relative to the longest generator). Lengths enter only the offsets.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Zonotope {
-    /// D×n generators.
+    /// D×n generators (no zero columns when built by [`Zonotope::from_box`]).
     pub generators: DMatrix<f64>,
 }
 
 impl Zonotope {
-    /// The image J·{ |q̇_i| ≤ l_i }.
+    /// The image J·{ |q̇_i| ≤ l_i }. A column of J shorter than `ZERO_COLUMN` times the longest is
+    /// rounding noise (a revolute joint whose axis passes through the TCP moves it by ~1e-16 m per
+    /// radian) and is left out: it adds nothing to Z, and its direction is meaningless.
     pub fn from_box(jacobian: &DMatrix<f64>, limits: &[f64]) -> Self {
-        let mut generators = jacobian.clone();
-        for (mut col, &l) in generators.column_iter_mut().zip(limits) {
-            col *= l;
+        let longest = jacobian.column_iter().map(|c| c.norm()).fold(0.0, f64::max);
+        let keep: Vec<usize> = (0..jacobian.ncols()).filter(|&i| jacobian.column(i).norm() > tolerances::ZERO_COLUMN * longest).collect();
+        let mut generators = jacobian.select_columns(&keep);
+        for (mut col, &i) in generators.column_iter_mut().zip(&keep) {
+            col *= limits[i];
         }
         Self { generators }
     }
@@ -38,65 +50,136 @@ impl Zonotope {
         &self.generators * signs
     }
 
+    /// The unit directions ĝᵢ (zero generators stay zero) and the lengths |gᵢ|.
+    pub fn unit_generators(&self) -> (DMatrix<f64>, Vec<f64>) {
+        let lengths: Vec<f64> = self.generators.column_iter().map(|g| g.norm()).collect();
+        let mut unit = self.generators.clone();
+        for (mut col, &len) in unit.column_iter_mut().zip(&lengths) {
+            if len > 0.0 {
+                col /= len;
+            }
+        }
+        (unit, lengths)
+    }
+
+    /// The number of (r − 1)-subsets of generators [`Zonotope::halfspaces`] tries, r the dimension of
+    /// the span: at most two facets each.
+    pub fn facet_candidates(&self) -> Result<f64> {
+        let (unit, _) = self.unit_generators();
+        let r = Subspace::range_of(&unit)?.rank();
+        Ok(binomial(self.generators.ncols(), r.saturating_sub(1)))
+    }
+
     /// The H-representation, facet by facet, in the affine hull of Z.
     ///
-    /// In its r-dimensional span (orthonormal basis U, reduced generators Ĝ = UᵀG), each facet normal of
-    /// a zonotope is orthogonal to r − 1 linearly independent generators. For every such subset S the
-    /// normal c is their generalized cross product (cofactors of the r×(r−1) matrix Ĝ_S) and the
-    /// offset is h(c) = Σᵢ |cᵀĝᵢ|; ±c are both facets. Lifted back: normal U c, and the complement of
-    /// U gives the equalities of a flat zonotope. No general convex-hull step is needed.
-    pub fn halfspaces(&self) -> Halfspaces {
+    /// In its r-dimensional span (orthonormal basis U of the span of the unit directions, reduced
+    /// directions ĝ = UᵀĜ), each facet normal of a zonotope is orthogonal to r − 1 linearly independent
+    /// generators. For every such subset S the normal c is their generalized cross product (cofactors
+    /// of the r×(r−1) matrix ĝ_S), kept when |c| — the volume spanned by the r − 1 unit directions —
+    /// exceeds `tolerances::INDEPENDENT_VOLUME`; the offset is h(c) = Σᵢ |cᵀgᵢ|; ±c are both facets.
+    /// Lifted back: normal U c, and the complement of U gives the equalities of a flat zonotope. No
+    /// general convex-hull step is needed.
+    ///
+    /// Accuracy: a normal computed from unit directions spanning volume v carries an angular error of
+    /// about ε/v (ε the rounding unit), so its offset is off by ~ε/v of the zonotope's size; a subset
+    /// left out because v ≤ 1e-8 is a facet within ~1e-8 of the others (its generators are nearly
+    /// dependent, and the facets through its neighbours bound Z to that accuracy). Either way the
+    /// relative error of a radial value is below ~1e-8.
+    pub fn halfspaces(&self) -> Result<Halfspaces> {
         let dim = self.dim();
-        let span = Subspace::range_of(&self.generators);
+        let (unit, lengths) = self.unit_generators();
+        let span = Subspace::range_of(&unit)?;
         let r = span.rank();
-        let reduced = span.basis.transpose() * &self.generators;
+        // A full-dimensional zonotope keeps its own coordinates: a rotation into an SVD basis would add
+        // rounding of ε|g| to every generator and spoil the exact cross products below.
+        let (basis, complement) = if r == dim { (DMatrix::identity(dim, dim), DMatrix::zeros(dim, 0)) } else { (span.basis, span.complement) };
+        let reduced = basis.transpose() * &self.generators;
         let n = reduced.ncols();
         let mut normals: Vec<DVector<f64>> = Vec::new();
-        let mut push_unique = |c: DVector<f64>| {
-            if !normals.iter().any(|m| (m[0] - c[0]).abs() < 1e-10 && distance_squared(m, &c) < 1e-20) {
-                normals.push(c);
-            }
-        };
         if r == 1 {
-            push_unique(DVector::from_element(1, 1.0));
-            push_unique(DVector::from_element(1, -1.0));
+            normals.push(DVector::from_element(1, 1.0));
+            normals.push(DVector::from_element(1, -1.0));
         } else if r >= 2 {
-            let scale = reduced.column_iter().map(|g| g.norm()).fold(0.0, f64::max);
             for subset in combinations(n, r - 1) {
-                // Task spaces have r ≤ 3: closed forms (the same cofactors) without allocating minors.
-                let c = match (r, subset.as_slice()) {
-                    (2, &[i]) => DVector::from_column_slice(&[-reduced[(1, i)], reduced[(0, i)]]),
-                    (3, &[i, j]) => {
-                        let (u, v) = (reduced.fixed_view::<3, 1>(0, i), reduced.fixed_view::<3, 1>(0, j));
-                        DVector::from_column_slice(u.cross(&v).as_slice())
+                // Task spaces have r ≤ 3: closed forms without cancellation; above, cofactors of the
+                // unit directions.
+                let (c, volume) = match (r, subset.as_slice()) {
+                    (2, &[i]) => {
+                        let c = DVector::from_column_slice(&[-reduced[(1, i)], reduced[(0, i)]]);
+                        let volume = c.norm() / lengths[i];
+                        (c, volume.min(1.0).max(if volume > 0.0 { 1.0 } else { 0.0 }))
                     }
-                    _ => generalized_cross(&reduced.select_columns(&subset)),
+                    (3, &[i, j]) => {
+                        let c = accurate_cross(&reduced.fixed_view::<3, 1>(0, i).into_owned(), &reduced.fixed_view::<3, 1>(0, j).into_owned());
+                        let volume = c.norm() / (lengths[i] * lengths[j]);
+                        (DVector::from_column_slice(c.as_slice()), volume)
+                    }
+                    _ => {
+                        let c = generalized_cross(&(basis.transpose() * unit.select_columns(&subset)));
+                        let volume = c.norm();
+                        (c, volume)
+                    }
                 };
-                let norm = c.norm();
-                if norm > super::RANK_TOLERANCE * scale.powi(r as i32 - 1) {
-                    let c = c / norm;
-                    push_unique(-&c);
-                    push_unique(c);
+                let threshold = if r <= 3 { tolerances::INDEPENDENT_VOLUME_EXACT } else { tolerances::INDEPENDENT_VOLUME };
+                if volume > threshold {
+                    let c = &c / c.norm();
+                    normals.push(-&c);
+                    normals.push(c);
                 }
             }
         }
-        let offsets: Vec<f64> =
-            normals.iter().map(|c| reduced.column_iter().map(|g| g.dot(c).abs()).sum()).collect();
+        let normals = distinct_unit_vectors(normals);
+        let offsets: Vec<f64> = normals.iter().map(|c| reduced.column_iter().map(|g| g.dot(c).abs()).sum()).collect();
         // Lifted back, one normal per row: (U [c₁ … c_m])ᵀ.
-        let lifted = if normals.is_empty() { DMatrix::zeros(0, dim) } else { (&span.basis * DMatrix::from_columns(&normals)).transpose() };
-        Halfspaces {
-            normals: lifted,
-            offsets: DVector::from_vec(offsets),
-            equalities: span.complement.transpose(),
+        let lifted = if normals.is_empty() { DMatrix::zeros(0, dim) } else { (&basis * DMatrix::from_columns(&normals)).transpose() };
+        Ok(Halfspaces { normals: lifted, offsets: DVector::from_vec(offsets), equalities: complement.transpose() })
+    }
+}
+
+/// a × b with each component a₁b₂ − a₂b₁ computed by Kahan's fused-multiply-add algorithm: error
+/// below 2 ulp of the component itself, so the normal of two nearly parallel generators is as
+/// accurate as that of two orthogonal ones (the naive products lose every digit they share).
+fn accurate_cross(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
+    let det2 = |p: f64, q: f64, r: f64, s: f64| {
+        // p q − r s
+        let w = r * s;
+        let e = (-r).mul_add(s, w);
+        p.mul_add(q, -w) + e
+    };
+    Vector3::new(det2(a.y, b.z, a.z, b.y), det2(a.z, b.x, a.x, b.z), det2(a.x, b.y, a.y, b.x))
+}
+
+/// The unit vectors of `vectors` without repeats (two count as one within `tolerances::SAME_NORMAL`),
+/// in O(m log m): sorted by their projection on a fixed generic direction p, repeats are neighbours
+/// in that order (|pᵀ(a − b)| ≤ |a − b|), so each vector is compared only with the ones whose
+/// projections lie within the tolerance.
+pub(crate) fn distinct_unit_vectors(vectors: Vec<DVector<f64>>) -> Vec<DVector<f64>> {
+    let Some(first) = vectors.first() else { return vectors };
+    // A fixed direction with irrational-looking, distinct components: ties in it are only repeats.
+    let p = DVector::from_fn(first.len(), |i, _| ((i as f64 + 1.0) * 0.754_877_666_246_692_7).fract() + 0.1);
+    let p = &p / p.norm();
+    let mut order: Vec<(f64, usize)> = vectors.iter().enumerate().map(|(i, v)| (p.dot(v), i)).collect();
+    order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    let tol = tolerances::SAME_NORMAL;
+    let mut kept: Vec<(f64, usize)> = Vec::with_capacity(order.len());
+    for (key, i) in order {
+        let repeat = kept.iter().rev().take_while(|(k, _)| key - k <= tol).any(|&(_, j)| distance_squared(&vectors[j], &vectors[i]) <= tol * tol);
+        if !repeat {
+            kept.push((key, i));
         }
     }
+    // The first of each group of repeats, in the original order.
+    let mut first_of_group: Vec<usize> = kept.into_iter().map(|(_, i)| i).collect();
+    first_of_group.sort_unstable();
+    let mut vectors: Vec<Option<DVector<f64>>> = vectors.into_iter().map(Some).collect();
+    first_of_group.into_iter().map(|i| vectors[i].take().expect("each index once")).collect()
 }
 
 impl Zonotope {
     /// The vertices of Z, one per column: each is a box-corner image Σᵢ sᵢ gᵢ, sᵢ = ±1.
     ///
     /// Every vertex lies on a facet, and the facet with unit normal c is the translate
-    /// Σ_{i∉S} sign(cᵀgᵢ) gᵢ + Z_S, with S = { i : |cᵀgᵢ| ≤ `RANK_TOLERANCE`·max|gᵢ| } the generators
+    /// Σ_{i∉S} sign(cᵀgᵢ) gᵢ + Z_S, with S = { i : |cᵀĝᵢ| ≤ `tolerances::IN_FACET_PLANE` } the generators
     /// in the facet plane and Z_S their zonotope, one dimension lower. In general position S is the
     /// r − 1 independent generators c was built from, the facet a parallelotope, and its 2^(r−1)
     /// corners are vertices; otherwise (coplanar generators) the vertices of Z_S follow by the same
@@ -106,18 +189,19 @@ impl Zonotope {
     /// cᵀv ≤ Σᵢ|cᵀgᵢ| to rounding), with no vertex enumeration over C(m, r) subsets of facets. Points
     /// closer than 1e-8 of the largest vertex norm are merged (they come from generators that are
     /// coplanar to ~1e-9 only, and are not numerically distinct vertices).
-    pub fn vertices(&self) -> DMatrix<f64> {
-        self.vertices_with_facets(&self.halfspaces())
+    pub fn vertices(&self) -> Result<DMatrix<f64>> {
+        self.vertices_with_facets(&self.halfspaces()?)
     }
 
     /// [`Zonotope::vertices`] with the facets already computed (`facets` must be `self.halfspaces()`).
-    pub(crate) fn vertices_with_facets(&self, facets: &Halfspaces) -> DMatrix<f64> {
+    pub(crate) fn vertices_with_facets(&self, facets: &Halfspaces) -> Result<DMatrix<f64>> {
         let (dim, n) = self.generators.shape();
-        let scale = self.generators.column_iter().map(|g| g.norm()).fold(0.0, f64::max);
-        let tol = super::RANK_TOLERANCE * scale;
+        // Signs depend on directions only: the recursion runs on the unit directions, the corner
+        // images use the true generators.
+        let (unit, _) = self.unit_generators();
         let mut signs = SignVectors::default();
         let all: Vec<usize> = (0..n).collect();
-        collect_vertex_signs(&self.generators, &all, &mut vec![1; n], tol, dim, Some(facets), &mut signs);
+        collect_vertex_signs(&unit, &all, &mut vec![1; n], tolerances::IN_FACET_PLANE, dim, Some(facets), &mut signs)?;
         let points = signs.distinct_points(&self.generators);
         let radius = 1e-8 * points.iter().map(|p| p.norm()).fold(0.0, f64::max);
         let mut vertices: Vec<DVector<f64>> = Vec::new();
@@ -126,11 +210,7 @@ impl Zonotope {
                 vertices.push(p);
             }
         }
-        if vertices.is_empty() {
-            DMatrix::zeros(dim, 0)
-        } else {
-            DMatrix::from_columns(&vertices)
-        }
+        Ok(if vertices.is_empty() { DMatrix::zeros(dim, 0) } else { DMatrix::from_columns(&vertices) })
     }
 }
 
@@ -183,7 +263,7 @@ fn collect_vertex_signs(
     budget: usize,
     facets: Option<&Halfspaces>,
     out: &mut SignVectors,
-) {
+) -> Result<()> {
     // Generators of negligible length count as zero: any sign.
     let live: Vec<usize> = (0..idx.len()).filter(|&k| g.column(k).norm() > tol).collect();
     for k in (0..idx.len()).filter(|k| !live.contains(k)) {
@@ -194,7 +274,7 @@ fn collect_vertex_signs(
             signs[idx[k]] = 1;
         }
         out.push(signs);
-        return;
+        return Ok(());
     }
     let g = g.select_columns(&live);
     let idx: Vec<usize> = live.iter().map(|&k| idx[k]).collect();
@@ -203,14 +283,14 @@ fn collect_vertex_signs(
         // Negligible generators change no facet (halfspaces() drops their cross products too).
         Some(h) => h,
         _ => {
-            computed = Zonotope { generators: g.clone() }.halfspaces();
+            computed = Zonotope { generators: g.clone() }.halfspaces()?;
             &computed
         }
     };
     let rank = halfspaces.dim() - halfspaces.equalities.nrows();
     if halfspaces.normals.nrows() == 0 {
         out.push(signs);
-        return;
+        return Ok(());
     }
     for c in halfspaces.normals.row_iter() {
         let mut inside = Vec::new();
@@ -236,9 +316,10 @@ fn collect_vertex_signs(
             let face = g.select_columns(&inside);
             let projected = &face - c.transpose() * (c * &face);
             let face_idx: Vec<usize> = inside.iter().map(|&k| idx[k]).collect();
-            collect_vertex_signs(&projected, &face_idx, signs, tol, budget.min(rank) - 1, None, out);
+            collect_vertex_signs(&projected, &face_idx, signs, tol, budget.min(rank) - 1, None, out)?;
         }
     }
+    Ok(())
 }
 
 /// The vertex sign vectors of a 2-D face (a zonogon) of a 3-D zonotope: the generators `inside`

@@ -3,6 +3,7 @@
 use nalgebra::Vector3;
 
 use super::{Joint, Pose, RigidInertia};
+use crate::supported_range;
 use crate::error::{ensure_finite, ensure_len, Error, Result};
 
 /// Which part of a URDF tree becomes the chain.
@@ -131,13 +132,22 @@ impl Robot {
                 .collect::<Result<Vec<_>>>()?,
         };
         ensure_positive("motor velocity limit", &limits)?;
+        for (joint, &limit) in self.joints.iter().zip(&limits) {
+            supported_range::MOTOR_VELOCITY.check(&format!("motor velocity limit of joint '{}'", joint.name), &[limit])?;
+        }
         Ok(limits)
     }
 
-    /// Checks a joint position vector: n finite values.
+    /// Checks a joint position vector: n finite values, angles and prismatic positions within
+    /// [`supported_range::ANGLE`] and [`supported_range::LENGTH`].
     pub fn check_configuration(&self, q: &[f64]) -> Result<()> {
         ensure_len("joint positions q", q, self.dof())?;
-        ensure_finite("joint position", q)
+        ensure_finite("joint position", q)?;
+        for (joint, &value) in self.joints.iter().zip(q) {
+            let range = if joint.kind.is_rotational() { supported_range::ANGLE } else { supported_range::LENGTH };
+            range.check(&format!("position of joint '{}'", joint.name), &[value])?;
+        }
+        Ok(())
     }
 }
 

@@ -7,6 +7,7 @@ use nalgebra::{Matrix3, Unit, Vector3};
 
 use super::{Body, ChainOptions, Joint, JointKind, Pose, RigidInertia, Robot};
 use crate::error::{ensure_finite, Error, Result};
+use crate::supported_range;
 
 impl Robot {
     /// Loads the chain from a URDF file. Meshes are never opened: `package://` paths do not matter.
@@ -40,6 +41,17 @@ struct Tree<'a> {
 impl<'a> Tree<'a> {
     fn new(urdf: &'a urdf_rs::Robot) -> Result<Self> {
         let tree_err = |reason: String| Error::UrdfTree { reason };
+        // Names reach every message esg prints; a control character (a newline in a name) would
+        // break the one-line errors and the table layout. ROS names never contain one.
+        let names = std::iter::once(("robot", &urdf.name))
+            .chain(urdf.links.iter().map(|l| ("link", &l.name)))
+            .chain(urdf.joints.iter().map(|j| ("joint", &j.name)))
+            .chain(urdf.joints.iter().flat_map(|j| [("link", &j.parent.link), ("link", &j.child.link)]));
+        for (kind, name) in names {
+            if name.chars().any(char::is_control) {
+                return Err(tree_err(format!("{kind} name \"{}\" contains a control character", name.escape_debug())));
+            }
+        }
         let mut links = HashMap::new();
         for link in &urdf.links {
             if links.insert(link.name.as_str(), link).is_some() {
@@ -135,6 +147,7 @@ fn joint_kind(joint: &urdf_rs::Joint) -> Option<JointKind> {
 fn origin_pose(joint: &urdf_rs::Joint) -> Result<Pose> {
     let (xyz, rpy) = (joint.origin.xyz.0, joint.origin.rpy.0);
     ensure_finite(&format!("origin of joint '{}'", joint.name), &[xyz, rpy].concat())?;
+    supported_range::LENGTH.check(&format!("origin of joint '{}'", joint.name), &xyz)?;
     Ok(Pose::from_xyz_rpy(xyz, rpy))
 }
 
@@ -151,6 +164,9 @@ fn link_inertia(link: &urdf_rs::Link) -> Result<RigidInertia> {
     if mass < 0.0 {
         return Err(bad(format!("negative mass {mass} kg")));
     }
+    supported_range::MASS.check(&format!("mass of link '{}'", link.name), &[mass])?;
+    supported_range::INERTIA.check(&format!("inertia of link '{}'", link.name), &values[1..])?;
+    supported_range::LENGTH.check(&format!("inertial origin of link '{}'", link.name), &inertial.origin.xyz.0)?;
     let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
     let eigen = tensor.symmetric_eigenvalues();
     let scale = tensor.trace().abs().max(f64::MIN_POSITIVE);
@@ -271,6 +287,7 @@ fn build(urdf: &urdf_rs::Robot, options: &ChainOptions) -> Result<Robot> {
 
     let tcp_offset = options.tcp_offset.unwrap_or([0.0; 3]);
     ensure_finite("TCP offset", &tcp_offset)?;
+    supported_range::LENGTH.check("TCP offset", &tcp_offset)?;
     Ok(Robot {
         name: urdf.name.clone(),
         base_link: base.into(),

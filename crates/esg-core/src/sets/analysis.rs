@@ -6,6 +6,7 @@ use super::{Hypothesis, Sense, TaskAxes, VelocitySet};
 use crate::elastic::ElasticJoints;
 use crate::error::{Error, Result};
 use crate::robot::Robot;
+use crate::supported_range;
 
 /// The robot at configuration q with its motor limits and springs: J(q), M(q) and its Cholesky factor,
 /// computed once and shared by every velocity set.
@@ -113,7 +114,13 @@ impl<'r> VelocityAnalysis<'r> {
                         if energy[i] == 0.0 {
                             Ok(self.motor_limits[i])
                         } else if inertia > 0.0 {
-                            Ok(self.motor_limits[i] + (2.0 * energy[i] / inertia).sqrt())
+                            let limit = self.motor_limits[i] + (2.0 * energy[i] / inertia).sqrt();
+                            let what = format!(
+                                "{hypothesis} joint speed bound θ̇max + √(2U/m) of joint '{}' (m = {inertia:e})",
+                                self.robot.joints()[i].name
+                            );
+                            supported_range::JOINT_SPEED.check(&what, &[limit])?;
+                            Ok(limit)
                         } else {
                             Err(Error::OutOfRange {
                                 what: format!("inertia of the link moved by joint '{}' about its axis", self.robot.joints()[i].name),

@@ -17,7 +17,16 @@ enum Shape {
     Ellipsoid(Ellipsoid),
     /// Box ⊕ ellipsoid (H2c; strong sense in the combined space; H2c-simple in task coordinates).
     Sum(MinkowskiSum),
+    /// A polytope whose facets are too many to enumerate (more than [`MAX_FACET_SUBSETS`] subsets of
+    /// generators: strong sets of long chains), or H2c-simple when the vertices of its strong slice
+    /// are: the radial value is the optimum of the linear (or cone) program of the exact method.
+    Program,
 }
+
+/// The most (r − 1)-subsets of generators whose facets are enumerated (r = d + 3 in the strong
+/// sense): C(22, 5) = 26 334 is over, C(20, 5) = 15 504 under. Above, radial values come from the
+/// linear program max { s : T a = s v, |a| ≤ l } (Clarabel), which needs no facets.
+pub const MAX_FACET_SUBSETS: f64 = 20_000.0;
 
 /// The set of achievable Cartesian TCP velocities under one hypothesis and sense at one configuration,
 /// with its joint-space description kept for the exact cone program.
@@ -55,47 +64,71 @@ impl VelocitySet {
         let mut ellipsoid = None;
         let mut angular_null = None;
         let mut pad_angular = false;
+        // The H-representation of a box image: the facets of the zonotope, sliced at ω = 0 in the
+        // strong sense; `None` when there are too many facets to enumerate.
+        let box_halfspaces = |map: &DMatrix<f64>, limits: &[f64]| -> Result<Option<Halfspaces>> {
+            let zonotope = Zonotope::from_box(map, limits);
+            if zonotope.facet_candidates()? > MAX_FACET_SUBSETS {
+                return Ok(None);
+            }
+            let halfspaces = zonotope.halfspaces()?;
+            Ok(Some(if strong { halfspaces.slice_leading(d)? } else { halfspaces }))
+        };
         let shape = match hypothesis {
             Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b => {
                 let limits = analysis.box_limits(hypothesis)?;
-                let halfspaces = Zonotope::from_box(&task_map, &limits).halfspaces();
+                let shape = box_halfspaces(&task_map, &limits)?.map_or(Shape::Program, Shape::Polytope);
                 box_limits = Some(limits);
-                Shape::Polytope(if strong { halfspaces.slice_leading(d) } else { halfspaces })
+                shape
             }
             Hypothesis::H1a | Hypothesis::H1b => {
                 let energy = analysis.ellipsoid_energy(hypothesis)?;
                 ellipsoid = Some((l_chol.clone(), energy));
                 pad_angular = strong;
-                Shape::Ellipsoid(Ellipsoid::from_energy(&task_map, &l_chol, energy))
+                Shape::Ellipsoid(Ellipsoid::from_energy(&task_map, &l_chol, energy)?)
             }
             Hypothesis::H2c => {
                 let limits = analysis.box_limits(hypothesis)?;
                 let energy = analysis.ellipsoid_energy(hypothesis)?;
-                let zonotope = Zonotope::from_box(&task_map, &limits);
+                let shape = if energy > 0.0 {
+                    pad_angular = strong;
+                    let zonotope = Zonotope::from_box(&task_map, &limits);
+                    Shape::Sum(MinkowskiSum::new(ConvexPolytope::Zonotope(zonotope), Ellipsoid::from_energy(&task_map, &l_chol, energy)?)?)
+                } else {
+                    box_halfspaces(&task_map, &limits)?.map_or(Shape::Program, Shape::Polytope)
+                };
                 box_limits = Some(limits);
                 ellipsoid = Some((l_chol.clone(), energy));
-                if energy > 0.0 {
-                    pad_angular = strong;
-                    Shape::Sum(MinkowskiSum::new(ConvexPolytope::Zonotope(zonotope), Ellipsoid::from_energy(&task_map, &l_chol, energy)))
-                } else {
-                    let halfspaces = zonotope.halfspaces();
-                    Shape::Polytope(if strong { halfspaces.slice_leading(d) } else { halfspaces })
-                }
+                shape
             }
             Hypothesis::H2cSimple => {
                 let limits = analysis.box_limits(hypothesis)?;
                 let energy = analysis.ellipsoid_energy(hypothesis)?;
                 let j_omega = analysis.angular_jacobian();
-                let strong_box = Zonotope::from_box(&analysis.combined_jacobian(), &limits).halfspaces().slice_leading(d);
+                let strong_box = {
+                    let zonotope = Zonotope::from_box(&analysis.combined_jacobian(), &limits);
+                    if zonotope.facet_candidates()? > MAX_FACET_SUBSETS {
+                        None
+                    } else {
+                        Some(zonotope.halfspaces()?.slice_leading(d)?)
+                    }
+                };
+                let shape = match strong_box {
+                    Some(strong_box) if energy > 0.0 => match strong_box.to_polytope() {
+                        Ok(polytope) => Shape::Sum(MinkowskiSum::new(
+                            ConvexPolytope::Vertices(polytope.vertices),
+                            strong_ellipsoid(analysis, &j_omega, energy)?,
+                        )?),
+                        Err(Error::TooLarge { .. }) => Shape::Program,
+                        Err(other) => return Err(other),
+                    },
+                    Some(strong_box) => Shape::Polytope(strong_box),
+                    None => Shape::Program,
+                };
                 box_limits = Some(limits);
                 ellipsoid = Some((l_chol.clone(), energy));
-                angular_null = Some(j_omega.clone());
-                if energy > 0.0 {
-                    let vertices = strong_box.to_polytope()?.vertices;
-                    Shape::Sum(MinkowskiSum::new(ConvexPolytope::Vertices(vertices), strong_ellipsoid(analysis, &j_omega, energy)?))
-                } else {
-                    Shape::Polytope(strong_box)
-                }
+                angular_null = Some(j_omega);
+                shape
             }
         };
         Ok(Self { hypothesis, sense, task_dim: d, shape, pad_angular, task_map, box_limits, ellipsoid, angular_null, polytope: OnceLock::new() })
@@ -124,11 +157,24 @@ impl VelocitySet {
     }
 
     /// [`VelocitySet::radial_speed`] along a direction already checked and normalized.
+    ///
+    /// A radial value of a bounded set is finite and non-negative: anything else is reported as
+    /// [`Error::NonFiniteResult`], never returned.
     pub(crate) fn radial_speed_unit(&self, u: &DVector<f64>, method: Method) -> Result<f64> {
-        match method {
-            Method::Geometric => self.radial_geometric(u),
-            Method::Exact => self.radial_exact(u),
+        let speed = match method {
+            Method::Geometric => self.radial_geometric(u)?,
+            Method::Exact => self.radial_exact(u)?,
+        };
+        if speed.is_finite() && speed >= 0.0 {
+            Ok(speed)
+        } else {
+            Err(Error::NonFiniteResult { what: format!("the {} {} radial speed ({method} method)", self.sense, self.hypothesis), value: speed })
         }
+    }
+
+    /// Whether the geometric method of this set solves the linear/cone program (see `Shape::Program`).
+    pub fn uses_program(&self) -> bool {
+        matches!(self.shape, Shape::Program)
     }
 
     fn radial_geometric(&self, u: &DVector<f64>) -> Result<f64> {
@@ -143,6 +189,7 @@ impl VelocitySet {
             Shape::Polytope(h) => Ok(h.radial(v)),
             Shape::Ellipsoid(e) => Ok(e.radial(v)),
             Shape::Sum(s) => s.radial(v),
+            Shape::Program => self.radial_exact(u),
         }
     }
 
@@ -187,10 +234,21 @@ impl VelocitySet {
             // A weak box set is a zonotope: its vertices come from the facets directly
             // (`Zonotope::vertices`), and every zonotope facet is irredundant.
             (Shape::Polytope(h), Some(limits)) if self.sense == Sense::Weak => {
-                let vertices = Zonotope::from_box(&self.task_map, limits).vertices_with_facets(h);
+                let vertices = Zonotope::from_box(&self.task_map, limits).vertices_with_facets(h)?;
                 Polytope { vertices, halfspaces: h.clone() }
             }
             (Shape::Polytope(h), _) => h.to_polytope()?,
+            // A box set (no spring ellipsoid, or one of zero energy) too large to enumerate.
+            (Shape::Program, Some(_)) if self.ellipsoid.as_ref().is_none_or(|(_, energy)| *energy == 0.0) => {
+                return Err(Error::TooLarge {
+                    what: format!("the facet enumeration of the {} {} polytope", self.sense, self.hypothesis),
+                    detail: format!(
+                        "more than {MAX_FACET_SUBSETS} subsets of {} generators in {} dimensions (its radial speeds come from the linear program)",
+                        self.task_map.ncols(),
+                        self.task_map.nrows()
+                    ),
+                })
+            }
             _ => return Ok(None),
         };
         Ok(Some(self.polytope.get_or_init(|| computed).clone()))
@@ -209,10 +267,14 @@ impl VelocitySet {
 
     pub(crate) fn unit_direction(&self, direction: &[f64]) -> Result<DVector<f64>> {
         let mut d = self.checked_direction(direction)?;
-        let norm = d.norm();
-        if norm == 0.0 {
+        // Scaled by the largest component first, so that neither 1e308 nor 1e-320 components overflow
+        // or underflow the norm.
+        let largest = d.amax();
+        if largest == 0.0 {
             return Err(Error::ZeroDirection { direction: direction.to_vec() });
         }
+        d.unscale_mut(largest);
+        let norm = d.norm();
         d.unscale_mut(norm);
         Ok(d)
     }
@@ -227,15 +289,15 @@ fn pad(u: &DVector<f64>, zeros: usize) -> DVector<f64> {
 /// The strong spring ellipsoid { J_v b : bᵀ M b ≤ 2U, J_ω b = 0 } (paper 000 eq. (7)): with N an
 /// orthonormal basis of null(J_ω), b = N y and yᵀ (Nᵀ M N) y ≤ 2U.
 fn strong_ellipsoid(analysis: &VelocityAnalysis<'_>, j_omega: &DMatrix<f64>, energy: f64) -> Result<Ellipsoid> {
-    let null = Subspace::null_space_of(j_omega);
+    let null = Subspace::null_space_of(j_omega)?;
     let d = analysis.axes().dim();
     if null.ncols() == 0 {
-        return Ok(Ellipsoid::new(DMatrix::zeros(d, 0)));
+        return Ellipsoid::new(DMatrix::zeros(d, 0));
     }
     let reduced_mass = null.transpose() * analysis.mass_matrix() * &null;
     let l = reduced_mass
         .cholesky()
         .ok_or_else(|| Error::SingularMassMatrix { joint: analysis.robot().joints()[0].name.clone() })?
         .l();
-    Ok(Ellipsoid::from_energy(&(analysis.task_jacobian() * null), &l, energy))
+    Ellipsoid::from_energy(&(analysis.task_jacobian() * null), &l, energy)
 }
