@@ -1,0 +1,110 @@
+//! Every velocity set under uneven and extreme magnitudes (issue 6): random spatial robots of 2–12
+//! joints (revolute, continuous and prismatic, random axes, origins and inertias) with motor limits
+//! spread log-uniformly over 1e-3…1e3 and spring energies over 1e-6…1e3 (some exactly zero).
+//!
+//! For every set and sense along a random direction and its opposite:
+//! - the geometric value is finite, non-negative and symmetric (ρ(u) = ρ(−u) to 1e-9 relative);
+//! - it equals the exact cone program (Clarabel) wherever that solves, to 1e-6 relative, with an
+//!   absolute floor of 1e-9 of the set's size (plus 1e-15 m/s for sets that are a point) (the interior point method's feasibility tolerance is
+//!   relative to the data; values far below the size of the set are only that accurate). The size is
+//!   the largest geometric radial value of the set over the coordinate directions and u;
+//! - the orderings of DESIGN §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
+//!   (as a ≤ b + 1e-9 · max(a, sizes)).
+//!
+//! `ESG_PROPTEST_CASES` sets the number of cases (default 64).
+
+mod common;
+
+use std::collections::HashMap;
+
+use common::*;
+use esg_core::{ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
+
+fn ok<T>(r: esg_core::Result<T>) -> Result<T, TestCaseError> {
+    r.map_err(|e| TestCaseError::fail(format!("esg error: {e}")))
+}
+
+fn cases() -> u32 {
+    std::env::var("ESG_PROPTEST_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(64)
+}
+
+/// A random spatial chain of 2–12 joints with limits 10^U(−3, 3), energies 10^U(−6, 3) or 0, and a
+/// configuration in [−π, π]ⁿ (prismatic positions in [−0.5, 0.5] m).
+fn arb_uneven_robot() -> impl Strategy<Value = (RandomRobot, Vec<f64>)> {
+    prop::collection::vec(arb_joint(false, true), 2..=12).prop_flat_map(|joints| {
+        let n = joints.len();
+        (
+            Just(joints),
+            prop::array::uniform3(-0.3..0.3f64),
+            prop::collection::vec(-3.0..3.0f64, n),
+            prop::collection::vec(prop_oneof![1 => Just(f64::NEG_INFINITY), 5 => -6.0..3.0f64], n),
+            prop::collection::vec(-std::f64::consts::PI..std::f64::consts::PI, n),
+        )
+            .prop_map(|(joints, tcp, log_limits, log_energies, q)| {
+                let q = q.iter().zip(&joints).map(|(&q, j)| if j.kind == "prismatic" { q / 6.0 } else { q }).collect();
+                let energies = log_energies.iter().map(|e| if e.is_finite() { 10f64.powf(*e) } else { 0.0 }).collect();
+                let limits = log_limits.iter().map(|l| 10f64.powf(*l)).collect();
+                (RandomRobot { chain: ChainSpec { joints, tcp_xyz: tcp }, energies, q, planar: false }, limits)
+            })
+    })
+}
+
+fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str, u: &[f64]) -> Result<(), TestCaseError> {
+    let springs = ok(ElasticJoints::from_energy(robot, energies))?;
+    let analysis = match VelocityAnalysis::new(robot, q, Some(limits), Some(springs), ok(axes.parse::<TaskAxes>())?) {
+        Ok(a) => a,
+        // A random chain may have a joint that moves no inertia at q (e.g. a prismatic joint along a
+        // massless link): that is an error to report, not a set to test.
+        Err(esg_core::Error::SingularMassMatrix { .. }) => return Ok(()),
+        Err(e) => return Err(TestCaseError::fail(format!("esg error: {e}"))),
+    };
+    let dim = axes.len();
+    let mut rho: HashMap<(Sense, Hypothesis), (f64, f64)> = HashMap::new();
+    for sense in Sense::ALL {
+        for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
+            let set = ok(analysis.velocity_set(h, sense))?;
+            let coordinate_size = (0..dim)
+                .map(|i| ok(set.radial_speed(&unit_vector(dim, i), Method::Geometric)))
+                .collect::<Result<Vec<_>, _>>()?
+                .into_iter()
+                .fold(0.0, f64::max);
+            let r = ok(set.radial_speed(u, Method::Geometric))?;
+            let r_neg = ok(set.radial_speed(&neg(u), Method::Geometric))?;
+            let size = coordinate_size.max(r);
+            prop_assert!(r.is_finite() && r >= 0.0, "{sense} {h}: ρ(u) = {r}");
+            prop_assert!(close(r, r_neg, 1e-9, 1e-12 * size), "{sense} {h}: ρ(u) = {r} ≠ ρ(−u) = {r_neg}");
+            if let Ok(e) = set.radial_speed(u, Method::Exact) {
+                prop_assert!(close(r, e, 1e-6, 1e-9 * size + 1e-15), "{sense} {h} u = {u:?}: geometric {r} vs exact {e} (size {size})");
+            }
+            rho.insert((sense, h), (r, size));
+        }
+    }
+    let le = |a: (f64, f64), b: (f64, f64)| a.0 <= b.0 + 1e-9 * a.0.max(a.1).max(b.1);
+    let get = |s: Sense, h: Hypothesis| rho[&(s, h)];
+    use Hypothesis::*;
+    for h in [Tmp, H1a, H1b, H2a, H2b, H2c] {
+        prop_assert!(le(get(Sense::Strong, h), get(Sense::Weak, h)), "{h}: strong {:?} > weak {:?}", get(Sense::Strong, h), get(Sense::Weak, h));
+    }
+    for s in Sense::ALL {
+        prop_assert!(le(get(s, Tmp), get(s, H2b)), "{s}: tmp {:?} > h2b {:?}", get(s, Tmp), get(s, H2b));
+        prop_assert!(le(get(s, H2b), get(s, H2a)), "{s}: h2b {:?} > h2a {:?}", get(s, H2b), get(s, H2a));
+        prop_assert!(le(get(s, Tmp), get(s, H2c)), "{s}: tmp {:?} > h2c {:?}", get(s, Tmp), get(s, H2c));
+    }
+    prop_assert!(le(get(Sense::Strong, H2cSimple), get(Sense::Strong, H2c)), "h2c-simple {:?} > h2c {:?}", get(Sense::Strong, H2cSimple), get(Sense::Strong, H2c));
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: cases(), ..ProptestConfig::default() })]
+
+    /// Random 2–12 joint spatial robots with limits over 1e-3…1e3 and energies over 1e-6…1e3.
+    #[test]
+    fn uneven_limits_and_energies(
+        ((r, limits), axes, u) in (arb_uneven_robot(), prop_oneof![Just("xyz"), Just("xy"), Just("yz")])
+            .prop_flat_map(|(r, axes)| (Just(r), Just(axes), arb_direction(axes.len())))
+    ) {
+        check(&r.chain.robot(), &r.q, &limits, &r.energies, axes, &u)?;
+    }
+}
