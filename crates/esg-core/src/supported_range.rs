@@ -51,7 +51,7 @@ impl SupportedRange {
     pub fn check(&self, what: &str, values: &[f64]) -> Result<()> {
         match values.iter().find(|v| !self.contains(**v)) {
             None => Ok(()),
-            Some(&value) if !value.is_finite() => Err(Error::NotFinite { what: what.to_owned(), value }),
+            Some(&value) if value.is_nan() => Err(Error::NotFinite { what: what.to_owned(), value }),
             Some(&value) => Err(Error::UnsupportedMagnitude {
                 what: what.to_owned(),
                 value,
@@ -61,7 +61,7 @@ impl SupportedRange {
         }
     }
 
-    /// "1e-6 to 1e6 rad/s", "0 or 1e-9 to 1e9 J", "|x| ≤ 1e3 m".
+    /// "1e-6 to 1e6 rad/s", "0, or 1e-9 to 1e9 J", "magnitude at most 1e3 m".
     pub fn describe(&self) -> String {
         match (self.min, self.zero_allowed) {
             (min, _) if min == 0.0 => format!("magnitude at most {:e} {}", self.max, self.unit),
@@ -85,5 +85,6 @@ mod tests {
         assert!(LENGTH.check("x", &[0.0, -999.0]).is_ok());
         assert!(LENGTH.check("x", &[1e308]).is_err());
         assert!(matches!(LENGTH.check("x", &[f64::NAN]), Err(Error::NotFinite { .. })));
+        assert!(matches!(SPRING_ENERGY.check("U", &[f64::INFINITY]), Err(Error::UnsupportedMagnitude { .. })));
     }
 }

@@ -1,0 +1,242 @@
+//! Regression tests for the reproductions of issue 6 ("never a wrong number"): each input below gave a
+//! wrong number with exit 0, a panic or a hang before. Reference values come from the exact cone
+//! program (Clarabel) or, for the strong energy ellipsoids, from a closed form computed here with an
+//! independent decomposition (null space of J_ω by nalgebra's SVD, the reduced mass matrix NᵀMN and
+//! its Cholesky factor).
+
+mod common;
+
+use common::*;
+use esg_core::{ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, VelocityAnalysis, VelocitySet};
+use nalgebra::{DMatrix, DVector};
+
+const Q_ARM7: [f64; 7] = [0.3, -0.6, 0.2, 0.9, -0.4, 1.2, 0.5];
+
+fn set(a: &VelocityAnalysis<'_>, h: Hypothesis, s: Sense) -> VelocitySet {
+    a.velocity_set(h, s).unwrap()
+}
+
+fn both(set: &VelocitySet, u: &[f64]) -> (f64, f64) {
+    (set.radial_speed(u, Method::Geometric).unwrap(), set.radial_speed(u, Method::Exact).unwrap())
+}
+
+/// Reproduction 1: strong TMP of arm7 with one joint 150× faster than the others printed `inf` in every
+/// direction (the facets of the slow joints fell below a threshold relative to the fast generator).
+#[test]
+fn strong_tmp_with_one_fast_joint_equals_the_cone_program() {
+    let robot = arm7();
+    let limits = [1.7, 1.75, 1.95, 2.2, 300.0, 2.55, 2.6];
+    let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), None, "xyz".parse().unwrap()).unwrap();
+    let tmp = set(&a, Hypothesis::Tmp, Sense::Strong);
+    for u in esg_core::directions(3, 5).unwrap() {
+        let (g, e) = both(&tmp, &u);
+        assert_close(g, e, 1e-6, 1e-9, &format!("strong tmp along {u:?}"));
+    }
+    // The polytope output is not empty either: every vertex v lies on the boundary, ρ(v/|v|) = |v|
+    // by the cone program.
+    let p = tmp.polytope().unwrap().expect("a box set has a polytope");
+    assert!(p.vertices.ncols() >= 6 && p.halfspaces.normals.nrows() >= 6, "{} vertices, {} facets", p.vertices.ncols(), p.halfspaces.normals.nrows());
+    for v in p.vertices.column_iter() {
+        let r = tmp.radial_speed(v.as_slice(), Method::Exact).unwrap();
+        assert_close(r, v.norm(), 1e-6, 1e-9, "strong tmp vertex on the boundary");
+    }
+}
+
+/// The same class on every box set, with limit ratios of 1e3 between joints, weak and strong.
+#[test]
+fn box_sets_with_limit_ratios_of_a_thousand() {
+    let robot = arm7();
+    let springs = ElasticJoints::from_energy(&robot, &[2.0]).unwrap();
+    for fast in 0..7 {
+        let mut limits = [2.0; 7];
+        limits[fast] = 2000.0;
+        let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+        for sense in esg_core::Sense::ALL {
+            for h in [Hypothesis::Tmp, Hypothesis::H2a, Hypothesis::H2b, Hypothesis::H2c] {
+                let s = set(&a, h, sense);
+                for u in esg_core::directions(3, 6).unwrap() {
+                    let (g, e) = both(&s, &u);
+                    assert_close(g, e, 1e-6, 1e-9, &format!("{sense} {h}, joint {fast} fast, along {u:?}"));
+                }
+            }
+        }
+    }
+}
+
+/// ρ(u) of the strong energy ellipsoid { J_v q̇ : q̇ᵀMq̇ ≤ 2V, J_ω q̇ = 0 } by a decomposition of its
+/// own: q̇ = N y with N an orthonormal null-space basis of J_ω, yᵀ(NᵀMN)y ≤ 2V, so with
+/// A = J_v N L_r⁻ᵀ (NᵀMN = L_r L_rᵀ) the set is √(2V)·A·ball and ρ(u) = √(2V) / ‖A⁺u‖ (0 if u ∉ range A).
+fn strong_ellipsoid_closed_form(a: &VelocityAnalysis<'_>, energy: f64, u: &[f64]) -> f64 {
+    let j_w = a.angular_jacobian();
+    let n = j_w.ncols();
+    // Padded to n×n so that V is square and its last rows span the null space.
+    let mut padded = DMatrix::zeros(n, n);
+    padded.rows_mut(0, 3).copy_from(&j_w);
+    let svd = padded.svd(false, true);
+    let v_t = svd.v_t.unwrap();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
+    let v_t = DMatrix::from_fn(n, n, |i, j| v_t[(order[i], j)]);
+    let rank = svd.singular_values.iter().filter(|&&s| s > 1e-12).count();
+    let null = v_t.rows(rank, n - rank).transpose();
+    let reduced = null.transpose() * a.mass_matrix() * &null;
+    let l = reduced.cholesky().unwrap().l();
+    let big_a = a.task_jacobian() * &null * l.transpose().try_inverse().unwrap();
+    let pinv = big_a.pseudo_inverse(1e-14).unwrap();
+    (2.0 * energy).sqrt() / (pinv * DVector::from_column_slice(u)).norm()
+}
+
+/// Reproduction 2: closed-form strong ellipsoids (h1a/h1b) were off by ~1e-4 near singular
+/// configurations: singular values below the rank tolerance were cut, so the value jumped as a
+/// configuration approached the singularity. arm7 near its straight-column singularity q = 0, at
+/// distances 1e-3…1e-7 rad, against the closed form above. (The cone program is no reference here:
+/// its feasibility tolerance is relative to the data, and at these configurations it is off by up to
+/// ~1e-6 of the set's size along the slow directions, where the closed form and esg agree to 1e-9.)
+#[test]
+fn strong_energy_ellipsoids_near_a_singularity() {
+    let robot = arm7();
+    let springs = ElasticJoints::from_energy(&robot, &[3.0]).unwrap();
+    let mut rng = SeededRng::new(6);
+    for k in 3..=7 {
+        let eps = 10f64.powi(-k);
+        for _ in 0..4 {
+            let q: Vec<f64> = rng.vec(7, -eps, eps);
+            let a = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+            for h in [Hypothesis::H1a, Hypothesis::H1b] {
+                let energy = a.ellipsoid_energy(h).unwrap();
+                let s = set(&a, h, Sense::Strong);
+                let size = (0..3).map(|i| strong_ellipsoid_closed_form(&a, energy, &unit_vector(3, i))).fold(0.0, f64::max);
+                for u in esg_core::directions(3, 8).unwrap() {
+                    let g = s.radial_speed(&u, Method::Geometric).unwrap();
+                    let reference = strong_ellipsoid_closed_form(&a, energy, &u);
+                    assert_close(g, reference, 1e-6, 1e-9 * size, &format!("strong {h} at |q| ≤ {eps:e} along {u:?}"));
+                }
+            }
+        }
+    }
+}
+
+fn assert_unsupported(r: esg_core::Result<impl std::fmt::Debug>, needle: &str) {
+    match r {
+        Err(e @ Error::UnsupportedMagnitude { .. }) => {
+            let msg = e.to_string();
+            assert!(msg.contains(needle) && !msg.contains('\n'), "message {msg:?} should name {needle:?}");
+        }
+        other => panic!("expected UnsupportedMagnitude naming {needle:?}, got {other:?}"),
+    }
+}
+
+/// Reproduction 3 and 6: extreme but finite values printed `null`, broke the orderings (h2c below tmp,
+/// strong above weak, negative speeds) or hung in the SVD. They are refused up front, naming the value.
+#[test]
+fn extreme_values_are_refused_naming_the_value() {
+    let robot = arm7();
+    let analysis = |limits: &[f64], energy: f64| {
+        let springs = ElasticJoints::from_energy(&robot, &[energy])?;
+        VelocityAnalysis::new(&robot, &Q_ARM7, Some(limits), Some(springs), "xyz".parse().unwrap())
+    };
+    assert_unsupported(analysis(&[1e60], 1.0), "motor velocity limit of joint");
+    assert_unsupported(analysis(&[1e300], 1.0), "motor velocity limit of joint");
+    assert_unsupported(analysis(&[1e160], 1.0), "motor velocity limit of joint");
+    assert_unsupported(analysis(&[1e-320], 1.0), "motor velocity limit of joint");
+    assert_unsupported(analysis(&[2.0, 2.0, 2.0, 1e20, 2.0, 2.0, 2.0], 1.0), "joint 'joint4'");
+    assert_unsupported(analysis(&[2.0], 1e308), "spring energy of joint");
+    assert_unsupported(ElasticJoints::from_stiffness(&robot, &[1e300], &[1e10]), "spring energy");
+    let offset = ChainOptions { tcp_offset: Some([1e308, 0.0, 0.0]), ..ChainOptions::default() };
+    assert_unsupported(Robot::from_urdf_file(data_path("arm7.urdf"), &offset), "TCP offset");
+    // A joint limit of 1e20 in the URDF itself.
+    let text = std::fs::read_to_string(data_path("planar3r.urdf")).unwrap().replacen("velocity=\"2.0\"", "velocity=\"1e20\"", 1);
+    let planar = Robot::from_urdf_str(&text, &ChainOptions::default()).unwrap();
+    assert_unsupported(VelocityAnalysis::new(&planar, &[0.1, 0.2, 0.3], None, None, "xy".parse().unwrap()), "motor velocity limit");
+    // Prismatic positions and angles beyond any robot.
+    assert_unsupported(VelocityAnalysis::new(&planar, &[1e300, 0.2, 0.3], None, None, "xy".parse().unwrap()), "position of joint");
+}
+
+/// Reproduction 3: a link of mass 1e-20 made h2a = 0 while tmp = 1.84. Its H2a bound √(2U/m) is 1e10
+/// rad/s: refused, naming the joint and m; tmp and the other sets are unaffected.
+#[test]
+fn tiny_link_inertia_refuses_h2a_and_keeps_the_rest() {
+    let text = std::fs::read_to_string(data_path("planar3r.urdf")).unwrap();
+    let light = text.replacen("<mass value=\"2.0\"/>", "<mass value=\"1e-20\"/>", 1);
+    assert_ne!(light, text, "planar3r.urdf has the mass element this test edits");
+    let robot = Robot::from_urdf_str(&light, &ChainOptions::default()).unwrap();
+    let springs = ElasticJoints::from_energy(&robot, &[2.0]).unwrap();
+    let a = VelocityAnalysis::new(&robot, &deg(&[110.0, -70.0, -70.0]), None, Some(springs), "xy".parse().unwrap()).unwrap();
+    assert_unsupported(a.velocity_set(Hypothesis::H2a, Sense::Weak), "h2a joint speed bound");
+    let tmp = set(&a, Hypothesis::Tmp, Sense::Weak).radial_speed(&[1.0, 0.0], Method::Geometric).unwrap();
+    let h2c = set(&a, Hypothesis::H2c, Sense::Weak).radial_speed(&[1.0, 0.0], Method::Geometric).unwrap();
+    assert!(tmp > 0.0 && h2c >= tmp, "tmp {tmp}, h2c {h2c}");
+}
+
+/// Reproduction 4: `--direction 1e308,1e308,0` normalized to zero and printed `inf`.
+#[test]
+fn huge_and_tiny_directions_normalize_without_overflow() {
+    let robot = arm7();
+    let a = VelocityAnalysis::new(&robot, &Q_ARM7, None, None, "xyz".parse().unwrap()).unwrap();
+    let s = set(&a, Hypothesis::Tmp, Sense::Weak);
+    let reference = s.radial_speed(&[1.0, 1.0, 0.0], Method::Geometric).unwrap();
+    for u in [[1e308, 1e308, 0.0], [1e-320, 1e-320, 0.0], [f64::MAX, f64::MAX, 0.0]] {
+        assert_close(s.radial_speed(&u, Method::Geometric).unwrap(), reference, 1e-14, 0.0, &format!("{u:?}"));
+    }
+    assert!(matches!(s.radial_speed(&[0.0, 0.0, 0.0], Method::Geometric), Err(Error::ZeroDirection { .. })));
+}
+
+/// Reproduction 5: strong h2c-simple with one limit 100× the others panicked (index out of bounds in
+/// the support-function minimization). It equals the cone program now.
+#[test]
+fn strong_h2c_simple_with_one_fast_joint() {
+    let robot = arm7();
+    let springs = ElasticJoints::from_energy(&robot, &[1.0]).unwrap();
+    for fast in [2.0 * 100.0, 2.0 * 1000.0] {
+        let limits = [1.7, 1.75, 1.95, 2.2, fast, 2.55, 2.6];
+        let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+        let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
+        for u in esg_core::directions(3, 12).unwrap() {
+            let (g, e) = both(&s, &u);
+            assert_close(g, e, 1e-6, 1e-9, &format!("strong h2c-simple, joint 5 at {fast}, along {u:?}"));
+        }
+    }
+    let planar = planar3r();
+    let springs = ElasticJoints::from_energy(&planar, &[2.0]).unwrap();
+    let a = VelocityAnalysis::new(&planar, &deg(&[110.0, -70.0, -70.0]), Some(&[2.0, 2.0, 200.0]), Some(springs), "xy".parse().unwrap()).unwrap();
+    let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
+    for u in esg_core::directions(2, 24).unwrap() {
+        let (g, e) = both(&s, &u);
+        assert_close(g, e, 1e-6, 1e-9, &format!("planar3r strong h2c-simple along {u:?}"));
+    }
+}
+
+/// Reproduction 8: strong sets did not scale with the number of joints (h2c-simple refused from 10
+/// joints on, strong tmp/h2a/h2b ran for minutes at 30). A 24-joint chain: every set in both senses
+/// comes back, equal to the cone program; the strong polytope output, C(24, 5) = 42 504 generator
+/// subsets, is refused clearly instead.
+#[test]
+fn long_chains_give_every_strong_speed() {
+    let mut rng = SeededRng::new(30);
+    let robot = seeded_chain(&mut rng, 24).robot();
+    let q = rng.vec(24, -1.0, 1.0);
+    let springs = ElasticJoints::from_energy(&robot, &[1.0]).unwrap();
+    let a = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xyz".parse().unwrap()).unwrap();
+    let table = esg_core::max_speeds(&a, &Hypothesis::ALL, &esg_core::Sense::ALL, &esg_core::directions(3, 4).unwrap(), Method::Geometric).unwrap();
+    for (sense, sets) in &table.speeds {
+        for (h, speeds) in sets {
+            let s = set(&a, *h, *sense);
+            for (u, &g) in table.directions.iter().zip(speeds) {
+                let e = s.radial_speed(u, Method::Exact).unwrap();
+                assert_close(g, e, 1e-6, 1e-9, &format!("{sense} {h} along {u:?}"));
+            }
+            if *sense == Sense::Strong {
+                let weak = table.get(Sense::Weak, if *h == Hypothesis::H2cSimple { Hypothesis::H2c } else { *h }).unwrap();
+                for (s, w) in speeds.iter().zip(weak) {
+                    assert!(*s <= w * (1.0 + 1e-9), "{h}: strong {s} > weak {w}");
+                }
+            }
+        }
+    }
+    match set(&a, Hypothesis::Tmp, Sense::Strong).polytope() {
+        Err(e @ Error::TooLarge { .. }) => assert!(e.to_string().contains("linear program"), "{e}"),
+        other => panic!("expected TooLarge, got {other:?}"),
+    }
+    assert!(set(&a, Hypothesis::Tmp, Sense::Weak).polytope().unwrap().is_some());
+}
+
