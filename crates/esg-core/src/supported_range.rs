@@ -63,10 +63,12 @@ impl SupportedRange {
 
     /// "1e-6 to 1e6 rad/s", "0, or 1e-9 to 1e9 J", "magnitude at most 1e3 m".
     pub fn describe(&self) -> String {
-        match (self.min, self.zero_allowed) {
-            (min, _) if min == 0.0 => format!("magnitude at most {:e} {}", self.max, self.unit),
-            (min, true) => format!("0, or {:e} to {:e} {}", min, self.max, self.unit),
-            (min, false) => format!("{:e} to {:e} {}", min, self.max, self.unit),
+        if self.min == 0.0 {
+            format!("magnitude at most {:e} {}", self.max, self.unit)
+        } else if self.zero_allowed {
+            format!("0, or {:e} to {:e} {}", self.min, self.max, self.unit)
+        } else {
+            format!("{:e} to {:e} {}", self.min, self.max, self.unit)
         }
     }
 }

@@ -6,7 +6,7 @@ use numpy::{
     AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
     PyUntypedArrayMethods, ToPyArray,
 };
-use pyo3::exceptions::PyTypeError;
+use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyInt, PyString};
 
@@ -35,12 +35,7 @@ pub(crate) fn float_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatA
     // Fast path: already a native float64 ndarray. Copied out while holding the GIL (no borrow
     // tracking needed for a copy).
     if let Ok(array) = obj.cast::<PyArrayDyn<f64>>() {
-        let shape = array.shape().to_vec();
-        let data = match array.is_c_contiguous().then(|| array.to_vec()) {
-            Some(Ok(data)) => data,
-            _ => array.to_owned_array().iter().copied().collect(),
-        };
-        return Ok(FloatArray { data, shape });
+        return Ok(FloatArray { shape: array.shape().to_vec(), data: copy_c_order(array)? });
     }
     let not_numeric = |detail: String| PyTypeError::new_err(format!("{what} must be an array of real numbers, {detail}"));
     if obj.is_none() || obj.is_instance_of::<PyString>() || obj.is_instance_of::<PyBytes>() {
@@ -56,15 +51,27 @@ pub(crate) fn float_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatA
     let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
         not_numeric(format!("got {} ({})", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default(), e))
     })?;
-    let view = array.as_array();
-    Ok(FloatArray { shape: view.shape().to_vec(), data: copy_c_order(&view) })
+    let array: &Bound<'_, PyArrayDyn<f64>> = &array;
+    Ok(FloatArray { shape: array.shape().to_vec(), data: copy_c_order(array)? })
 }
 
-fn copy_c_order(view: &ArrayViewD<'_, f64>) -> Vec<f64> {
-    match view.as_slice() {
-        Some(slice) => slice.to_vec(),
-        None => view.iter().copied().collect(),
+/// rust-numpy's array views hold at most this many dimensions (and panic beyond); NumPy 2 allows 64.
+const MAX_VIEW_DIMENSIONS: usize = 32;
+
+/// The entries of a float64 array in C order: a memcpy when the array is C-contiguous, else a strided
+/// copy (through a C-ordered numpy copy for arrays with more dimensions than an ndarray view takes).
+fn copy_c_order(array: &Bound<'_, PyArrayDyn<f64>>) -> PyResult<Vec<f64>> {
+    if array.is_c_contiguous() {
+        if let Ok(data) = array.to_vec() {
+            return Ok(data);
+        }
     }
+    if array.ndim() <= MAX_VIEW_DIMENSIONS {
+        return Ok(array.to_owned_array().iter().copied().collect());
+    }
+    let copy = array.call_method1("copy", ("C",))?;
+    let copy = copy.cast::<PyArrayDyn<f64>>()?;
+    copy.to_vec().map_err(|e| value_error(format!("cannot read the array: {e}")))
 }
 
 /// Joint-space vectors: one (n,) vector or a batch (N, n), rows in `data`.
@@ -79,6 +86,11 @@ impl JointBatch {
     /// The rows (one for a 1-D input).
     pub fn rows(&self, n: usize) -> std::slice::Chunks<'_, f64> {
         self.data.chunks(n)
+    }
+
+    /// Row `k`.
+    pub fn row(&self, n: usize, k: usize) -> &[f64] {
+        &self.data[k * n..(k + 1) * n]
     }
 
     /// Number of rows N.
@@ -143,13 +155,56 @@ pub(crate) fn fixed_vector<const N: usize>(obj: &Bound<'_, PyAny>, what: &str, n
     }
 }
 
-/// Directions in task coordinates: an (N, d) array, or an int N for esg's N evenly spread directions
-/// ([`esg_core::directions`]).
+/// Whether `obj` is an integer for a count: a Python int or a NumPy integer scalar (anything with
+/// `__index__` that is not an array).
+fn is_integer(obj: &Bound<'_, PyAny>) -> PyResult<bool> {
+    Ok(obj.is_instance_of::<PyInt>() || (!obj.is_instance_of::<PyUntypedArray>() && obj.hasattr("__index__")?))
+}
+
+/// A Python integer as i64; `None` when it does not fit (then only its sign and text are known).
+fn integer_value(obj: &Bound<'_, PyAny>) -> PyResult<Option<i64>> {
+    // pyo3 converts through `__index__`: a float raises TypeError, a too large int OverflowError.
+    match obj.extract::<i64>() {
+        Ok(v) => Ok(Some(v)),
+        Err(e) if e.is_instance_of::<PyOverflowError>(obj.py()) => Ok(None),
+        Err(e) => Err(e),
+    }
+}
+
+/// The number of evenly spread directions, a Python integer of any size: `ValueError` when negative,
+/// `EsgError` outside 1..=[`esg_core::MAX_DIRECTIONS`] (the esg-core message, with the exact value).
+pub(crate) fn direction_count(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    let value = integer_value(obj)?;
+    let negative = match value {
+        Some(v) => v < 0,
+        None => obj.lt(0)?,
+    };
+    if negative {
+        return Err(value_error(format!("the number of directions must be non-negative, got {}", obj.str()?)));
+    }
+    match value.and_then(|v| usize::try_from(v).ok()).filter(|v| (1..=esg_core::MAX_DIRECTIONS).contains(v)) {
+        Some(count) => Ok(count),
+        None => Err(crate::errors::esg_error_msg(format!(
+            "number of directions must be between 1 and {}, got {}",
+            esg_core::MAX_DIRECTIONS,
+            obj.str()?
+        ))),
+    }
+}
+
+/// The task dimension of `esg.directions`: 1, 2 or 3, else `ValueError`.
+pub(crate) fn task_dimension(obj: &Bound<'_, PyAny>) -> PyResult<usize> {
+    match integer_value(obj)?.and_then(|v| usize::try_from(v).ok()).filter(|v| (1..=3).contains(v)) {
+        Some(dim) => Ok(dim),
+        None => Err(value_error(format!("dim must be 1, 2 or 3, got {}", obj.str()?))),
+    }
+}
+
+/// Directions in task coordinates: an (N, d) array, or an integer N for esg's N evenly spread
+/// directions ([`esg_core::directions`]).
 pub(crate) fn directions(obj: &Bound<'_, PyAny>, d: usize) -> PyResult<Vec<Vec<f64>>> {
-    if obj.is_instance_of::<PyInt>() {
-        let count: i64 = obj.extract()?;
-        let count = usize::try_from(count).map_err(|_| value_error(format!("the number of directions must be non-negative, got {count}")))?;
-        return esg_core::directions(d, count).map_err(crate::errors::esg_error);
+    if is_integer(obj)? {
+        return esg_core::directions(d, direction_count(obj)?).map_err(crate::errors::esg_error);
     }
     let array = float_array(obj, "directions")?;
     match array.shape.as_slice() {

@@ -42,32 +42,53 @@ impl PyRobot {
     }
 
     /// Evaluates `f` on every configuration (GIL released for batches) and stacks the results of
-    /// shape `item_shape`.
+    /// shape `item_shape`. esg-core's kinematics and dynamics return raw numbers; a result that is not
+    /// finite (finite inputs whose products overflow double precision) raises `EsgError`, naming
+    /// `function` and the inputs of the row (`inputs(k)`, e.g. "q = [...]").
     fn map_rows<'py>(
         &self,
         py: Python<'py>,
         batch: &JointBatch,
         item_shape: &[usize],
+        function: &str,
+        inputs: impl Fn(usize) -> String,
         f: impl Fn(usize, &[f64], &mut Vec<f64>) + Send + Sync,
-    ) -> Bound<'py, PyAny> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.inner.dof();
         let count = batch.count(n);
         let item_len: usize = item_shape.iter().product();
-        let run = || {
+        // Err(k): the result of row k is not finite.
+        let run = || -> Result<Vec<f64>, usize> {
             let mut out = Vec::with_capacity(count * item_len);
             for (k, row) in batch.rows(n).enumerate() {
+                let start = out.len();
                 f(k, row, &mut out);
+                if !out[start..].iter().all(|v| v.is_finite()) {
+                    return Err(k);
+                }
             }
-            out
+            Ok(out)
         };
+        let result = if batch.batched { py.detach(run) } else { run() };
+        let out = result.map_err(|k| {
+            let row = if batch.batched { format!(" (row {k})") } else { String::new() };
+            crate::errors::esg_error_msg(format!(
+                "{function}: the result is not finite for {} (the inputs overflow double precision){row}",
+                inputs(k)
+            ))
+        })?;
         if batch.batched {
-            let out = py.detach(run);
             let shape: Vec<usize> = std::iter::once(count).chain(item_shape.iter().copied()).collect();
-            convert::to_numpy(py, out, &shape)
+            Ok(convert::to_numpy(py, out, &shape))
         } else {
-            convert::to_numpy(py, run(), item_shape)
+            Ok(convert::to_numpy(py, out, item_shape))
         }
     }
+}
+
+/// "q = [0.1, 0.2]" for messages.
+fn named(name: &str, values: &[f64]) -> String {
+    format!("{name} = {values:?}")
 }
 
 #[pymethods]
@@ -168,12 +189,14 @@ impl PyRobot {
     /// translation at the TCP point). `q` (n,) → (4, 4); `q` (N, n) → (N, 4, 4).
     fn fk<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let batch = self.configurations(q)?;
-        Ok(self.map_rows(py, &batch, &[4, 4], |_, row, out| {
+        let n = self.inner.dof();
+        let inputs = |k: usize| named("q", batch.row(n, k));
+        self.map_rows(py, &batch, &[4, 4], "fk", inputs, |_, row, out| {
             let h = self.inner.forward_kinematics(row).to_homogeneous();
             for i in 0..4 {
                 out.extend(h.row(i).iter());
             }
-        }))
+        })
     }
 
     /// Geometric Jacobian [J_v; J_ω] of the TCP point in the base frame, translational rows first.
@@ -181,7 +204,8 @@ impl PyRobot {
     fn jacobian<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let batch = self.configurations(q)?;
         let n = self.inner.dof();
-        Ok(self.map_rows(py, &batch, &[6, n], |_, row, out| convert::push_rows(out, &self.inner.jacobian(row))))
+        let inputs = |k: usize| named("q", batch.row(n, k));
+        self.map_rows(py, &batch, &[6, n], "jacobian", inputs, |_, row, out| convert::push_rows(out, &self.inner.jacobian(row)))
     }
 
     /// Joint-space mass matrix M(q) (composite rigid body algorithm).
@@ -189,7 +213,10 @@ impl PyRobot {
     fn mass_matrix<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let batch = self.configurations(q)?;
         let n = self.inner.dof();
-        Ok(self.map_rows(py, &batch, &[n, n], |_, row, out| convert::push_rows(out, &self.inner.mass_matrix(row))))
+        let inputs = |k: usize| named("q", batch.row(n, k));
+        self.map_rows(py, &batch, &[n, n], "mass_matrix", inputs, |_, row, out| {
+            convert::push_rows(out, &self.inner.mass_matrix(row))
+        })
     }
 
     /// Coriolis and centrifugal torques C(q, q̇) q̇ (gravity-free recursive Newton–Euler with q̈ = 0).
@@ -216,8 +243,10 @@ impl PyRobot {
             Some(&value) => Err(esg_core::Error::NotFinite { what: "joint velocity".into(), value }),
             None => Ok(()),
         })?;
-        let qd_rows: Vec<&[f64]> = velocities.rows(n).collect();
-        Ok(self.map_rows(py, &batch, &[n], |k, row, out| out.extend(self.inner.coriolis(row, qd_rows[k]).iter())))
+        let inputs = |k: usize| format!("{} and {}", named("q", batch.row(n, k)), named("q̇", velocities.row(n, k)));
+        self.map_rows(py, &batch, &[n], "coriolis", inputs, |k, row, out| {
+            out.extend(self.inner.coriolis(row, velocities.row(n, k)).iter())
+        })
     }
 
     fn __repr__(&self) -> String {

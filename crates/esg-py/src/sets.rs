@@ -166,10 +166,9 @@ pub(crate) fn velocity_polytope<'py>(
 /// `count` evenly spread unit directions in a task space of dimension `dim`, shape (count, dim): the
 /// directions of `max_speed(..., directions=count)` and of the CLI's `--directions N`.
 #[pyfunction]
-pub(crate) fn directions(py: Python<'_>, dim: usize, count: usize) -> PyResult<Bound<'_, PyAny>> {
-    if !(1..=3).contains(&dim) {
-        return Err(value_error(format!("dim must be 1, 2 or 3, got {dim}")));
-    }
+pub(crate) fn directions<'py>(py: Python<'py>, dim: &Bound<'py, PyAny>, count: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+    let dim = convert::task_dimension(dim)?;
+    let count = convert::direction_count(count)?;
     let data = esg_core::directions(dim, count).map_err(crate::errors::esg_error)?.concat();
     Ok(convert::to_numpy(py, data, &[count, dim]))
 }

@@ -104,11 +104,8 @@ impl Zonotope {
                 // Task spaces have r ≤ 3: closed forms without cancellation; above, cofactors of the
                 // unit directions.
                 let (c, volume) = match (r, subset.as_slice()) {
-                    (2, &[i]) => {
-                        let c = DVector::from_column_slice(&[-reduced[(1, i)], reduced[(0, i)]]);
-                        let volume = c.norm() / lengths[i];
-                        (c, volume.min(1.0).max(if volume > 0.0 { 1.0 } else { 0.0 }))
-                    }
+                    // One non-zero generator spans its line: the perpendicular is exact.
+                    (2, &[i]) => (DVector::from_column_slice(&[-reduced[(1, i)], reduced[(0, i)]]), 1.0),
                     (3, &[i, j]) => {
                         let c = accurate_cross(&reduced.fixed_view::<3, 1>(0, i).into_owned(), &reduced.fixed_view::<3, 1>(0, j).into_owned());
                         let volume = c.norm() / (lengths[i] * lengths[j]);

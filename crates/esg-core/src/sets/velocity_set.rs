@@ -16,7 +16,7 @@ enum Shape {
     /// An energy ellipsoid (H1a, H1b); strong sense: in the combined (ν, ω) space.
     Ellipsoid(Ellipsoid),
     /// Box ⊕ ellipsoid (H2c; strong sense in the combined space; H2c-simple in task coordinates).
-    Sum(MinkowskiSum),
+    Sum(Box<MinkowskiSum>),
     /// A polytope whose facets are too many to enumerate (more than [`MAX_FACET_SUBSETS`] subsets of
     /// generators: strong sets of long chains), or H2c-simple when the vertices of its strong slice
     /// are: the radial value is the optimum of the linear (or cone) program of the exact method.
@@ -93,7 +93,7 @@ impl VelocitySet {
                 let shape = if energy > 0.0 {
                     pad_angular = strong;
                     let zonotope = Zonotope::from_box(&task_map, &limits);
-                    Shape::Sum(MinkowskiSum::new(ConvexPolytope::Zonotope(zonotope), Ellipsoid::from_energy(&task_map, &l_chol, energy)?)?)
+                    Shape::Sum(Box::new(MinkowskiSum::new(ConvexPolytope::Zonotope(zonotope), Ellipsoid::from_energy(&task_map, &l_chol, energy)?)?))
                 } else {
                     box_halfspaces(&task_map, &limits)?.map_or(Shape::Program, Shape::Polytope)
                 };
@@ -115,10 +115,10 @@ impl VelocitySet {
                 };
                 let shape = match strong_box {
                     Some(strong_box) if energy > 0.0 => match strong_box.to_polytope() {
-                        Ok(polytope) => Shape::Sum(MinkowskiSum::new(
+                        Ok(polytope) => Shape::Sum(Box::new(MinkowskiSum::new(
                             ConvexPolytope::Vertices(polytope.vertices),
                             strong_ellipsoid(analysis, &j_omega, energy)?,
-                        )?),
+                        )?)),
                         Err(Error::TooLarge { .. }) => Shape::Program,
                         Err(other) => return Err(other),
                     },
