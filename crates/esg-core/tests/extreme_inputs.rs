@@ -182,18 +182,22 @@ fn huge_and_tiny_directions_normalize_without_overflow() {
 }
 
 /// Reproduction 5: strong h2c-simple with one limit 100× the others panicked (index out of bounds in
-/// the support-function minimization). It equals the cone program now.
+/// the support-function minimization, which was handed the empty vertex list of a strong slice whose
+/// facets had all been dropped). It equals the cone program now, whichever joint is the fast one.
 #[test]
 fn strong_h2c_simple_with_one_fast_joint() {
     let robot = arm7();
     let springs = ElasticJoints::from_energy(&robot, &[1.0]).unwrap();
-    for fast in [2.0 * 100.0, 2.0 * 1000.0] {
-        let limits = [1.7, 1.75, 1.95, 2.2, fast, 2.55, 2.6];
-        let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
-        let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
-        for u in esg_core::directions(3, 12).unwrap() {
-            let (g, e) = both(&s, &u);
-            assert_close(g, e, 1e-6, 1e-9, &format!("strong h2c-simple, joint 5 at {fast}, along {u:?}"));
+    for fast_joint in 0..7 {
+        for ratio in [100.0, 1000.0] {
+            let mut limits = [1.7, 1.75, 1.95, 2.2, 2.45, 2.55, 2.6];
+            limits[fast_joint] *= ratio;
+            let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+            let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
+            for u in esg_core::directions(3, 12).unwrap() {
+                let (g, e) = both(&s, &u);
+                assert_close(g, e, 1e-6, 1e-9, &format!("strong h2c-simple, joint {} at {ratio}×, along {u:?}", fast_joint + 1));
+            }
         }
     }
     let planar = planar3r();

@@ -29,6 +29,11 @@ impl MinkowskiSum {
     /// P ⊕ E. The ellipsoid must span the polytope, as the energy ellipsoid of a velocity set does
     /// (both are images of the same Jacobian, and M is positive definite).
     pub fn new(polytope: ConvexPolytope, ellipsoid: Ellipsoid) -> Result<Self> {
+        if let ConvexPolytope::Vertices(v) = &polytope {
+            if v.ncols() == 0 {
+                return Err(Error::OutOfRange { what: "number of polytope vertices".into(), requirement: "at least 1".into(), value: 0.0 });
+            }
+        }
         let span = Subspace::range_of(&ellipsoid.shape)?;
         let mut whitening = span.basis.transpose();
         for (mut row, s) in whitening.row_iter_mut().zip(&span.singular_values) {

@@ -115,6 +115,10 @@ impl VelocitySet {
                 };
                 let shape = match strong_box {
                     Some(strong_box) if energy > 0.0 => match strong_box.to_polytope() {
+                        // A slice through the origin has at least one vertex; none is a defect.
+                        Ok(polytope) if polytope.vertices.ncols() == 0 => {
+                            return Err(Error::NotConverged { method: "vertex enumeration of the strong slice".into(), status: "no vertex found".into() })
+                        }
                         Ok(polytope) => Shape::Sum(Box::new(MinkowskiSum::new(
                             ConvexPolytope::Vertices(polytope.vertices),
                             strong_ellipsoid(analysis, &j_omega, energy)?,
