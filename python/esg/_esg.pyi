@@ -7,7 +7,7 @@ C-ordered float64 arrays. Units: SI (m, rad, s, kg, J).
 """
 
 from os import PathLike
-from typing import Dict, List, Literal, Optional, Sequence, Union, final, overload
+from typing import Dict, List, Literal, Optional, Sequence, SupportsIndex, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -50,8 +50,10 @@ class Robot:
 
     Kinematics and dynamics accept one configuration ``q`` of shape (n,) or a batch of shape (N, n);
     a batch returns the results stacked along a leading axis of length N and is computed with the
-    GIL released. A ``q`` whose last axis is not n raises ``ValueError``; a non-finite entry raises
-    ``EsgError``.
+    GIL released. A ``q`` whose last axis is not n raises ``ValueError``; a non-finite entry, or one
+    outside the magnitudes esg supports, raises ``EsgError``. A result that is not finite (finite
+    inputs whose products overflow double precision, e.g. ``coriolis`` with q̇ = 1e200) raises
+    ``EsgError`` naming the function, the inputs and, in a batch, the row.
     """
 
     @staticmethod
@@ -156,7 +158,8 @@ def max_speed(
 
     q: (n,) joint positions [rad or m]. directions: (N, d) array, one direction per row (normalized
     here; a zero row raises ``EsgError``), or an int N for N evenly spread directions (those of
-    :func:`directions`). hypothesis: one of ``HYPOTHESES``, or "all". sense: "weak" (TCP angular
+    :func:`directions`; N in 1..1000000, a negative N raises ``ValueError``, 0 or more than 1000000
+    ``EsgError``). hypothesis: one of ``HYPOTHESES``, or "all". sense: "weak" (TCP angular
     velocity free), "strong" (angular velocity zero), or "both". motor_velocity: overrides the URDF
     velocity limits. Springs (needed by every hypothesis but "tmp"): energy U_i [J], or stiffness K_i
     with maximum deflection phi_max_i (U_i = ½ K_i φmax_i²); each one number for every joint or one
@@ -222,6 +225,10 @@ def velocity_polytope(
     (weak sense), or its slice { J_v q̇ : |q̇_i| ≤ θ̇max_i, J_ω q̇ = 0 } (strong sense).
     q: (n,); motor_velocity: overrides the URDF limits (one number or one per joint)."""
 
-def directions(dim: int, count: int) -> _FloatArray:
+def directions(dim: SupportsIndex, count: SupportsIndex) -> _FloatArray:
     """(count, dim) evenly spread unit directions: for dim 2, u_k = (cos 2πk/N, sin 2πk/N); for dim
-    3, the Fibonacci sphere; for dim 1, alternately +1 and -1."""
+    3, the Fibonacci sphere; for dim 1, alternately +1 and -1.
+
+    dim: 1, 2 or 3 (else ``ValueError``). count: 1 to 1000000 (``esg_core::MAX_DIRECTIONS``); a
+    negative count raises ``ValueError``, 0 or a larger one (any Python int) ``EsgError``. Both accept
+    NumPy integers; floats raise ``TypeError``."""

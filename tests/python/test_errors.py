@@ -334,12 +334,15 @@ def test_non_numeric_directions(planar3r):
 
 
 def test_bad_direction_count(planar3r):
+    """More counts (2**63, 2**64, 10**7, NumPy integers) in test_robustness.py."""
     with raises_exactly(ValueError, "the number of directions must be non-negative, got -3"):
         esg.max_speed(planar3r, Q, -3, hypothesis="tmp", axes="xy")
     with raises_exactly(ValueError, "dim must be 1, 2 or 3, got 4"):
         esg.directions(4, 10)
-    with pytest.raises(OverflowError):
+    with raises_exactly(ValueError, "the number of directions must be non-negative, got -1"):
         esg.directions(2, -1)
+    with raises_exactly(esg.EsgError, "number of directions must be between 1 and 1000000, got 0"):
+        esg.directions(2, 0)
 
 
 def test_max_speed_and_polytope_q_shapes(planar3r):

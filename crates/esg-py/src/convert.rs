@@ -223,21 +223,32 @@ pub(crate) fn directions(obj: &Bound<'_, PyAny>, d: usize) -> PyResult<Vec<Vec<f
     }
 }
 
-/// A C-ordered float64 numpy array of `shape` holding `data`.
-pub(crate) fn to_numpy<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> Bound<'py, PyAny> {
-    assert_eq!(data.len(), shape.iter().product::<usize>(), "to_numpy: shape does not match the data");
-    const SHAPE: &str = "shape matches the data";
+/// A C-ordered float64 numpy array of `shape` holding `data`. A length that does not match the shape
+/// (a defect of the bindings or of esg-core, never of the input) raises `EsgError` rather than
+/// panicking.
+pub(crate) fn to_numpy<'py>(py: Python<'py>, data: Vec<f64>, shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let mismatch = || {
+        crate::errors::esg_error_msg(format!(
+            "internal error: {} values for an array of shape {} (please report this bug)",
+            data.len(),
+            shape_str(shape)
+        ))
+    };
+    if shape.iter().try_fold(1usize, |acc, &s| acc.checked_mul(s)) != Some(data.len()) {
+        return Err(mismatch());
+    }
     // Large arrays: hand the Rust buffer over (no copy). Small ones: one numpy allocation and a memcpy.
     if data.len() > 4096 {
         let flat = Array1::from_vec(data).into_pyarray(py);
-        return flat.reshape(shape).expect(SHAPE).into_any();
+        return Ok(flat.reshape(shape)?.into_any());
     }
-    match *shape {
-        [a] => ArrayView1::from_shape(a, &data).expect(SHAPE).to_pyarray(py).into_any(),
-        [a, b] => ArrayView2::from_shape((a, b), &data).expect(SHAPE).to_pyarray(py).into_any(),
-        [a, b, c] => ArrayView3::from_shape((a, b, c), &data).expect(SHAPE).to_pyarray(py).into_any(),
-        _ => ArrayViewD::from_shape(IxDyn(shape), &data).expect(SHAPE).to_pyarray(py).into_any(),
-    }
+    let array = match *shape {
+        [a] => ArrayView1::from_shape(a, &data).map(|v| v.to_pyarray(py).into_any()),
+        [a, b] => ArrayView2::from_shape((a, b), &data).map(|v| v.to_pyarray(py).into_any()),
+        [a, b, c] => ArrayView3::from_shape((a, b, c), &data).map(|v| v.to_pyarray(py).into_any()),
+        _ => ArrayViewD::from_shape(IxDyn(shape), &data).map(|v| v.to_pyarray(py).into_any()),
+    };
+    array.map_err(|_| mismatch())
 }
 
 /// Appends the entries of `m` row after row (C order).
@@ -248,7 +259,7 @@ pub(crate) fn push_rows(out: &mut Vec<f64>, m: &nalgebra::DMatrix<f64>) {
 }
 
 /// The k×d matrix as a (k, d) array (also when k = 0).
-pub(crate) fn matrix_to_numpy<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>, ncols: usize) -> Bound<'py, PyAny> {
+pub(crate) fn matrix_to_numpy<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>, ncols: usize) -> PyResult<Bound<'py, PyAny>> {
     let mut data = Vec::with_capacity(m.len());
     push_rows(&mut data, m);
     to_numpy(py, data, &[m.nrows(), ncols])

@@ -79,9 +79,9 @@ impl PyRobot {
         })?;
         if batch.batched {
             let shape: Vec<usize> = std::iter::once(count).chain(item_shape.iter().copied()).collect();
-            Ok(convert::to_numpy(py, out, &shape))
+            convert::to_numpy(py, out, &shape)
         } else {
-            Ok(convert::to_numpy(py, out, item_shape))
+            convert::to_numpy(py, out, item_shape)
         }
     }
 }
@@ -157,7 +157,7 @@ impl PyRobot {
 
     /// TCP point in the TCP link frame [m], shape (3,).
     #[getter]
-    fn tcp_offset<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+    fn tcp_offset<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         convert::to_numpy(py, self.inner.tcp_offset().to_vec(), &[3])
     }
 
@@ -166,13 +166,13 @@ impl PyRobot {
     #[getter]
     fn motor_velocity_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let limits = self.inner.motor_velocity_limits(None).py()?;
-        Ok(convert::to_numpy(py, limits, &[self.inner.dof()]))
+        convert::to_numpy(py, limits, &[self.inner.dof()])
     }
 
     /// Joint position limits, shape (n, 2), rows (lower, upper); (-inf, inf) for a joint without
     /// limits (continuous).
     #[getter]
-    fn position_limits<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+    fn position_limits<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let data = self
             .inner
             .joints()

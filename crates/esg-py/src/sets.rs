@@ -80,7 +80,7 @@ pub(crate) fn max_speed<'py>(
                 directions.iter().map(|u| set.radial_speed(u, method)).collect::<esg_core::Result<Vec<f64>>>()
             })
             .py()?;
-        return Ok(convert::to_numpy(py, speeds, &[count]));
+        return convert::to_numpy(py, speeds, &[count]);
     }
     let table = py
         .detach(|| {
@@ -92,7 +92,7 @@ pub(crate) fn max_speed<'py>(
     for (s, sets) in table.speeds {
         let per_sense = PyDict::new(py);
         for (h, speeds) in sets {
-            per_sense.set_item(h.name(), convert::to_numpy(py, speeds, &[count]))?;
+            per_sense.set_item(h.name(), convert::to_numpy(py, speeds, &[count])?)?;
         }
         out.set_item(s.name(), per_sense)?;
     }
@@ -155,10 +155,10 @@ pub(crate) fn velocity_polytope<'py>(
     let b = h.offsets.iter().copied().collect();
     let sizes = [d, vertices.nrows(), h.normals.nrows(), h.equalities.nrows()];
     Ok(PyPolytope {
-        vertices: convert::matrix_to_numpy(py, &vertices, d).unbind(),
-        a: convert::matrix_to_numpy(py, &h.normals, d).unbind(),
-        b: convert::to_numpy(py, b, &[h.offsets.len()]).unbind(),
-        e: convert::matrix_to_numpy(py, &h.equalities, d).unbind(),
+        vertices: convert::matrix_to_numpy(py, &vertices, d)?.unbind(),
+        a: convert::matrix_to_numpy(py, &h.normals, d)?.unbind(),
+        b: convert::to_numpy(py, b, &[h.offsets.len()])?.unbind(),
+        e: convert::matrix_to_numpy(py, &h.equalities, d)?.unbind(),
         sizes,
     })
 }
@@ -170,5 +170,5 @@ pub(crate) fn directions<'py>(py: Python<'py>, dim: &Bound<'py, PyAny>, count: &
     let dim = convert::task_dimension(dim)?;
     let count = convert::direction_count(count)?;
     let data = esg_core::directions(dim, count).map_err(crate::errors::esg_error)?.concat();
-    Ok(convert::to_numpy(py, data, &[count, dim]))
+    convert::to_numpy(py, data, &[count, dim])
 }
