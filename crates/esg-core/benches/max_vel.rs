@@ -60,9 +60,50 @@ fn arm_dynamics(c: &mut Criterion) {
     });
 }
 
+/// A deterministic 30-joint spatial chain (revolute joints with tilted axes, 1 kg links), as URDF text.
+fn long_chain(n: usize) -> Robot {
+    let mut urdf = String::from("<robot name=\"chain30\"><link name=\"l0\"/>");
+    for i in 0..n {
+        let (a, b, c) = ((i as f64 * 0.7).sin(), (i as f64 * 1.3).cos(), (i as f64 * 2.1).sin());
+        urdf += &format!(
+            "<joint name=\"j{j}\" type=\"revolute\"><parent link=\"l{i}\"/><child link=\"l{j}\"/>\
+             <origin xyz=\"{x} {y} 0.1\" rpy=\"{a} {b} {c}\"/><axis xyz=\"{ax} {ay} 1\"/>\
+             <limit lower=\"-3\" upper=\"3\" effort=\"1\" velocity=\"{v}\"/></joint>\
+             <link name=\"l{j}\"><inertial><mass value=\"1\"/><origin xyz=\"0 0 0.05\"/>\
+             <inertia ixx=\"0.01\" iyy=\"0.01\" izz=\"0.01\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link>",
+            j = i + 1,
+            x = 0.05 * a,
+            y = 0.05 * b,
+            ax = 0.3 * b,
+            ay = 0.3 * c,
+            v = 1.0 + 0.5 * a,
+        );
+    }
+    urdf += "</robot>";
+    Robot::from_urdf_str(&urdf, &ChainOptions::default()).expect("generated chain loads")
+}
+
+/// Issue 6's scale goal: a 30-joint chain, every set, both senses, 50 directions in ≤ 5 s. The strong
+/// box sets have C(30, 5) = 142 506 generator subsets and go to the linear program.
+fn long_chain_workload(c: &mut Criterion) {
+    let robot = long_chain(30);
+    let q: Vec<f64> = (0..30).map(|i| 0.3 * (i as f64).sin()).collect();
+    let springs = ElasticJoints::from_energy(&robot, &[1.0]).unwrap();
+    let dirs = directions(3, 50).unwrap();
+    let mut group = c.benchmark_group("chain30");
+    group.sample_size(10);
+    group.bench_function("30 joints: all sets, both senses, 50 directions (geometric)", |b| {
+        b.iter(|| {
+            let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), TaskAxes::xyz()).unwrap();
+            black_box(max_speeds(&analysis, &Hypothesis::ALL, &Sense::ALL, &dirs, Method::Geometric).unwrap())
+        })
+    });
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default();
-    targets = planar_workload, arm_dynamics
+    targets = planar_workload, arm_dynamics, long_chain_workload
 }
 criterion_main!(benches);
