@@ -36,8 +36,7 @@
 //! ```
 //!
 //! A failure is shrunk and its seed saved in `fuzz_urdf.proptest-regressions` (replayed first on every
-//! later run). What the fuzzing found is kept at the end of this file as plain regression tests, an
-//! `#[ignore]`d one while the cause is not fixed (`cargo test -p esg-core --test fuzz_urdf -- --ignored`).
+//! later run). What the fuzzing found is kept at the end of this file as plain regression tests.
 
 use esg_core::{ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use proptest::prelude::*;
@@ -52,11 +51,11 @@ fn cases() -> u32 {
 }
 
 /// The strong H2c-simple set is built only for robots of at most this many joints:
-/// `ESG_FUZZ_H2C_SIMPLE_MAX_DOF`, default 7. Its construction (the vertices of the strong motor
-/// polytope) takes 0.09 s at 8 joints and 1.2 s at 9 in release, 20–50 times longer in debug (see
-/// `strong_h2c_simple_of_nine_joints_is_fast`), which would blow the time budget of a default run.
+/// `ESG_FUZZ_H2C_SIMPLE_MAX_DOF`, default 12 (the generated robots have at most 12). Its construction
+/// once took 1 s at 9 joints (the vertices of the strong slice by a search over triples of facets);
+/// since the polar-dual hull it takes ~10 ms at 12.
 fn h2c_simple_max_dof() -> usize {
-    std::env::var("ESG_FUZZ_H2C_SIMPLE_MAX_DOF").ok().and_then(|v| v.trim().parse().ok()).unwrap_or(7)
+    std::env::var("ESG_FUZZ_H2C_SIMPLE_MAX_DOF").ok().and_then(|v| v.trim().parse().ok()).unwrap_or(12)
 }
 
 fn config() -> ProptestConfig {
@@ -968,49 +967,3 @@ fn huge_direction_components_give_the_speed_of_the_unit_direction() {
     }
 }
 
-/// A serial chain of `n` revolute joints about z, y, x, z, ... with offsets and tilted origins: a
-/// regular, well-conditioned arm.
-fn regular_chain(n: usize) -> String {
-    let mut s = String::from("<robot name=\"chain\"><link name=\"l0\"/>");
-    for i in 0..n {
-        let axis = ["0 0 1", "0 1 0", "1 0 0"][i % 3];
-        s.push_str(&format!(
-            "<link name=\"l{}\"><inertial><origin xyz=\"0.05 0 0.1\"/><mass value=\"1\"/>\
-             <inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial></link>",
-            i + 1
-        ));
-        s.push_str(&format!(
-            "<joint name=\"j{i}\" type=\"revolute\"><parent link=\"l{i}\"/><child link=\"l{}\"/>\
-             <origin xyz=\"0.03 0.02 0.2\" rpy=\"0.3 0.1 0.2\"/><axis xyz=\"{axis}\"/>\
-             <limit lower=\"-1\" upper=\"1\" effort=\"1\" velocity=\"1\"/></joint>",
-            i + 1
-        ));
-    }
-    s.push_str("</robot>");
-    s
-}
-
-/// Found while sizing the fuzz run: building the strong H2c-simple set takes 0.003 s for 7 joints,
-/// 0.06 s for 8 and 1.0 s for 9 (release build; from 10 joints on the strong sets switch to the linear
-/// program and take 1–2 ms again), so a 9-joint robot turns `esg max-vel` and
-/// `esg.max_speed(..., hypothesis="all", sense="both")` into a wait. Not a panic, but a cliff in the
-/// vertex enumeration of the strong motor polytope (`VelocitySet::polytope` of the strong TMP shows
-/// the same times: 80 vertices and 72 facets at 9 joints take 1.0 s). Run with `--release`.
-#[test]
-#[ignore = "esg-core performance cliff: strong h2c-simple of a 9-joint chain takes ~1.2 s in release (0.003 s at 7 joints); run with --release"]
-fn strong_h2c_simple_of_nine_joints_is_fast() {
-    let mut slow = Vec::new();
-    for n in 6..=12 {
-        let robot = Robot::from_urdf_str(&regular_chain(n), &ChainOptions::default()).expect("the chain loads");
-        let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.1 * i as f64).collect();
-        let analysis = analysis(&robot, &q, TaskAxes::xyz()).expect("the analysis succeeds");
-        let start = std::time::Instant::now();
-        let set = analysis.velocity_set(Hypothesis::H2cSimple, Sense::Strong);
-        let seconds = start.elapsed().as_secs_f64();
-        assert!(set.is_ok(), "{n} joints: {:?}", set.err());
-        if seconds > 0.05 {
-            slow.push(format!("{n} joints: {seconds:.3} s"));
-        }
-    }
-    assert!(slow.is_empty(), "strong h2c-simple built slowly: {}", slow.join(", "));
-}

@@ -3,6 +3,7 @@
 //! and the exact radial value as a second-order cone program (Clarabel).
 
 mod clip_ray;
+mod dual_hull_vertices;
 mod ellipsoid;
 mod gjk_distance;
 mod halfspaces;
