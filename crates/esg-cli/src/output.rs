@@ -87,7 +87,15 @@ pub fn write_json(out: &mut dyn Write, value: &Value) -> Result<()> {
 pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Result<()> {
     let robot = analysis.robot();
     let q_deg: Vec<String> = analysis.q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
-    writeln!(out, "{}: {} joints, TCP {}, q = [{}] deg, task axes {}", robot.name(), robot.dof(), robot.tcp_link(), q_deg.join(", "), analysis.axes())?;
+    writeln!(
+        out,
+        "{}: {} joints, TCP {}, q = [{}] deg, task axes {}",
+        robot.name(),
+        robot.dof(),
+        robot.tcp_link(),
+        q_deg.join(", "),
+        analysis.axes()
+    )?;
     writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits())?;
     if let Some(e) = analysis.elastic() {
         writeln!(out, "spring energy [J]:    {:?} (total {:.4} J)", e.energy(), e.total_energy())?;
@@ -115,7 +123,8 @@ pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis<'_>, 
         writeln!(out, "{:<7} {:<11} {:>10} {:>10} {:>10}   fastest direction", "sense", "set", "min", "mean", "max")?;
         for (sense, sets) in &table.speeds {
             for (h, values) in sets {
-                let (imax, max) = values.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
+                let (imax, max) =
+                    values.iter().copied().enumerate().fold((0, f64::NEG_INFINITY), |acc, (i, v)| if v > acc.1 { (i, v) } else { acc });
                 let min = values.iter().copied().fold(f64::INFINITY, f64::min);
                 let mean = values.iter().sum::<f64>() / values.len() as f64;
                 let u = table.directions[imax].iter().map(|x| format!("{x:.3}")).collect::<Vec<_>>().join(", ");

@@ -57,7 +57,8 @@ impl PlotFile {
     /// Replaces the file's content by `svg` (a device such as /dev/null is just written to).
     pub fn write(&mut self, svg: &str) -> Result<()> {
         let file = &mut self.file;
-        let result = file.metadata().and_then(|m| if m.is_file() { file.set_len(0) } else { Ok(()) }).and_then(|()| file.write_all(svg.as_bytes()));
+        let result =
+            file.metadata().and_then(|m| if m.is_file() { file.set_len(0) } else { Ok(()) }).and_then(|()| file.write_all(svg.as_bytes()));
         result.with_context(|| format!("writing {}", self.path.display()))?;
         self.written = true;
         Ok(())
@@ -84,13 +85,8 @@ fn draw_sets(svg: &mut String, analysis: &VelocityAnalysis<'_>, curves: &SpeedTa
     let panels = curves.speeds.len().max(1);
     let root = SVGBackend::with_string(svg, (560 * panels as u32, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;
-    let extent = curves
-        .speeds
-        .iter()
-        .flat_map(|(_, sets)| sets.iter().flat_map(|(_, v)| v.iter().copied()))
-        .fold(0.0_f64, f64::max)
-        .max(1e-6)
-        * 1.1;
+    let extent =
+        curves.speeds.iter().flat_map(|(_, sets)| sets.iter().flat_map(|(_, v)| v.iter().copied())).fold(0.0_f64, f64::max).max(1e-6) * 1.1;
     let axes: Vec<char> = analysis.axes().to_string().chars().collect();
     for ((sense, sets), area) in curves.speeds.iter().zip(root.split_evenly((1, panels))) {
         let mut chart = ChartBuilder::on(&area)

@@ -191,7 +191,8 @@ fn info_and_polytope() {
     let b = poly["halfspaces"]["b"].as_array().unwrap();
     for v in vertices {
         let active = a.iter().zip(b).filter(|(row, b)| {
-            let dot: f64 = row.as_array().unwrap().iter().zip(v.as_array().unwrap()).map(|(x, y)| x.as_f64().unwrap() * y.as_f64().unwrap()).sum();
+            let dot: f64 =
+                row.as_array().unwrap().iter().zip(v.as_array().unwrap()).map(|(x, y)| x.as_f64().unwrap() * y.as_f64().unwrap()).sum();
             assert!(dot <= b.as_f64().unwrap() + 1e-9);
             (dot - b.as_f64().unwrap()).abs() < 1e-9
         });
@@ -241,7 +242,10 @@ fn bad_input_fails_cleanly() {
         assert_eq!(stderr.trim_end().lines().count(), 1, "{args:?}: error is not one line: {stderr}");
     }
     // The missing velocity limit can be overridden.
-    esg().args(["max-vel", no_limit.to_str().unwrap(), "--q", "0", "--hypothesis", "tmp", "--motor-velocity", "2", "--axes", "xy"]).assert().success();
+    esg()
+        .args(["max-vel", no_limit.to_str().unwrap(), "--q", "0", "--hypothesis", "tmp", "--motor-velocity", "2", "--axes", "xy"])
+        .assert()
+        .success();
 }
 
 #[test]

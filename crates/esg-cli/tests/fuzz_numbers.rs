@@ -23,9 +23,57 @@ fn cases() -> u32 {
 
 /// Strings that are numbers, almost numbers, or something else that may turn up in a number's place.
 const ODD_ITEMS: &[&str] = &[
-    "nan", "NaN", "-nan", "+NaN", "inf", "-inf", "+inf", "infinity", "-Infinity", "INF", "1e400", "-1e400", "1e-400", "1e308", "-1.7976931348623157e308",
-    "4.9e-324", "", " ", "--", "-", "+", "-+1", "+-1", "1e", "e5", ".", "-.5", "5.", "0x10", "0x1p3", "1_000", "1.2.3", "abc", "--help", "--version",
-    "--deg", "-h", "-V", "−1", "１", "1;2", " 1 ", "\t2", "1 2", "0", "-0", "+0", "1e+2", "1E-2", "00012", "-000.5e-0",
+    "nan",
+    "NaN",
+    "-nan",
+    "+NaN",
+    "inf",
+    "-inf",
+    "+inf",
+    "infinity",
+    "-Infinity",
+    "INF",
+    "1e400",
+    "-1e400",
+    "1e-400",
+    "1e308",
+    "-1.7976931348623157e308",
+    "4.9e-324",
+    "",
+    " ",
+    "--",
+    "-",
+    "+",
+    "-+1",
+    "+-1",
+    "1e",
+    "e5",
+    ".",
+    "-.5",
+    "5.",
+    "0x10",
+    "0x1p3",
+    "1_000",
+    "1.2.3",
+    "abc",
+    "--help",
+    "--version",
+    "--deg",
+    "-h",
+    "-V",
+    "−1",
+    "１",
+    "1;2",
+    " 1 ",
+    "\t2",
+    "1 2",
+    "0",
+    "-0",
+    "+0",
+    "1e+2",
+    "1E-2",
+    "00012",
+    "-000.5e-0",
 ];
 
 /// A number of `range` written one of several valid ways (plain, rounded, exponent, explicit sign).
@@ -103,7 +151,8 @@ struct Case {
 
 impl Case {
     fn args(&self) -> Vec<String> {
-        let mut args = vec!["max-vel".to_owned(), planar3r(), "--axes".to_owned(), "xy".to_owned(), "--format".to_owned(), "json".to_owned()];
+        let mut args =
+            vec!["max-vel".to_owned(), planar3r(), "--axes".to_owned(), "xy".to_owned(), "--format".to_owned(), "json".to_owned()];
         let mut option = |name: &str, value: &str| args.extend([format!("--{name}"), value.to_owned()]);
         option("q", &self.q);
         match &self.springs {
@@ -140,9 +189,14 @@ fn case() -> impl Strategy<Value = Case> {
         prop::option::weighted(0.3, value(-1.0..1.0, 3)),
         prop::option::of(value(-1.0..1.0, 2)),
     )
-        .prop_map(
-        |(q, deg, springs, motor_velocity, tcp_offset, direction)| Case { q, deg, springs, motor_velocity, tcp_offset, direction },
-    )
+        .prop_map(|(q, deg, springs, motor_velocity, tcp_offset, direction)| Case {
+            q,
+            deg,
+            springs,
+            motor_velocity,
+            tcp_offset,
+            direction,
+        })
 }
 
 /// Every speed of a successful run: a finite, non-negative number, one per direction.

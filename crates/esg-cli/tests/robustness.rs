@@ -143,7 +143,18 @@ fn plot_to_a_directory_fails_before_printing() {
 fn plot_with_three_task_axes_fails_before_printing() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sets.svg");
-    let args = strings(&["max-vel", &data("arm7.urdf"), "--q", "0,0.5,0,-1,0,1,0", "--energy", "1", "--directions", "4", "--plot", path.to_str().unwrap()]);
+    let args = strings(&[
+        "max-vel",
+        &data("arm7.urdf"),
+        "--q",
+        "0,0.5,0,-1,0,1,0",
+        "--energy",
+        "1",
+        "--directions",
+        "4",
+        "--plot",
+        path.to_str().unwrap(),
+    ]);
     assert_one_line_error(&args, "two task axes");
     assert!(!path.exists(), "no file is left behind");
 }
@@ -184,8 +195,16 @@ fn bad_spring_files_give_one_line_with_file_and_line() {
     let cases = [
         ("malformed.toml", "energy = [1.0,\nstiffness = 'x\n", "line 2"),
         ("unknown_key.toml", "energy = 2.0\nenergie = 1.0\n", "line 2: unknown field `energie`"),
-        ("wrong_type.toml", "# the spring data\nstiffness = 500.0\nphi_max = \"eight\"\n", "line 3: `phi_max` must be a number or an array of numbers, not a string"),
-        ("wrong_item.toml", "energy = [1.0, true, 2.0]\n", "line 1: `energy` must be a number or an array of numbers, not an array with a boolean"),
+        (
+            "wrong_type.toml",
+            "# the spring data\nstiffness = 500.0\nphi_max = \"eight\"\n",
+            "line 3: `phi_max` must be a number or an array of numbers, not a string",
+        ),
+        (
+            "wrong_item.toml",
+            "energy = [1.0, true, 2.0]\n",
+            "line 1: `energy` must be a number or an array of numbers, not an array with a boolean",
+        ),
         ("table.toml", "[energy]\nvalue = 1\n", "line 1: `energy` must be a number or an array of numbers, not a table"),
         ("duplicate.toml", "energy = 1\nenergy = 2\n", "line 2"),
     ];
@@ -268,7 +287,10 @@ fn max_vel_and_polytope_csv_parse_back() {
     assert_eq!(header.iter().collect::<Vec<_>>(), ["sense", "hypothesis", "direction", "ux", "uy", "speed"]);
     assert_eq!(rows.len(), (6 + 7) * 3);
     assert!(rows.iter().all(|r| r[5].parse::<f64>().is_ok_and(|s| s.is_finite() && s >= 0.0)));
-    let out = esg().args(["polytope", &data("planar3r.urdf"), "--q", "110,-70,-70", "--deg", "--axes", "xy", "--format", "csv"]).output().unwrap();
+    let out = esg()
+        .args(["polytope", &data("planar3r.urdf"), "--q", "110,-70,-70", "--deg", "--axes", "xy", "--format", "csv"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", stderr_of(&out));
     let (header, rows) = parse_csv(&out.stdout);
     assert_eq!(header.iter().collect::<Vec<_>>(), ["kind", "index", "x", "y", "b"]);
@@ -293,7 +315,21 @@ fn json_ok(args: &[String]) -> Value {
 
 #[test]
 fn negative_q() {
-    let args = strings(&["max-vel", &data("planar3r.urdf"), "--q", "-110,70,70", "--deg", "--energy", "2", "--axes", "xy", "--directions", "4", "--format", "json"]);
+    let args = strings(&[
+        "max-vel",
+        &data("planar3r.urdf"),
+        "--q",
+        "-110,70,70",
+        "--deg",
+        "--energy",
+        "2",
+        "--axes",
+        "xy",
+        "--directions",
+        "4",
+        "--format",
+        "json",
+    ]);
     let v = json_ok(&args);
     assert!((v["q"][0].as_f64().unwrap() + 110f64.to_radians()).abs() < 1e-12);
     let args = strings(&["polytope", &data("planar3r.urdf"), "--q", "-1.5,0.5,0.5", "--axes", "xy", "--format", "json"]);
@@ -312,7 +348,22 @@ fn negative_direction() {
 fn negative_tcp_offset() {
     let v = json_ok(&strings(&["info", &data("planar3r.urdf"), "--tcp-offset", "-0.1,0,-0.25", "--format", "json"]));
     assert_eq!(v["tcp_offset"], serde_json::json!([-0.1, 0.0, -0.25]));
-    let args = strings(&["max-vel", &data("planar3r.urdf"), "--q", "1,1,1", "--tcp-offset", "-0.1,0,0", "--hypothesis", "tmp", "--axes", "xy", "--directions", "2", "--format", "json"]);
+    let args = strings(&[
+        "max-vel",
+        &data("planar3r.urdf"),
+        "--q",
+        "1,1,1",
+        "--tcp-offset",
+        "-0.1,0,0",
+        "--hypothesis",
+        "tmp",
+        "--axes",
+        "xy",
+        "--directions",
+        "2",
+        "--format",
+        "json",
+    ]);
     json_ok(&args);
 }
 
@@ -384,6 +435,22 @@ fn direction_counts_out_of_range() {
         assert!(stderr.contains(&format!("got {count}")), "{stderr}");
     }
     // The limit itself is allowed (checked here with the cheap rigid set only).
-    let out = esg().args(["max-vel", &data("planar3r.urdf"), "--q", "1,1,1", "--axes", "xy", "--hypothesis", "tmp", "--sense", "weak", "--directions", "1000000"]).output().unwrap();
+    let out = esg()
+        .args([
+            "max-vel",
+            &data("planar3r.urdf"),
+            "--q",
+            "1,1,1",
+            "--axes",
+            "xy",
+            "--hypothesis",
+            "tmp",
+            "--sense",
+            "weak",
+            "--directions",
+            "1000000",
+        ])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", stderr_of(&out));
 }

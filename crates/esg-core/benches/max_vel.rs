@@ -8,7 +8,8 @@ use esg_core::{directions, max_speeds, ChainOptions, ElasticJoints, Hypothesis, 
 use std::hint::black_box;
 
 fn data(name: &str) -> Robot {
-    Robot::from_urdf_file(format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR")), &ChainOptions::default()).expect("shipped URDF loads")
+    Robot::from_urdf_file(format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR")), &ChainOptions::default())
+        .expect("shipped URDF loads")
 }
 
 fn paper_configurations() -> Vec<Vec<f64>> {

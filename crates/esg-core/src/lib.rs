@@ -42,4 +42,4 @@ pub mod supported_range;
 pub use elastic::ElasticJoints;
 pub use error::{Error, Result};
 pub use robot::{ChainOptions, Joint, JointKind, Robot};
-pub use sets::{directions, max_speeds, MAX_DIRECTIONS, Hypothesis, Method, Sense, SpeedTable, TaskAxes, VelocityAnalysis, VelocitySet};
+pub use sets::{directions, max_speeds, Hypothesis, Method, Sense, SpeedTable, TaskAxes, VelocityAnalysis, VelocitySet, MAX_DIRECTIONS};

@@ -52,12 +52,9 @@ impl SupportedRange {
         match values.iter().find(|v| !self.contains(**v)) {
             None => Ok(()),
             Some(&value) if value.is_nan() => Err(Error::NotFinite { what: what.to_owned(), value }),
-            Some(&value) => Err(Error::UnsupportedMagnitude {
-                what: what.to_owned(),
-                value,
-                unit: self.unit.to_owned(),
-                range: self.describe(),
-            }),
+            Some(&value) => {
+                Err(Error::UnsupportedMagnitude { what: what.to_owned(), value, unit: self.unit.to_owned(), range: self.describe() })
+            }
         }
     }
 

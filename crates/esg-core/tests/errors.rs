@@ -58,7 +58,8 @@ fn missing_file_is_urdf_read() {
 
 #[test]
 fn malformed_xml_is_urdf_parse() {
-    for text in ["<robot name=\"x\"><link name=\"a\">", "not xml at all", "<robot name=\"x\"><joint name=\"j\" type=\"revolute\"></robot>"] {
+    for text in ["<robot name=\"x\"><link name=\"a\">", "not xml at all", "<robot name=\"x\"><joint name=\"j\" type=\"revolute\"></robot>"]
+    {
         let e = expect_err(load(text), "malformed XML");
         assert!(matches!(e, Error::UrdfParse { .. }), "{text}: {e:?}");
     }
@@ -69,10 +70,12 @@ fn malformed_xml_is_urdf_parse() {
 #[test]
 fn bad_trees_are_urdf_tree() {
     let link = |n: &str| format!("<link name=\"{n}\"/>");
-    let fixed = |n: &str, p: &str, c: &str| format!("<joint name=\"{n}\" type=\"fixed\"><parent link=\"{p}\"/><child link=\"{c}\"/></joint>");
+    let fixed =
+        |n: &str, p: &str, c: &str| format!("<joint name=\"{n}\" type=\"fixed\"><parent link=\"{p}\"/><child link=\"{c}\"/></joint>");
     let cycle = format!("<robot name=\"c\">{}{}{}{}{}</robot>", link("a"), link("b"), fixed("j1", "a", "b"), fixed("j2", "b", "a"), "");
     let two_roots = format!("<robot name=\"r\">{}{}{}{}</robot>", link("a"), link("b"), link("c"), fixed("j1", "a", "c"));
-    let two_parents = format!("<robot name=\"p\">{}{}{}{}{}</robot>", link("a"), link("b"), link("c"), fixed("j1", "a", "c"), fixed("j2", "b", "c"));
+    let two_parents =
+        format!("<robot name=\"p\">{}{}{}{}{}</robot>", link("a"), link("b"), link("c"), fixed("j1", "a", "c"), fixed("j2", "b", "c"));
     let undefined = format!("<robot name=\"u\">{}{}</robot>", link("a"), fixed("j1", "a", "ghost"));
     let root_cycle = format!(
         "<robot name=\"rc\">{}{}{}{}{}{}</robot>",
@@ -83,7 +86,13 @@ fn bad_trees_are_urdf_tree() {
         fixed("j1", "a", "b"),
         fixed("j2", "b", "a")
     );
-    for (name, text) in [("cycle", cycle), ("two roots", two_roots), ("two parents", two_parents), ("undefined link", undefined), ("cycle below a root", root_cycle)] {
+    for (name, text) in [
+        ("cycle", cycle),
+        ("two roots", two_roots),
+        ("two parents", two_parents),
+        ("undefined link", undefined),
+        ("cycle below a root", root_cycle),
+    ] {
         let e = expect_err(load(&text), name);
         assert!(matches!(e, Error::UrdfTree { .. }), "{name}: {e:?}");
     }
@@ -114,7 +123,10 @@ fn only_fixed_joints_is_no_movable_joints() {
     assert!(matches!(e, Error::NoMovableJoints { .. }), "{e:?}");
     let e = expect_err(load_with(&two_link(""), Some("l1"), Some("l1")), "base = tcp");
     assert!(matches!(e, Error::NoMovableJoints { .. }), "{e:?}");
-    let e = expect_err(Robot::from_urdf_file(data_path("planar3r.urdf"), &ChainOptions { base: Some("link3".into()), ..Default::default() }), "planar3r link3 → tcp");
+    let e = expect_err(
+        Robot::from_urdf_file(data_path("planar3r.urdf"), &ChainOptions { base: Some("link3".into()), ..Default::default() }),
+        "planar3r link3 → tcp",
+    );
     assert!(matches!(e, Error::NoMovableJoints { .. }), "{e:?}");
 }
 

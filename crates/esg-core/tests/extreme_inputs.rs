@@ -35,7 +35,12 @@ fn strong_tmp_with_one_fast_joint_equals_the_cone_program() {
     // The polytope output is not empty either: every vertex v lies on the boundary, ρ(v/|v|) = |v|
     // by the cone program.
     let p = tmp.polytope().unwrap().expect("a box set has a polytope");
-    assert!(p.vertices.ncols() >= 6 && p.halfspaces.normals.nrows() >= 6, "{} vertices, {} facets", p.vertices.ncols(), p.halfspaces.normals.nrows());
+    assert!(
+        p.vertices.ncols() >= 6 && p.halfspaces.normals.nrows() >= 6,
+        "{} vertices, {} facets",
+        p.vertices.ncols(),
+        p.halfspaces.normals.nrows()
+    );
     for v in p.vertices.column_iter() {
         let r = tmp.radial_speed(v.as_slice(), Method::Exact).unwrap();
         assert_close(r, v.norm(), 1e-6, 1e-9, "strong tmp vertex on the boundary");
@@ -202,7 +207,8 @@ fn strong_h2c_simple_with_one_fast_joint() {
     }
     let planar = planar3r();
     let springs = ElasticJoints::from_energy(&planar, &[2.0]).unwrap();
-    let a = VelocityAnalysis::new(&planar, &deg(&[110.0, -70.0, -70.0]), Some(&[2.0, 2.0, 200.0]), Some(springs), "xy".parse().unwrap()).unwrap();
+    let a = VelocityAnalysis::new(&planar, &deg(&[110.0, -70.0, -70.0]), Some(&[2.0, 2.0, 200.0]), Some(springs), "xy".parse().unwrap())
+        .unwrap();
     let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
     for u in esg_core::directions(2, 24).unwrap() {
         let (g, e) = both(&s, &u);
@@ -221,7 +227,8 @@ fn long_chains_give_every_strong_speed() {
     let q = rng.vec(24, -1.0, 1.0);
     let springs = ElasticJoints::from_energy(&robot, &[1.0]).unwrap();
     let a = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xyz".parse().unwrap()).unwrap();
-    let table = esg_core::max_speeds(&a, &Hypothesis::ALL, &esg_core::Sense::ALL, &esg_core::directions(3, 4).unwrap(), Method::Geometric).unwrap();
+    let table =
+        esg_core::max_speeds(&a, &Hypothesis::ALL, &esg_core::Sense::ALL, &esg_core::directions(3, 4).unwrap(), Method::Geometric).unwrap();
     for (sense, sets) in &table.speeds {
         for (h, speeds) in sets {
             let s = set(&a, *h, *sense);
@@ -243,4 +250,3 @@ fn long_chains_give_every_strong_speed() {
     }
     assert!(set(&a, Hypothesis::Tmp, Sense::Weak).polytope().unwrap().is_some());
 }
-

@@ -63,7 +63,6 @@ fn config() -> ProptestConfig {
     ProptestConfig { cases: cases(), max_shrink_iters: 4096, max_shrink_time: 60_000, ..ProptestConfig::default() }
 }
 
-
 // ---------------------------------------------------------------------------------------------------
 // The property
 // ---------------------------------------------------------------------------------------------------
@@ -163,10 +162,43 @@ fn check_robot(robot: &Robot, probe: &Probe) -> Result<(), TestCaseError> {
 
 /// Number tokens that parse to something unusual, or do not parse at all.
 const ODD_NUMBERS: &[&str] = &[
-    "0", "-0", "-0.0", "nan", "NaN", "-nan", "inf", "-inf", "infinity", "1e400", "-1e400", "1e+400",
-    "1e308", "-1e308", "1.7976931348623157e308", "1e300", "1e200", "-1e200", "1e-200", "1e-320",
-    "5e-324", "1e-13", "-1", "-1e-9", "1e9", "+1", " 1 ", "1,5", "0x10", "", "abc", "1e", "--1", ".",
-    "1.2.3", "١", "1_0",
+    "0",
+    "-0",
+    "-0.0",
+    "nan",
+    "NaN",
+    "-nan",
+    "inf",
+    "-inf",
+    "infinity",
+    "1e400",
+    "-1e400",
+    "1e+400",
+    "1e308",
+    "-1e308",
+    "1.7976931348623157e308",
+    "1e300",
+    "1e200",
+    "-1e200",
+    "1e-200",
+    "1e-320",
+    "5e-324",
+    "1e-13",
+    "-1",
+    "-1e-9",
+    "1e9",
+    "+1",
+    " 1 ",
+    "1,5",
+    "0x10",
+    "",
+    "abc",
+    "1e",
+    "--1",
+    ".",
+    "1.2.3",
+    "١",
+    "1_0",
 ];
 
 /// One number token: mostly ordinary, sometimes odd.
@@ -187,9 +219,24 @@ fn arb_vec3(lo: f64, hi: f64) -> impl Strategy<Value = String> {
 }
 
 const ODD_AXES: &[&str] = &[
-    "0 0 1", "1 0 0", "0 1 0", "0 0 -1", "0 0 0", "-0 -0 -0", "nan 0 1", "inf 0 0", "1e-13 0 0",
-    "1e-200 1e-200 0", "1e200 1e200 0", "1e308 1e308 1e308", "1e400 0 0", "5e-324 0 0", "1 0", "1 0 0 0",
-    "", "x y z",
+    "0 0 1",
+    "1 0 0",
+    "0 1 0",
+    "0 0 -1",
+    "0 0 0",
+    "-0 -0 -0",
+    "nan 0 1",
+    "inf 0 0",
+    "1e-13 0 0",
+    "1e-200 1e-200 0",
+    "1e200 1e200 0",
+    "1e308 1e308 1e308",
+    "1e400 0 0",
+    "5e-324 0 0",
+    "1 0",
+    "1 0 0 0",
+    "",
+    "x y z",
 ];
 
 /// A vector token: mostly an axis-like triple, often an odd one.
@@ -204,8 +251,28 @@ fn arb_vector_token() -> impl Strategy<Value = String> {
 
 /// Names as they are meant to appear after XML unescaping.
 const ODD_NAMES: &[&str] = &[
-    "", " ", "a b", "a,b", "a\"b", "'q'", "x&y", "<tag>", "ü", "日本語", "💥", "tab\there", "line\nbreak",
-    "cr\rhere", "\u{200b}", "a/b", "a\\b", "{}", "%s", "--", "link1", "base",
+    "",
+    " ",
+    "a b",
+    "a,b",
+    "a\"b",
+    "'q'",
+    "x&y",
+    "<tag>",
+    "ü",
+    "日本語",
+    "💥",
+    "tab\there",
+    "line\nbreak",
+    "cr\rhere",
+    "\u{200b}",
+    "a/b",
+    "a\\b",
+    "{}",
+    "%s",
+    "--",
+    "link1",
+    "base",
 ];
 
 fn arb_name() -> impl Strategy<Value = String> {
@@ -353,7 +420,11 @@ fn arb_origin() -> impl Strategy<Value = GenOrigin> {
         prop::bool::weighted(0.1),
     )
         // A quaternion replaces rpy, except now and then (an error in URDF 1.1 and later).
-        .prop_map(|(xyz, rpy, quat_xyzw, both)| GenOrigin { xyz, rpy: if quat_xyzw.is_none() || both { rpy } else { None }, quat_xyzw })
+        .prop_map(|(xyz, rpy, quat_xyzw, both)| GenOrigin {
+            xyz,
+            rpy: if quat_xyzw.is_none() || both { rpy } else { None },
+            quat_xyzw,
+        })
 }
 
 fn arb_limit() -> impl Strategy<Value = GenLimit> {
@@ -415,7 +486,10 @@ fn arb_joint() -> impl Strategy<Value = GenJoint> {
 fn arb_robot() -> impl Strategy<Value = GenRobot> {
     (2usize..=12).prop_flat_map(|n| {
         (
-            (arb_name(), prop::option::weighted(0.25, prop::sample::select(&["1.0", "1.1", "1.1", "1.2", "1.2", "2.0", "x", "1.", ""][..]))),
+            (
+                arb_name(),
+                prop::option::weighted(0.25, prop::sample::select(&["1.0", "1.1", "1.1", "1.2", "1.2", "2.0", "x", "1.", ""][..])),
+            ),
             prop_oneof![4 => Just("link".to_owned()), 1 => arb_name()],
             prop::bool::weighted(0.7),
             prop::collection::vec(arb_link(), n + 1),
@@ -612,17 +686,70 @@ impl GenRobot {
 // ---------------------------------------------------------------------------------------------------
 
 const SNIPPETS: &[&str] = &[
-    "<", ">", "/>", "</link>", "</joint>", "</robot>", "<robot name=\"x\">", "<link name=\"link1\"/>",
+    "<",
+    ">",
+    "/>",
+    "</link>",
+    "</joint>",
+    "</robot>",
+    "<robot name=\"x\">",
+    "<link name=\"link1\"/>",
     "<joint name=\"j\" type=\"floating\"><parent link=\"base\"/><child link=\"zz\"/></joint>",
-    "<link name=\"zz\"/>", "<!--", "-->", "<![CDATA[", "]]>", "&bogus;", "&amp;", "&#0;", "&#x110000;",
-    "&#10;", "\"", "'", "=", "\0", "\u{feff}", "💥", "<?xml version=\"1.0\"?>", "<!DOCTYPE robot>",
-    "<limit velocity=\"nan\"/>", "<axis xyz=\"0 0 0\"/>", "<mass value=\"-1\"/>", " name=\"dup\"",
+    "<link name=\"zz\"/>",
+    "<!--",
+    "-->",
+    "<![CDATA[",
+    "]]>",
+    "&bogus;",
+    "&amp;",
+    "&#0;",
+    "&#x110000;",
+    "&#10;",
+    "\"",
+    "'",
+    "=",
+    "\0",
+    "\u{feff}",
+    "💥",
+    "<?xml version=\"1.0\"?>",
+    "<!DOCTYPE robot>",
+    "<limit velocity=\"nan\"/>",
+    "<axis xyz=\"0 0 0\"/>",
+    "<mass value=\"-1\"/>",
+    " name=\"dup\"",
 ];
 
 const WORDS: &[&str] = &[
-    "revolute", "continuous", "prismatic", "fixed", "floating", "planar", "spherical", "link", "joint",
-    "robot", "parent", "child", "origin", "axis", "limit", "inertial", "inertia", "mass", "name", "type",
-    "xyz", "rpy", "velocity", "value", "ixx", "base", "tcp", "link1", "joint2", "",
+    "revolute",
+    "continuous",
+    "prismatic",
+    "fixed",
+    "floating",
+    "planar",
+    "spherical",
+    "link",
+    "joint",
+    "robot",
+    "parent",
+    "child",
+    "origin",
+    "axis",
+    "limit",
+    "inertial",
+    "inertia",
+    "mass",
+    "name",
+    "type",
+    "xyz",
+    "rpy",
+    "velocity",
+    "value",
+    "ixx",
+    "base",
+    "tcp",
+    "link1",
+    "joint2",
+    "",
 ];
 
 const NUMBER_REPLACEMENTS: &[&str] = &[
@@ -760,11 +887,8 @@ fn apply(text: &mut Vec<u8>, m: &Mutation) {
             text.truncate(a);
         }
         Mutation::ReplaceNumber { index, with } => {
-            let numbers = spans(
-                text,
-                |b| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'+' | b'-'),
-                |t| t.iter().any(u8::is_ascii_digit),
-            );
+            let numbers =
+                spans(text, |b| b.is_ascii_digit() || matches!(b, b'.' | b'e' | b'E' | b'+' | b'-'), |t| t.iter().any(u8::is_ascii_digit));
             replace_span(text, &numbers, *index, with.as_bytes());
         }
         Mutation::ReplaceAttributeValue { index, with } => {
@@ -900,8 +1024,6 @@ fn generators_reach_the_velocity_sets() {
     assert!(analysed >= 20, "only {analysed} of 200 generated robots reach VelocityAnalysis");
 }
 
-
-
 // ---------------------------------------------------------------------------------------------------
 // Inputs that broke esg-core
 // ---------------------------------------------------------------------------------------------------
@@ -914,7 +1036,8 @@ fn generators_reach_the_velocity_sets() {
 fn error_messages_stay_one_line_when_names_contain_line_breaks() {
     // base -> link1 -> link2, the second joint named, typed and limited as given.
     let robot = |link: &str, joint: &str, kind: &str, axis: &str, velocity: &str| {
-        let inertial = "<inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
+        let inertial =
+            "<inertial><mass value=\"1\"/><inertia ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.01\" iyz=\"0\" izz=\"0.01\"/></inertial>";
         format!(
             "<robot name=\"r\"><link name=\"base\"/><link name=\"link1\">{inertial}</link><link name=\"{link}\">{inertial}</link>\
              <joint name=\"joint1\" type=\"revolute\"><parent link=\"base\"/><child link=\"link1\"/><axis xyz=\"0 0 1\"/>\
@@ -929,7 +1052,11 @@ fn error_messages_stay_one_line_when_names_contain_line_breaks() {
         ("unsupported joint", robot("link2", "joint&#10;2", "floating", "0 0 1", "1"), default()),
         ("missing velocity limit", robot("link2", "joint&#10;2", "revolute", "0 0 1", "0"), default()),
         ("link name", robot("link&#13;2", "joint2", "revolute", "0 0 1", "1"), ChainOptions { tcp: Some("nope".into()), ..default() }),
-        ("unknown TCP link", robot("link2", "joint2", "revolute", "0 0 1", "1"), ChainOptions { tcp: Some("no\nlink".into()), ..default() }),
+        (
+            "unknown TCP link",
+            robot("link2", "joint2", "revolute", "0 0 1", "1"),
+            ChainOptions { tcp: Some("no\nlink".into()), ..default() },
+        ),
     ];
     let mut multi_line = Vec::new();
     for (what, text, options) in cases {
@@ -966,4 +1093,3 @@ fn huge_direction_components_give_the_speed_of_the_unit_direction() {
         }
     }
 }
-

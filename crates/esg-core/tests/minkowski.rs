@@ -15,10 +15,7 @@ fn check(sum: &MinkowskiSum, u: &DVector<f64>) -> Result<(), TestCaseError> {
     let by_support = sum.radial(u).unwrap();
     let by_distance = sum.radial_by_distance(u).unwrap();
     prop_assert!(by_support.is_finite() && by_support > 0.0);
-    prop_assert!(
-        (by_support - by_distance).abs() <= 1e-8 * by_distance,
-        "support {by_support} vs distance {by_distance}"
-    );
+    prop_assert!((by_support - by_distance).abs() <= 1e-8 * by_distance, "support {by_support} vs distance {by_distance}");
     Ok(())
 }
 

@@ -46,7 +46,16 @@ fn revolute_urdf(velocity: f64, inertial: &InertialSpec, tcp: [f64; 3]) -> Strin
 /// Checks all hypotheses of a one-joint robot: `tangent(q)` is the unit direction of TCP motion,
 /// `radial(q)` one orthogonal to it in the task plane.
 #[allow(clippy::too_many_arguments)]
-fn check_one_joint(robot: &Robot, inertia: f64, lever: f64, theta: f64, u: f64, strong_is_zero: bool, qs: &[f64], tangent: impl Fn(f64) -> [f64; 2]) {
+fn check_one_joint(
+    robot: &Robot,
+    inertia: f64,
+    lever: f64,
+    theta: f64,
+    u: f64,
+    strong_is_zero: bool,
+    qs: &[f64],
+    tangent: impl Fn(f64) -> [f64; 2],
+) {
     for &q in qs {
         let springs = ElasticJoints::from_energy(robot, &[u]).unwrap();
         let analysis = VelocityAnalysis::new(robot, &[q], None, Some(springs), "xy".parse().unwrap()).unwrap();
@@ -56,7 +65,8 @@ fn check_one_joint(robot: &Robot, inertia: f64, lever: f64, theta: f64, u: f64, 
         for sense in Sense::ALL {
             for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
                 let set = analysis.velocity_set(h, sense).unwrap();
-                let expected = if sense == Sense::Strong && strong_is_zero { 0.0 } else { lever * expected_joint_speed(h, inertia, theta, u) };
+                let expected =
+                    if sense == Sense::Strong && strong_is_zero { 0.0 } else { lever * expected_joint_speed(h, inertia, theta, u) };
                 for method in [Method::Geometric, Method::Exact] {
                     for dir in [t, neg(&t).try_into().unwrap()] {
                         let got = set.radial_speed(&dir, method).unwrap();
@@ -119,7 +129,12 @@ fn prismatic_mass() {
   <joint name="tcp_joint" type="fixed"><parent link="cart"/><child link="tcp"/><origin xyz="0.1 0.2 0.3" rpy="0 0 0"/></joint>
   <link name="tcp"/>
 </robot>"#,
-        inertial_xml(&InertialSpec { mass: m, com: [0.05, -0.1, 0.2], rpy: [0.3, 0.2, 0.1], inertia: [0.02, 0.001, 0.0, 0.03, 0.002, 0.04] })
+        inertial_xml(&InertialSpec {
+            mass: m,
+            com: [0.05, -0.1, 0.2],
+            rpy: [0.3, 0.2, 0.1],
+            inertia: [0.02, 0.001, 0.0, 0.03, 0.002, 0.04]
+        })
     );
     let robot = Robot::from_urdf_str(&urdf, &ChainOptions::default()).unwrap();
     check_one_joint(&robot, m, 1.0, theta, u, false, &[-0.5, 0.0, 0.3], |_| [1.0, 0.0]);

@@ -25,9 +25,9 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
 use esg_core::{ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use nalgebra::DVector;
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
-use nalgebra::DVector;
 
 static CASE: AtomicUsize = AtomicUsize::new(0);
 
@@ -64,7 +64,12 @@ fn check_orderings(robot: &Robot, q: &[f64], energies: &[f64], axes: &str, u: &[
     let get = |s: Sense, h: Hypothesis| rho[&(s, h)];
     use Hypothesis::*;
     for h in [Tmp, H1a, H1b, H2a, H2b, H2c] {
-        prop_assert!(le(get(Sense::Strong, h), get(Sense::Weak, h)), "{h}: strong {} > weak {}", get(Sense::Strong, h), get(Sense::Weak, h));
+        prop_assert!(
+            le(get(Sense::Strong, h), get(Sense::Weak, h)),
+            "{h}: strong {} > weak {}",
+            get(Sense::Strong, h),
+            get(Sense::Weak, h)
+        );
     }
     for s in Sense::ALL {
         prop_assert!(le(get(s, Tmp), get(s, H2b)), "{s}: tmp {} > h2b {}", get(s, Tmp), get(s, H2b));
@@ -72,7 +77,11 @@ fn check_orderings(robot: &Robot, q: &[f64], energies: &[f64], axes: &str, u: &[
         prop_assert!(le(get(s, Tmp), get(s, H2c)), "{s}: tmp {} > h2c {}", get(s, Tmp), get(s, H2c));
         // Homothety of the two energy ellipsoids.
         let (a, b) = (get(s, H1a), get(s, H1b));
-        prop_assert!(close(b * v_ch.sqrt(), a * v_f.sqrt(), 1e-9, 1e-12), "{s}: h1b {b} vs h1a {a} · √(V_f/V_ch) = {}", a * (v_f / v_ch).sqrt());
+        prop_assert!(
+            close(b * v_ch.sqrt(), a * v_f.sqrt(), 1e-9, 1e-12),
+            "{s}: h1b {b} vs h1a {a} · √(V_f/V_ch) = {}",
+            a * (v_f / v_ch).sqrt()
+        );
     }
     prop_assert!(
         le(get(Sense::Strong, H2cSimple), get(Sense::Strong, H2c)),

@@ -320,8 +320,14 @@ fn planar3r_stretched_weak_tmp_is_a_segment() {
 fn vertex_enumeration_ignores_far_redundant_rows() {
     use esg_core::geometry::Halfspaces;
     use nalgebra::DMatrix;
-    let rows: [([f64; 2], f64); 6] =
-        [([-1.0, 0.0], 2.622), ([1.0, 0.0], 3.358), ([1.0, -1e-10], 8.16e8), ([-1.0, 0.0], 1.978), ([1.0, 0.0], 1.978), ([-1.0, 1e-10], 8.16e8)];
+    let rows: [([f64; 2], f64); 6] = [
+        ([-1.0, 0.0], 2.622),
+        ([1.0, 0.0], 3.358),
+        ([1.0, -1e-10], 8.16e8),
+        ([-1.0, 0.0], 1.978),
+        ([1.0, 0.0], 1.978),
+        ([-1.0, 1e-10], 8.16e8),
+    ];
     for rotation in 0..rows.len() {
         let order: Vec<_> = (0..rows.len()).map(|i| rows[(i + rotation) % rows.len()]).collect();
         let normals = DMatrix::from_fn(order.len(), 2, |i, j| order[i].0[j]);

@@ -90,7 +90,15 @@ fn arm7_xy_geometric_matches_exact() {
 /// Support function of the weak sets, written here from the joint-space descriptions (paper 000,
 /// DESIGN §2): box image h(d) = Σ l_i |(J_vᵀd)_i|, energy ellipsoid h(d) = sqrt(2V dᵀ J_v M⁻¹ J_vᵀ d),
 /// H2c the sum of the motor box and the spring ellipsoid of energy U.
-fn weak_support(h: Hypothesis, j: &DMatrix<f64>, m_inv: &DMatrix<f64>, theta: &[f64], boxes: &[f64], v: f64, u: f64) -> impl Fn(&DVector<f64>) -> f64 {
+fn weak_support(
+    h: Hypothesis,
+    j: &DMatrix<f64>,
+    m_inv: &DMatrix<f64>,
+    theta: &[f64],
+    boxes: &[f64],
+    v: f64,
+    u: f64,
+) -> impl Fn(&DVector<f64>) -> f64 {
     let j = j.clone();
     let m_inv = m_inv.clone();
     let theta = theta.to_vec();

@@ -40,11 +40,8 @@ fn weak_support(a: &VelocityAnalysis<'_>, h: Hypothesis, d: &DVector<f64>) -> f6
 fn weak_support_matches_closed_forms() {
     let (arm, planar) = (arm7(), planar3r());
     let mut rng = SeededRng::new(8);
-    let cases: Vec<(&Robot, Vec<f64>, &str)> = vec![
-        (&arm, rng.vec(7, -2.0, 2.0), "xyz"),
-        (&arm, rng.vec(7, -2.0, 2.0), "xy"),
-        (&planar, deg(&[110.0, -70.0, -70.0]), "xy"),
-    ];
+    let cases: Vec<(&Robot, Vec<f64>, &str)> =
+        vec![(&arm, rng.vec(7, -2.0, 2.0), "xyz"), (&arm, rng.vec(7, -2.0, 2.0), "xy"), (&planar, deg(&[110.0, -70.0, -70.0]), "xy")];
     for (robot, q, axes) in cases {
         let a = analysis(robot, &q, axes);
         for h in [Hypothesis::Tmp, Hypothesis::H1a, Hypothesis::H1b, Hypothesis::H2a, Hypothesis::H2b, Hypothesis::H2c] {

@@ -85,14 +85,24 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
     let get = |s: Sense, h: Hypothesis| rho[&(s, h)];
     use Hypothesis::*;
     for h in [Tmp, H1a, H1b, H2a, H2b, H2c] {
-        prop_assert!(le(get(Sense::Strong, h), get(Sense::Weak, h)), "{h}: strong {:?} > weak {:?}", get(Sense::Strong, h), get(Sense::Weak, h));
+        prop_assert!(
+            le(get(Sense::Strong, h), get(Sense::Weak, h)),
+            "{h}: strong {:?} > weak {:?}",
+            get(Sense::Strong, h),
+            get(Sense::Weak, h)
+        );
     }
     for s in Sense::ALL {
         prop_assert!(le(get(s, Tmp), get(s, H2b)), "{s}: tmp {:?} > h2b {:?}", get(s, Tmp), get(s, H2b));
         prop_assert!(le(get(s, H2b), get(s, H2a)), "{s}: h2b {:?} > h2a {:?}", get(s, H2b), get(s, H2a));
         prop_assert!(le(get(s, Tmp), get(s, H2c)), "{s}: tmp {:?} > h2c {:?}", get(s, Tmp), get(s, H2c));
     }
-    prop_assert!(le(get(Sense::Strong, H2cSimple), get(Sense::Strong, H2c)), "h2c-simple {:?} > h2c {:?}", get(Sense::Strong, H2cSimple), get(Sense::Strong, H2c));
+    prop_assert!(
+        le(get(Sense::Strong, H2cSimple), get(Sense::Strong, H2c)),
+        "h2c-simple {:?} > h2c {:?}",
+        get(Sense::Strong, H2cSimple),
+        get(Sense::Strong, H2c)
+    );
     Ok(())
 }
 

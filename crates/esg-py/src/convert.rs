@@ -3,8 +3,8 @@
 
 use numpy::ndarray::{Array1, ArrayView1, ArrayView2, ArrayView3, ArrayViewD, IxDyn};
 use numpy::{
-    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray,
-    PyUntypedArrayMethods, ToPyArray,
+    AllowTypeChange, IntoPyArray, PyArrayDescrMethods, PyArrayDyn, PyArrayLikeDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+    ToPyArray,
 };
 use pyo3::exceptions::{PyOverflowError, PyTypeError};
 use pyo3::prelude::*;
@@ -48,9 +48,9 @@ pub(crate) fn float_array(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<FloatA
             return Err(not_numeric(format!("got an array of dtype {}", array.dtype())));
         }
     }
-    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj.extract().map_err(|e: PyErr| {
-        not_numeric(format!("got {} ({})", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default(), e))
-    })?;
+    let array: PyArrayLikeDyn<'_, f64, AllowTypeChange> = obj
+        .extract()
+        .map_err(|e: PyErr| not_numeric(format!("got {} ({})", obj.get_type().name().map(|n| n.to_string()).unwrap_or_default(), e)))?;
     let array: &Bound<'_, PyArrayDyn<f64>> = &array;
     Ok(FloatArray { shape: array.shape().to_vec(), data: copy_c_order(array)? })
 }
@@ -211,10 +211,7 @@ pub(crate) fn directions(obj: &Bound<'_, PyAny>, d: usize) -> PyResult<Vec<Vec<f
         [_, width] if *width == d => Ok(array.data.chunks(d).map(<[f64]>::to_vec).collect()),
         [_, width] => {
             let text = esg_core::Error::WrongLength { what: "direction".into(), expected: d, got: *width }.to_string();
-            Err(value_error(format!(
-                "{text} (directions has shape {}; the task axes have {d} components)",
-                shape_str(&array.shape)
-            )))
+            Err(value_error(format!("{text} (directions has shape {}; the task axes have {d} components)", shape_str(&array.shape))))
         }
         shape => Err(value_error(format!(
             "directions must be a 2-D array of shape (N, {d}) (one direction per row; [[...]] for a single one) or an int, got shape {}",

@@ -96,12 +96,7 @@ impl PyRobot {
     /// Loads the chain from a URDF file (meshes are never opened).
     #[staticmethod]
     #[pyo3(signature = (path, tcp=None, base=None, tcp_offset=None))]
-    fn from_urdf(
-        path: PathBuf,
-        tcp: Option<String>,
-        base: Option<String>,
-        tcp_offset: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
+    fn from_urdf(path: PathBuf, tcp: Option<String>, base: Option<String>, tcp_offset: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let options = options(tcp, base, tcp_offset)?;
         Ok(Self { inner: Robot::from_urdf_file(path, &options).py()? })
     }
@@ -109,12 +104,7 @@ impl PyRobot {
     /// Loads the chain from URDF text.
     #[staticmethod]
     #[pyo3(signature = (text, tcp=None, base=None, tcp_offset=None))]
-    fn from_urdf_string(
-        text: &str,
-        tcp: Option<String>,
-        base: Option<String>,
-        tcp_offset: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<Self> {
+    fn from_urdf_string(text: &str, tcp: Option<String>, base: Option<String>, tcp_offset: Option<&Bound<'_, PyAny>>) -> PyResult<Self> {
         let options = options(tcp, base, tcp_offset)?;
         Ok(Self { inner: Robot::from_urdf_str(text, &options).py()? })
     }
@@ -214,19 +204,12 @@ impl PyRobot {
         let batch = self.configurations(q)?;
         let n = self.inner.dof();
         let inputs = |k: usize| named("q", batch.row(n, k));
-        self.map_rows(py, &batch, &[n, n], "mass_matrix", inputs, |_, row, out| {
-            convert::push_rows(out, &self.inner.mass_matrix(row))
-        })
+        self.map_rows(py, &batch, &[n, n], "mass_matrix", inputs, |_, row, out| convert::push_rows(out, &self.inner.mass_matrix(row)))
     }
 
     /// Coriolis and centrifugal torques C(q, q̇) q̇ (gravity-free recursive Newton–Euler with q̈ = 0).
     /// `q`, `qd` (n,) → (n,); `q`, `qd` (N, n) → (N, n).
-    fn coriolis<'py>(
-        &self,
-        py: Python<'py>,
-        q: &Bound<'py, PyAny>,
-        qd: &Bound<'py, PyAny>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn coriolis<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>, qd: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
         let batch = self.configurations(q)?;
         let n = self.inner.dof();
         let velocities = convert::joint_vectors(qd, n, "joint velocities qd", "qd")?;
@@ -244,9 +227,7 @@ impl PyRobot {
             None => Ok(()),
         })?;
         let inputs = |k: usize| format!("{} and {}", named("q", batch.row(n, k)), named("q̇", velocities.row(n, k)));
-        self.map_rows(py, &batch, &[n], "coriolis", inputs, |k, row, out| {
-            out.extend(self.inner.coriolis(row, velocities.row(n, k)).iter())
-        })
+        self.map_rows(py, &batch, &[n], "coriolis", inputs, |k, row, out| out.extend(self.inner.coriolis(row, velocities.row(n, k)).iter()))
     }
 
     fn __repr__(&self) -> String {

@@ -42,7 +42,18 @@ pub fn run(args: &InfoArgs, out: &mut dyn Write) -> Result<()> {
         }
         Format::Csv => {
             let mut csv = csv_writer(out);
-            csv.write_record(["joint", "type", "axis_x", "axis_y", "axis_z", "velocity_limit", "lower", "upper", "body_mass", "body_links"])?;
+            csv.write_record([
+                "joint",
+                "type",
+                "axis_x",
+                "axis_y",
+                "axis_z",
+                "velocity_limit",
+                "lower",
+                "upper",
+                "body_mass",
+                "body_links",
+            ])?;
             for (j, b) in robot.joints().iter().zip(robot.bodies()) {
                 let (lo, hi) = j.position_limits.map_or((String::new(), String::new()), |(l, h)| (l.to_string(), h.to_string()));
                 csv.write_record([
@@ -62,15 +73,37 @@ pub fn run(args: &InfoArgs, out: &mut dyn Write) -> Result<()> {
         }
         Format::Table => {
             writeln!(out, "robot  {}", robot.name())?;
-            writeln!(out, "chain  {} -> {} ({} movable joints), TCP offset {:?} m", robot.base_link(), robot.tcp_link(), robot.dof(), robot.tcp_offset())?;
+            writeln!(
+                out,
+                "chain  {} -> {} ({} movable joints), TCP offset {:?} m",
+                robot.base_link(),
+                robot.tcp_link(),
+                robot.dof(),
+                robot.tcp_offset()
+            )?;
             writeln!(out, "mass   {:.4} kg moved by the chain", robot.moving_mass())?;
             writeln!(out)?;
-            writeln!(out, "{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9}  body", "#", "joint", "type", "axis (joint frame)", "vel. limit", "position limits", "mass kg")?;
+            writeln!(
+                out,
+                "{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9}  body",
+                "#", "joint", "type", "axis (joint frame)", "vel. limit", "position limits", "mass kg"
+            )?;
             for (i, (j, b)) in robot.joints().iter().zip(robot.bodies()).enumerate() {
                 let axis = format!("({:.3}, {:.3}, {:.3})", j.axis.x, j.axis.y, j.axis.z);
                 let vel = j.velocity_limit.map_or("none".to_owned(), |v| format!("{v:.3}"));
                 let pos = j.position_limits.map_or("none".to_owned(), |(lo, hi)| format!("[{lo:.3}, {hi:.3}]"));
-                writeln!(out, "{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9.4}  {}", i + 1, j.name, j.kind, axis, vel, pos, b.inertia.mass, b.links.join(", "))?;
+                writeln!(
+                    out,
+                    "{:<4} {:<20} {:<11} {:<26} {:>10} {:>22} {:>9.4}  {}",
+                    i + 1,
+                    j.name,
+                    j.kind,
+                    axis,
+                    vel,
+                    pos,
+                    b.inertia.mass,
+                    b.links.join(", ")
+                )?;
             }
         }
     }

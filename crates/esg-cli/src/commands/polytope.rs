@@ -17,13 +17,11 @@ pub fn run(args: &PolytopeArgs, out: &mut dyn Write) -> Result<()> {
         OneSense::Weak => Sense::Weak,
         OneSense::Strong => Sense::Strong,
     };
-    let polytope = analysis
-        .velocity_set(Hypothesis::Tmp, sense)?
-        .polytope()?
-        .context("the rigid velocity set is always a polytope")?;
+    let polytope = analysis.velocity_set(Hypothesis::Tmp, sense)?.polytope()?.context("the rigid velocity set is always a polytope")?;
     let vertices = crate::output::ordered_vertices(&polytope.vertices);
     let h = &polytope.halfspaces;
-    let rows = |m: &esg_core::geometry::Halfspaces| -> Vec<Vec<f64>> { m.normals.row_iter().map(|r| r.iter().copied().collect()).collect() };
+    let rows =
+        |m: &esg_core::geometry::Halfspaces| -> Vec<Vec<f64>> { m.normals.row_iter().map(|r| r.iter().copied().collect()).collect() };
     let equalities: Vec<Vec<f64>> = h.equalities.row_iter().map(|r| r.iter().copied().collect()).collect();
     match args.format {
         Format::Json => {

@@ -34,18 +34,12 @@ impl<T: RealField + Copy> Motion<T> {
 
     /// Motion cross product v ×ₘ m = (ω × ω₂, ω × v₂ + v × ω₂).
     pub fn cross_motion(&self, o: &Self) -> Self {
-        Self {
-            angular: self.angular.cross(&o.angular),
-            linear: self.angular.cross(&o.linear) + self.linear.cross(&o.angular),
-        }
+        Self { angular: self.angular.cross(&o.angular), linear: self.angular.cross(&o.linear) + self.linear.cross(&o.angular) }
     }
 
     /// Force cross product v ×_f f = (ω × n + v × f, ω × f).
     pub fn cross_force(&self, f: &Force<T>) -> Force<T> {
-        Force {
-            moment: self.angular.cross(&f.moment) + self.linear.cross(&f.force),
-            force: self.angular.cross(&f.force),
-        }
+        Force { moment: self.angular.cross(&f.moment) + self.linear.cross(&f.force), force: self.angular.cross(&f.force) }
     }
 
     /// The power pairing mᵀ f = ω·n + v·f.

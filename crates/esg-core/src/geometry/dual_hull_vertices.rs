@@ -16,7 +16,11 @@ use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector2, Vector3};
 /// quickhull (`try_convex_hull`) in 3-D. O(m log m) against the C(m, k) subsets of
 /// `Halfspaces::to_polytope`'s enumeration. Every vertex is checked against every constraint (with the
 /// caller's row tolerance); one that fails, or a hull that fails, gives `None`.
-pub(crate) fn vertices_by_duality(a: &DMatrix<f64>, b: &DVector<f64>, row_tol: &dyn Fn(f64, &DVector<f64>) -> f64) -> Option<Vec<DVector<f64>>> {
+pub(crate) fn vertices_by_duality(
+    a: &DMatrix<f64>,
+    b: &DVector<f64>,
+    row_tol: &dyn Fn(f64, &DVector<f64>) -> f64,
+) -> Option<Vec<DVector<f64>>> {
     let (m, k) = a.shape();
     if !(2..=3).contains(&k) || m <= k || b.iter().any(|&bi| bi.is_nan() || bi <= 0.0) {
         return None;
@@ -24,20 +28,33 @@ pub(crate) fn vertices_by_duality(a: &DMatrix<f64>, b: &DVector<f64>, row_tol: &
     let point = |i: usize| -> Vec<f64> { (0..k).map(|j| a[(i, j)] / b[i]).collect() };
     // Each dual facet, as the k constraint rows on it.
     let facets: Vec<Vec<usize>> = if k == 2 {
-        let hull = monotone_chain(&(0..m).map(|i| { let p = point(i); [p[0], p[1]] }).collect::<Vec<_>>());
+        let hull = monotone_chain(
+            &(0..m)
+                .map(|i| {
+                    let p = point(i);
+                    [p[0], p[1]]
+                })
+                .collect::<Vec<_>>(),
+        );
         if hull.len() < 3 {
             return None;
         }
         (0..hull.len()).map(|t| vec![hull[t], hull[(t + 1) % hull.len()]]).collect()
     } else {
         // parry returns the hull's own copies of the points: map them back to rows by their bits.
-        let points: Vec<parry3d_f64::math::Vector> = (0..m).map(|i| { let p = point(i); parry3d_f64::math::Vector::new(p[0], p[1], p[2]) }).collect();
+        let points: Vec<parry3d_f64::math::Vector> = (0..m)
+            .map(|i| {
+                let p = point(i);
+                parry3d_f64::math::Vector::new(p[0], p[1], p[2])
+            })
+            .collect();
         let mut row_of: HashMap<[u64; 3], usize> = HashMap::with_capacity(m);
         for (i, p) in points.iter().enumerate() {
             row_of.entry([p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).or_insert(i);
         }
         let (vertices, triangles) = parry3d_f64::transformation::try_convex_hull(&points).ok()?;
-        let rows: Option<Vec<usize>> = vertices.iter().map(|p| row_of.get(&[p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).copied()).collect();
+        let rows: Option<Vec<usize>> =
+            vertices.iter().map(|p| row_of.get(&[p.x.to_bits(), p.y.to_bits(), p.z.to_bits()]).copied()).collect();
         let rows = rows?;
         triangles.iter().map(|t| t.iter().map(|&v| rows[v as usize]).collect()).collect()
     };
@@ -108,7 +125,8 @@ mod tests {
         assert_eq!(v.len(), 4);
         assert!(v.iter().all(|v| (v[0].abs() - 1.0).abs() < 1e-12 && (v[1].abs() - 2.0).abs() < 1e-12));
         // The unit cube: 12 triangles of the octahedron, 8 distinct corners.
-        let a = DMatrix::from_row_slice(6, 3, &[1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0]);
+        let a =
+            DMatrix::from_row_slice(6, 3, &[1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1.0]);
         let b = DVector::from_element(6, 1.0);
         let v = vertices_by_duality(&a, &b, &tol).unwrap();
         assert!(v.iter().all(|v| v.iter().all(|x| (x.abs() - 1.0).abs() < 1e-12)));

@@ -110,6 +110,9 @@ impl MinkowskiSum {
             }
             s = next;
         }
-        Err(Error::NotConverged { method: "Newton iteration for the Minkowski-sum radial".into(), status: format!("{MAX_NEWTON_STEPS} steps") })
+        Err(Error::NotConverged {
+            method: "Newton iteration for the Minkowski-sum radial".into(),
+            status: format!("{MAX_NEWTON_STEPS} steps"),
+        })
     }
 }

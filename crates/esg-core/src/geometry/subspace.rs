@@ -44,7 +44,8 @@ impl Subspace {
         // Pad with zero columns so that U is square and also spans the complement.
         let mut padded = DMatrix::zeros(d, n + d);
         padded.columns_mut(0, n).copy_from(a);
-        let not_converged = || Error::NotConverged { method: "singular value decomposition".into(), status: format!("{MAX_SVD_SWEEPS} sweeps") };
+        let not_converged =
+            || Error::NotConverged { method: "singular value decomposition".into(), status: format!("{MAX_SVD_SWEEPS} sweeps") };
         let svd = SVD::try_new(padded, true, false, f64::EPSILON * 5.0, MAX_SVD_SWEEPS).ok_or_else(not_converged)?;
         let Some(u) = svd.u else { return Err(not_converged()) };
         let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
@@ -69,5 +70,4 @@ impl Subspace {
     pub fn rank(&self) -> usize {
         self.basis.ncols()
     }
-
 }

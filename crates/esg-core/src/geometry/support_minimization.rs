@@ -215,7 +215,8 @@ impl LowDimensionalSum {
             }
             (signed_sum(beta, mask, usize::MAX), mask)
         } else {
-            let best = (0..alpha.len()).fold(0, |best, i| if alpha[i] + dot(beta[i], y) > alpha[best] + dot(beta[best], y) { i } else { best });
+            let best =
+                (0..alpha.len()).fold(0, |best, i| if alpha[i] + dot(beta[i], y) > alpha[best] + dot(beta[best], y) { i } else { best });
             (beta[best], best)
         }
     }
@@ -253,8 +254,9 @@ impl LowDimensionalSum {
                     let residual = [g0[0] + t * beta[i][0], g0[1] + t * beta[i][1]];
                     t.abs() <= 1.0 + tol && dot(residual, residual).sqrt() <= tol
                 }
-                2 if self.r == 3 => solve_columns(beta[i], beta[j], [-g0[0], -g0[1]])
-                    .is_some_and(|t| t[0].abs() <= 1.0 + tol && t[1].abs() <= 1.0 + tol),
+                2 if self.r == 3 => {
+                    solve_columns(beta[i], beta[j], [-g0[0], -g0[1]]).is_some_and(|t| t[0].abs() <= 1.0 + tol && t[1].abs() <= 1.0 + tol)
+                }
                 _ if self.r == 2 => {
                     let width: f64 = (0..alpha.len()).filter(|&k| value(k).abs() <= margin).map(|k| beta[k][0].abs()).sum();
                     g0[0].abs() <= width + tol

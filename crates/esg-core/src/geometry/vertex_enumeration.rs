@@ -23,11 +23,7 @@ impl Halfspaces {
     /// tried. A constraint is a facet when the vertices on it span k − 1 affine dimensions.
     pub fn to_polytope(&self) -> Result<Polytope> {
         let dim = self.dim();
-        let hull = if self.equalities.nrows() == 0 {
-            DMatrix::identity(dim, dim)
-        } else {
-            Subspace::null_space_of(&self.equalities)?
-        };
+        let hull = if self.equalities.nrows() == 0 { DMatrix::identity(dim, dim) } else { Subspace::null_space_of(&self.equalities)? };
         let k = hull.ncols();
         let a = &self.normals * &hull;
         let b = &self.offsets;
@@ -71,10 +67,7 @@ impl Halfspaces {
             equalities: self.equalities.clone(),
         }
         .deduplicated();
-        Ok(Polytope {
-            vertices: if lifted.is_empty() { DMatrix::zeros(dim, 0) } else { DMatrix::from_columns(&lifted) },
-            halfspaces,
-        })
+        Ok(Polytope { vertices: if lifted.is_empty() { DMatrix::zeros(dim, 0) } else { DMatrix::from_columns(&lifted) }, halfspaces })
     }
 }
 
@@ -83,12 +76,9 @@ impl Halfspaces {
 fn vertices_by_subsets(a: &DMatrix<f64>, b: &DVector<f64>, row_tol: &dyn Fn(f64, &DVector<f64>) -> f64) -> Result<Vec<DVector<f64>>> {
     let (m, k) = a.shape();
     if binomial(m, k) > MAX_SUBSETS {
-        return Err(Error::TooLarge {
-            what: "vertex enumeration".into(),
-            detail: format!("{m} constraints in {k} dimensions"),
-        });
+        return Err(Error::TooLarge { what: "vertex enumeration".into(), detail: format!("{m} constraints in {k} dimensions") });
     }
-        let mut vertices: Vec<DVector<f64>> = Vec::new();
+    let mut vertices: Vec<DVector<f64>> = Vec::new();
     if k == 0 {
         vertices.push(DVector::zeros(0));
     }

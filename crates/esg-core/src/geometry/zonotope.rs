@@ -46,7 +46,15 @@ impl Zonotope {
 
     /// A support point: Σᵢ sign(gᵢᵀd) gᵢ.
     pub fn support_point(&self, d: &DVector<f64>) -> DVector<f64> {
-        let signs = (self.generators.tr_mul(d)).map(|x| if x > 0.0 { 1.0 } else if x < 0.0 { -1.0 } else { 0.0 });
+        let signs = (self.generators.tr_mul(d)).map(|x| {
+            if x > 0.0 {
+                1.0
+            } else if x < 0.0 {
+                -1.0
+            } else {
+                0.0
+            }
+        });
         &self.generators * signs
     }
 
@@ -92,7 +100,8 @@ impl Zonotope {
         let r = span.rank();
         // A full-dimensional zonotope keeps its own coordinates: a rotation into an SVD basis would add
         // rounding of ε|g| to every generator and spoil the exact cross products below.
-        let (basis, complement) = if r == dim { (DMatrix::identity(dim, dim), DMatrix::zeros(dim, 0)) } else { (span.basis, span.complement) };
+        let (basis, complement) =
+            if r == dim { (DMatrix::identity(dim, dim), DMatrix::zeros(dim, 0)) } else { (span.basis, span.complement) };
         let reduced = basis.transpose() * &self.generators;
         let n = reduced.ncols();
         let mut normals: Vec<DVector<f64>> = Vec::new();
@@ -107,7 +116,8 @@ impl Zonotope {
                     // One non-zero generator spans its line: the perpendicular is exact.
                     (2, &[i]) => (DVector::from_column_slice(&[-reduced[(1, i)], reduced[(0, i)]]), 1.0),
                     (3, &[i, j]) => {
-                        let c = accurate_cross(&reduced.fixed_view::<3, 1>(0, i).into_owned(), &reduced.fixed_view::<3, 1>(0, j).into_owned());
+                        let c =
+                            accurate_cross(&reduced.fixed_view::<3, 1>(0, i).into_owned(), &reduced.fixed_view::<3, 1>(0, j).into_owned());
                         let volume = c.norm() / (lengths[i] * lengths[j]);
                         (DVector::from_column_slice(c.as_slice()), volume)
                     }
@@ -160,7 +170,8 @@ pub(crate) fn distinct_unit_vectors(vectors: Vec<DVector<f64>>) -> Vec<DVector<f
     let tol = tolerances::SAME_NORMAL;
     let mut kept: Vec<(f64, usize)> = Vec::with_capacity(order.len());
     for (key, i) in order {
-        let repeat = kept.iter().rev().take_while(|(k, _)| key - k <= tol).any(|&(_, j)| distance_squared(&vectors[j], &vectors[i]) <= tol * tol);
+        let repeat =
+            kept.iter().rev().take_while(|(k, _)| key - k <= tol).any(|&(_, j)| distance_squared(&vectors[j], &vectors[i]) <= tol * tol);
         if !repeat {
             kept.push((key, i));
         }

@@ -14,11 +14,7 @@ impl Robot {
         let mut jac = DMatrix::zeros(6, self.dof());
         for (i, (joint, frame)) in self.joints.iter().zip(&frames).enumerate() {
             let axis: Vector3<T> = frame.rotation * joint.axis.into_inner().map(nalgebra::convert::<f64, T>);
-            let (v, w) = if joint.kind.is_rotational() {
-                (axis.cross(&(tcp - frame.translation)), axis)
-            } else {
-                (axis, Vector3::zeros())
-            };
+            let (v, w) = if joint.kind.is_rotational() { (axis.cross(&(tcp - frame.translation)), axis) } else { (axis, Vector3::zeros()) };
             jac.fixed_view_mut::<3, 1>(0, i).copy_from(&v);
             jac.fixed_view_mut::<3, 1>(3, i).copy_from(&w);
         }

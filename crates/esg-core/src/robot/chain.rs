@@ -3,8 +3,8 @@
 use nalgebra::Vector3;
 
 use super::{Joint, Pose, RigidInertia};
-use crate::supported_range;
 use crate::error::{ensure_finite, ensure_len, Error, Result};
+use crate::supported_range;
 
 /// Which part of a URDF tree becomes the chain.
 #[derive(Clone, Debug, Default, PartialEq)]

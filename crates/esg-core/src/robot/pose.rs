@@ -35,18 +35,12 @@ impl<T: RealField + Copy> Pose<T> {
     pub fn from_xyz_rpy(xyz: [f64; 3], rpy: [f64; 3]) -> Self {
         let c = |x: f64| nalgebra::convert::<f64, T>(x);
         let rot = nalgebra::Rotation3::from_euler_angles(rpy[0], rpy[1], rpy[2]);
-        Self {
-            rotation: rot.matrix().map(c),
-            translation: Vector3::new(c(xyz[0]), c(xyz[1]), c(xyz[2])),
-        }
+        Self { rotation: rot.matrix().map(c), translation: Vector3::new(c(xyz[0]), c(xyz[1]), c(xyz[2])) }
     }
 
     /// Composition `self ∘ other` (apply `other` first).
     pub fn compose(&self, other: &Self) -> Self {
-        Self {
-            rotation: self.rotation * other.rotation,
-            translation: self.rotation * other.translation + self.translation,
-        }
+        Self { rotation: self.rotation * other.rotation, translation: self.rotation * other.translation + self.translation }
     }
 
     /// Applies the transform to a point.

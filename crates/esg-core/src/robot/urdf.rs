@@ -13,8 +13,7 @@ impl Robot {
     /// Loads the chain from a URDF file. Meshes are never opened: `package://` paths do not matter.
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &ChainOptions) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::UrdfRead { path: path.to_path_buf(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::UrdfRead { path: path.to_path_buf(), reason: e.to_string() })?;
         Self::from_urdf_str(&text, options)
     }
 
@@ -193,12 +192,8 @@ fn build(urdf: &urdf_rs::Robot, options: &ChainOptions) -> Result<Robot> {
             t
         }
         None => {
-            let leaves: Vec<&str> = tree
-                .order
-                .iter()
-                .copied()
-                .filter(|l| !tree.child_joints.contains_key(l) && tree.is_below(l, base))
-                .collect();
+            let leaves: Vec<&str> =
+                tree.order.iter().copied().filter(|l| !tree.child_joints.contains_key(l) && tree.is_below(l, base)).collect();
             match leaves.as_slice() {
                 [leaf] => leaf,
                 _ => return Err(Error::AmbiguousTcp { leaves: leaves.join(", ") }),
@@ -242,10 +237,7 @@ fn build(urdf: &urdf_rs::Robot, options: &ChainOptions) -> Result<Robot> {
                 carrier.insert(child, (body, origin));
             }
             None => {
-                return Err(Error::UnsupportedJoint {
-                    joint: joint.name.clone(),
-                    kind: format!("{:?}", joint.joint_type).to_lowercase(),
-                })
+                return Err(Error::UnsupportedJoint { joint: joint.name.clone(), kind: format!("{:?}", joint.joint_type).to_lowercase() })
             }
         }
     }

@@ -27,15 +27,8 @@ pub enum Hypothesis {
 
 impl Hypothesis {
     /// Every hypothesis, in the paper's order.
-    pub const ALL: [Hypothesis; 7] = [
-        Hypothesis::Tmp,
-        Hypothesis::H1a,
-        Hypothesis::H1b,
-        Hypothesis::H2a,
-        Hypothesis::H2b,
-        Hypothesis::H2c,
-        Hypothesis::H2cSimple,
-    ];
+    pub const ALL: [Hypothesis; 7] =
+        [Hypothesis::Tmp, Hypothesis::H1a, Hypothesis::H1b, Hypothesis::H2a, Hypothesis::H2b, Hypothesis::H2c, Hypothesis::H2cSimple];
 
     /// The name used on the command line and in JSON keys.
     pub fn name(self) -> &'static str {

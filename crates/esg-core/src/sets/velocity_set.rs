@@ -54,11 +54,7 @@ impl VelocitySet {
         }
         let d = analysis.axes().dim();
         let strong = sense == Sense::Strong;
-        let task_map = if strong && hypothesis != Hypothesis::H2cSimple {
-            analysis.combined_jacobian()
-        } else {
-            analysis.task_jacobian()
-        };
+        let task_map = if strong && hypothesis != Hypothesis::H2cSimple { analysis.combined_jacobian() } else { analysis.task_jacobian() };
         let l_chol = analysis.cholesky_l().clone();
         let mut box_limits = None;
         let mut ellipsoid = None;
@@ -93,7 +89,10 @@ impl VelocitySet {
                 let shape = if energy > 0.0 {
                     pad_angular = strong;
                     let zonotope = Zonotope::from_box(&task_map, &limits);
-                    Shape::Sum(Box::new(MinkowskiSum::new(ConvexPolytope::Zonotope(zonotope), Ellipsoid::from_energy(&task_map, &l_chol, energy)?)?))
+                    Shape::Sum(Box::new(MinkowskiSum::new(
+                        ConvexPolytope::Zonotope(zonotope),
+                        Ellipsoid::from_energy(&task_map, &l_chol, energy)?,
+                    )?))
                 } else {
                     box_halfspaces(&task_map, &limits)?.map_or(Shape::Program, Shape::Polytope)
                 };
@@ -117,7 +116,10 @@ impl VelocitySet {
                     Some(strong_box) if energy > 0.0 => match strong_box.to_polytope() {
                         // A slice through the origin has at least one vertex; none is a defect.
                         Ok(polytope) if polytope.vertices.ncols() == 0 => {
-                            return Err(Error::NotConverged { method: "vertex enumeration of the strong slice".into(), status: "no vertex found".into() })
+                            return Err(Error::NotConverged {
+                                method: "vertex enumeration of the strong slice".into(),
+                                status: "no vertex found".into(),
+                            })
                         }
                         Ok(polytope) => Shape::Sum(Box::new(MinkowskiSum::new(
                             ConvexPolytope::Vertices(polytope.vertices),
@@ -135,7 +137,18 @@ impl VelocitySet {
                 shape
             }
         };
-        Ok(Self { hypothesis, sense, task_dim: d, shape, pad_angular, task_map, box_limits, ellipsoid, angular_null, polytope: OnceLock::new() })
+        Ok(Self {
+            hypothesis,
+            sense,
+            task_dim: d,
+            shape,
+            pad_angular,
+            task_map,
+            box_limits,
+            ellipsoid,
+            angular_null,
+            polytope: OnceLock::new(),
+        })
     }
 
     /// The hypothesis.
@@ -172,7 +185,10 @@ impl VelocitySet {
         if speed.is_finite() && speed >= 0.0 {
             Ok(speed)
         } else {
-            Err(Error::NonFiniteResult { what: format!("the {} {} radial speed ({method} method)", self.sense, self.hypothesis), value: speed })
+            Err(Error::NonFiniteResult {
+                what: format!("the {} {} radial speed ({method} method)", self.sense, self.hypothesis),
+                value: speed,
+            })
         }
     }
 
@@ -299,9 +315,6 @@ fn strong_ellipsoid(analysis: &VelocityAnalysis<'_>, j_omega: &DMatrix<f64>, ene
         return Ellipsoid::new(DMatrix::zeros(d, 0));
     }
     let reduced_mass = null.transpose() * analysis.mass_matrix() * &null;
-    let l = reduced_mass
-        .cholesky()
-        .ok_or_else(|| Error::SingularMassMatrix { joint: analysis.robot().joints()[0].name.clone() })?
-        .l();
+    let l = reduced_mass.cholesky().ok_or_else(|| Error::SingularMassMatrix { joint: analysis.robot().joints()[0].name.clone() })?.l();
     Ellipsoid::from_energy(&(analysis.task_jacobian() * null), &l, energy)
 }

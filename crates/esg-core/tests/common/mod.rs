@@ -403,14 +403,7 @@ pub fn arb_joint(planar: bool, prismatic: bool) -> impl Strategy<Value = JointSp
                     1 => "continuous",
                     _ => "revolute",
                 };
-                JointSpec {
-                    kind,
-                    xyz: [xyz[0], xyz[1], length],
-                    rpy,
-                    axis,
-                    velocity: Some(velocity),
-                    inertial: Some(inertial),
-                }
+                JointSpec { kind, xyz: [xyz[0], xyz[1], length], rpy, axis, velocity: Some(velocity), inertial: Some(inertial) }
             }
         })
 }
@@ -437,12 +430,10 @@ pub fn arb_robot(planar: bool, prismatic: bool) -> impl Strategy<Value = RandomR
 
 /// A random unit direction of dimension `dim` (components not all tiny).
 pub fn arb_direction(dim: usize) -> impl Strategy<Value = Vec<f64>> {
-    prop::collection::vec(-1.0..1.0f64, dim)
-        .prop_filter("direction too short", |v| norm(v) > 0.1)
-        .prop_map(|v| {
-            let n = norm(&v);
-            v.iter().map(|x| x / n).collect()
-        })
+    prop::collection::vec(-1.0..1.0f64, dim).prop_filter("direction too short", |v| norm(v) > 0.1).prop_map(|v| {
+        let n = norm(&v);
+        v.iter().map(|x| x / n).collect()
+    })
 }
 
 /// Support function of the strong box image, h(d) = max dᵀ J_v q̇ s.t. |q̇_i| ≤ l_i, J_ω q̇ = 0, as a
