@@ -213,6 +213,15 @@ pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {
     }
 }
 
+/// Checks that a vector of `got` entries has `expected`.
+pub(crate) fn ensure_count(what: &str, got: usize, expected: usize) -> Result<()> {
+    if got == expected {
+        Ok(())
+    } else {
+        Err(Error::WrongLength { what: what.to_owned(), expected, got })
+    }
+}
+
 /// Checks that `values` has `expected` entries.
 pub(crate) fn ensure_len(what: &str, values: &[f64], expected: usize) -> Result<()> {
     if values.len() == expected {

@@ -38,8 +38,13 @@ pub mod kinematics;
 pub mod robot;
 pub mod sets;
 pub mod supported_range;
+pub mod workspace;
 
+pub use dynamics::derivatives::{forward_dynamics_derivatives, jacobian_derivatives, mass_matrix_derivatives, ForwardDynamicsDerivatives};
 pub use elastic::ElasticJoints;
 pub use error::{Error, Result};
 pub use robot::{ChainOptions, Joint, JointKind, Robot};
+pub use workspace::Workspace;
+/// The linear algebra crate of esg's API (`DMatrix`, `DVector`, `RealField`): name the same types.
+pub use nalgebra;
 pub use sets::{directions, max_speeds, Hypothesis, Method, Sense, SpeedTable, TaskAxes, VelocityAnalysis, VelocitySet, MAX_DIRECTIONS};

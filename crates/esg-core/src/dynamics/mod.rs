@@ -1,7 +1,9 @@
 //! Gravity-free rigid-body dynamics of the chain, generic over the scalar type:
 //! M(q) by the composite rigid body algorithm, C(q, q̇) q̇ by recursive Newton–Euler, forward dynamics.
 
+pub mod cholesky;
+pub mod derivatives;
 mod forward;
-mod mass_matrix;
-mod rnea;
-mod spatial;
+pub(crate) mod mass_matrix;
+pub(crate) mod rnea;
+pub(crate) mod spatial;

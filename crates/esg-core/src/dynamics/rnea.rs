@@ -2,46 +2,54 @@
 
 use nalgebra::{DVector, RealField};
 
-use super::spatial::{body_inertias, joint_axes, Force, Motion};
+use super::spatial::{Force, Motion, WorldInertia};
 use crate::robot::Robot;
+use crate::workspace::Workspace;
 
 impl Robot {
-    /// The Coriolis/centrifugal torque vector C(q, q̇) q̇ (recursive Newton–Euler with q̈ = 0 and zero
-    /// gravity, Featherstone 2008 §5.3, in world coordinates):
-    /// V_k = V_{k−1} + S_k q̇_k, A_k = A_{k−1} + V_k ×ₘ S_k q̇_k, F_k = I_k A_k + V_k ×_f I_k V_k,
-    /// τ_k = S_kᵀ Σ_{j≥k} F_j.
-    ///
+    /// The Coriolis/centrifugal torque vector C(q, q̇) q̇ ([`rnea_into`] with q̈ = 0 and zero gravity).
     /// Paper 000 eq. (1a) with g = 0. `q` and `qd` must have [`Robot::dof`] entries.
     pub fn coriolis<T: RealField + Copy>(&self, q: &[T], qd: &[T]) -> DVector<T> {
         self.inverse_dynamics(q, qd, None)
     }
 
     /// Gravity-free inverse dynamics τ = M(q) q̈ + C(q, q̇) q̇ (`qdd = None` means q̈ = 0).
+    ///
+    /// Allocates a [`Workspace`] per call. The vectors must have [`Robot::dof`] entries.
     pub fn inverse_dynamics<T: RealField + Copy>(&self, q: &[T], qd: &[T], qdd: Option<&[T]>) -> DVector<T> {
-        assert_eq!(qd.len(), self.dof(), "inverse_dynamics: qd has the wrong length");
-        let frames = self.joint_frames(q);
-        let axes = joint_axes(self, &frames);
-        let inertias = body_inertias(self, &frames);
-        let n = self.dof();
-        let mut velocity = Motion::zero();
-        let mut acceleration = Motion::zero();
-        let mut forces = Vec::with_capacity(n);
-        for k in 0..n {
-            let joint_velocity = axes[k].scaled(qd[k]);
-            velocity = velocity.add(&joint_velocity);
-            acceleration = acceleration.add(&velocity.cross_motion(&joint_velocity));
-            if let Some(qdd) = qdd {
-                acceleration = acceleration.add(&axes[k].scaled(qdd[k]));
-            }
-            let momentum = inertias[k].apply(&velocity);
-            forces.push(inertias[k].apply(&acceleration).add(&velocity.cross_force(&momentum)));
+        let mut workspace = Workspace::new(self);
+        workspace.update_kinematics(self, q).expect("inverse_dynamics: q has the wrong length");
+        workspace.inverse_dynamics(qd, qdd).expect("inverse_dynamics: qd or qdd has the wrong length").clone()
+    }
+}
+
+/// The recursive Newton–Euler algorithm (Featherstone 2008 §5.3) in world coordinates, gravity-free,
+/// into `tau` with `forces` as scratch: V_k = V_{k−1} + S_k q̇_k, A_k = A_{k−1} + V_k ×ₘ S_k q̇_k
+/// (+ S_k q̈_k), F_k = I_k A_k + V_k ×_f I_k V_k, τ_k = S_kᵀ Σ_{j≥k} F_j.
+pub(crate) fn rnea_into<T: RealField + Copy>(
+    axes: &[Motion<T>],
+    inertias: &[WorldInertia<T>],
+    qd: &[T],
+    qdd: Option<&[T]>,
+    forces: &mut [Force<T>],
+    tau: &mut DVector<T>,
+) {
+    let n = axes.len();
+    let mut velocity = Motion::zero();
+    let mut acceleration = Motion::zero();
+    for k in 0..n {
+        let joint_velocity = axes[k].scaled(qd[k]);
+        velocity = velocity.add(&joint_velocity);
+        acceleration = acceleration.add(&velocity.cross_motion(&joint_velocity));
+        if let Some(qdd) = qdd {
+            acceleration = acceleration.add(&axes[k].scaled(qdd[k]));
         }
-        let mut tau = DVector::zeros(n);
-        let mut composite = Force::zero();
-        for k in (0..n).rev() {
-            composite = composite.add(&forces[k]);
-            tau[k] = axes[k].dot(&composite);
-        }
-        tau
+        let momentum = inertias[k].apply(&velocity);
+        forces[k] = inertias[k].apply(&acceleration).add(&velocity.cross_force(&momentum));
+    }
+    let mut composite = Force::zero();
+    for k in (0..n).rev() {
+        composite = composite.add(&forces[k]);
+        tau[k] = axes[k].dot(&composite);
     }
 }

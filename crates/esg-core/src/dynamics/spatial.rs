@@ -100,25 +100,22 @@ impl<T: RealField + Copy> WorldInertia<T> {
     }
 }
 
-/// The world-frame motion subspace S_i of each joint: (z, p × z) for rotation about the axis z through
-/// p, (0, z) for translation along z.
-pub(crate) fn joint_axes<T: RealField + Copy>(robot: &crate::Robot, frames: &[Pose<T>]) -> Vec<Motion<T>> {
-    robot
-        .joints()
-        .iter()
-        .zip(frames)
-        .map(|(joint, frame)| {
-            let z: Vector3<T> = frame.rotation * joint.axis.into_inner().map(nalgebra::convert::<f64, T>);
-            if joint.kind.is_rotational() {
-                Motion { angular: z, linear: frame.translation.cross(&z) }
-            } else {
-                Motion { angular: Vector3::zeros(), linear: z }
-            }
-        })
-        .collect()
+/// The world-frame motion subspace S_i of each joint, into `axes`: (z, p × z) for rotation about the
+/// axis z through p, (0, z) for translation along z.
+pub(crate) fn joint_axes_into<T: RealField + Copy>(robot: &crate::Robot, frames: &[Pose<T>], axes: &mut [Motion<T>]) {
+    for ((joint, frame), out) in robot.joints().iter().zip(frames).zip(axes.iter_mut()) {
+        let z: Vector3<T> = frame.rotation * joint.axis.into_inner().map(nalgebra::convert::<f64, T>);
+        *out = if joint.kind.is_rotational() {
+            Motion { angular: z, linear: frame.translation.cross(&z) }
+        } else {
+            Motion { angular: Vector3::zeros(), linear: z }
+        };
+    }
 }
 
-/// World inertia of every body at the given joint frames.
-pub(crate) fn body_inertias<T: RealField + Copy>(robot: &crate::Robot, frames: &[Pose<T>]) -> Vec<WorldInertia<T>> {
-    robot.bodies().iter().zip(frames).map(|(b, f)| WorldInertia::from_local(&b.inertia, f)).collect()
+/// World inertia of every body at the given joint frames, into `inertias`.
+pub(crate) fn body_inertias_into<T: RealField + Copy>(robot: &crate::Robot, frames: &[Pose<T>], inertias: &mut [WorldInertia<T>]) {
+    for ((body, frame), out) in robot.bodies().iter().zip(frames).zip(inertias.iter_mut()) {
+        *out = WorldInertia::from_local(&body.inertia, frame);
+    }
 }

@@ -10,12 +10,8 @@ impl Robot {
     /// `q` must have [`Robot::dof`] entries (checked by the public entry points).
     pub fn joint_frames<T: RealField + Copy>(&self, q: &[T]) -> Vec<Pose<T>> {
         assert_eq!(q.len(), self.dof(), "joint_frames: q has the wrong length");
-        let mut frames = Vec::with_capacity(self.dof());
-        let mut frame = Pose::<T>::identity();
-        for (joint, &qi) in self.joints.iter().zip(q) {
-            frame = frame.compose(&joint.origin.cast()).compose(&joint.motion(qi));
-            frames.push(frame);
-        }
+        let mut frames = vec![Pose::<T>::identity(); self.dof()];
+        joint_frames_into(self, q, &mut frames);
         frames
     }
 
@@ -26,9 +22,19 @@ impl Robot {
         self.tcp_pose(&last)
     }
 
+    /// The TCP pose from the last joint frame.
     pub(crate) fn tcp_pose<T: RealField + Copy>(&self, last_frame: &Pose<T>) -> Pose<T> {
         let link = last_frame.compose(&self.tcp_frame.cast());
         let offset = self.tcp_offset.map(nalgebra::convert::<f64, T>);
         Pose { rotation: link.rotation, translation: link.transform_point(&offset) }
+    }
+}
+
+/// [`Robot::joint_frames`] into caller-owned storage (`frames.len() == q.len() == robot.dof()`).
+pub(crate) fn joint_frames_into<T: RealField + Copy>(robot: &Robot, q: &[T], frames: &mut [Pose<T>]) {
+    let mut frame = Pose::<T>::identity();
+    for ((joint, &qi), out) in robot.joints().iter().zip(q).zip(frames.iter_mut()) {
+        frame = frame.compose(&joint.origin.cast()).compose(&joint.motion(qi));
+        *out = frame;
     }
 }

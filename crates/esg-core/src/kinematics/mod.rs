@@ -1,4 +1,4 @@
 //! Forward kinematics and the geometric Jacobian, generic over the scalar type.
 
-mod forward;
-mod jacobian;
+pub(crate) mod forward;
+pub(crate) mod jacobian;

@@ -1,0 +1,338 @@
+//! Exact first derivatives of the kinematics and dynamics by forward-mode dual numbers: ∂J/∂q, ∂M/∂q
+//! and the Jacobians of forward dynamics q̈ = FD(q, q̇, τ) with respect to q, q̇ and τ.
+//!
+//! # How
+//!
+//! The kinematics and dynamics of [`Robot`] are generic over [`nalgebra::RealField`]; here they are
+//! evaluated on the vector dual numbers of the [`num_dual`] crate (version 0.16, whose dual types
+//! implement nalgebra 0.35's `RealField`; versions before 0.14 target older nalgebra releases).
+//! A dual number x + Σ_l ε_l ẋ_l with ε_l ε_m = 0 carries the value and its derivative along
+//! [`LANES`] input directions at once: seeding input component j with ẋ_l = 1 in lane l (and every
+//! other component with 0) makes the dual result f(x) + Σ_l ε_l ∂f/∂x_j — the derivative exact to
+//! rounding, not a finite-difference estimate. Inputs with more than [`LANES`] components take
+//! ⌈m / LANES⌉ passes.
+//!
+//! The type is `num_dual::DualSVec64<LANES>` (a real part and a fixed-size array of derivative
+//! lanes, `Copy`, as esg's generic code requires). The alternative, the scalar `num_dual::Dual64`
+//! with one pass per input direction, gives the same numbers (checked by this module's unit tests to
+//! 1e-13) and is slower on the 7-DOF arm (timings below).
+//!
+//! # Timing
+//!
+//! `data/arm7.urdf` (7 joints), release build, this project's 2-core machine, medians of the
+//! `#[ignore]`d timing test of this module (`cargo test --release -p esg-core --lib
+//! derivatives::tests::timing -- --ignored --nocapture`):
+//!
+//! | quantity | vector dual, 8 lanes | scalar dual, one pass per direction | f64 evaluation it differentiates |
+//! |---|---:|---:|---:|
+//! | ∂J/∂q (7 directions) | 1.9 µs | 2.9 µs | J: 0.27 µs |
+//! | ∂M/∂q (7 directions) | 4.6 µs | 7.6 µs | M: 0.6 µs |
+//! | ∂q̈/∂(q, q̇, τ) (21 directions, 3 passes) | 28 µs | 49 µs | q̈: 2.1 µs |
+//!
+//! # Checks
+//!
+//! Every function validates its inputs as the rest of esg-core does ([`Robot::check_configuration`] for
+//! q; q̇ and τ: n finite values) and fails with [`crate::Error`] otherwise. As with [`Robot::jacobian`] and
+//! [`Robot::mass_matrix`], the results are not checked for overflow: inputs whose products overflow
+//! double precision (q̇ = 1e200) give non-finite entries.
+
+use nalgebra::{DMatrix, DVector, RealField};
+use num_dual::{Dual64, DualSVec64};
+
+use crate::error::{ensure_finite, ensure_len, Result};
+use crate::robot::Robot;
+
+/// How many input directions one evaluation carries (the lane count of the vector dual number).
+pub const LANES: usize = 8;
+
+/// The partial derivatives of joint accelerations q̈ = FD(q, q̇, τ) = M(q)⁻¹ (τ − C(q, q̇) q̇)
+/// (gravity-free, as [`Robot::forward_dynamics`]) at one state.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ForwardDynamicsDerivatives {
+    /// The accelerations q̈ themselves (n), as [`Robot::forward_dynamics`] gives them.
+    pub qdd: DVector<f64>,
+    /// ∂q̈/∂q (n×n), column k = ∂q̈/∂q_k = −M⁻¹ (∂M/∂q_k q̈ + ∂(C q̇)/∂q_k).
+    pub d_q: DMatrix<f64>,
+    /// ∂q̈/∂q̇ (n×n), column k = −M⁻¹ ∂(C q̇)/∂q̇_k.
+    pub d_qd: DMatrix<f64>,
+    /// ∂q̈/∂τ (n×n) = M(q)⁻¹.
+    pub d_tau: DMatrix<f64>,
+}
+
+/// ∂J/∂q: element k is the 6×n matrix ∂J/∂q_k of the geometric TCP Jacobian J = [J_v; J_ω] of
+/// [`Robot::jacobian`] (base frame, translational rows first), so `d[k][(r, i)] = ∂J_ri/∂q_k`.
+///
+/// Column i of J is [z_i × (p − p_i); z_i] for a rotational joint and [z_i; 0] for a prismatic one
+/// (z_i the world axis, p_i the origin of joint frame i, p the TCP point). Along a rotational joint k,
+/// ∂z_i/∂q_k = z_k × z_i for k ≤ i (0 for k > i) and ∂p/∂q_k = z_k × (p − p_k), so the column of a
+/// rotational joint i changes by [(z_k × z_i) × (p − p_i) + z_i × (z_k × (p − p_i)); z_k × z_i] for
+/// k ≤ i and by [z_i × (z_k × (p − p_k)); 0] for k > i; along a prismatic joint k only the column of a
+/// rotational joint i < k changes, by [z_i × z_k; 0]. Forward-mode differentiation of
+/// [`Robot::jacobian`] evaluates exactly these products, to rounding.
+///
+/// Fails when q is not a valid configuration ([`Robot::check_configuration`]).
+pub fn jacobian_derivatives(robot: &Robot, q: &[f64]) -> Result<Vec<DMatrix<f64>>> {
+    robot.check_configuration(q)?;
+    Ok(jacobian_derivatives_with::<DualSVec64<LANES>>(robot, q))
+}
+
+/// ∂M/∂q: element k is the n×n matrix ∂M/∂q_k of the mass matrix M(q) of [`Robot::mass_matrix`]
+/// (composite rigid body algorithm), so `d[k][(i, j)] = ∂M_ij/∂q_k`; each is symmetric.
+///
+/// With M_ij = S_iᵀ I^c_{max(i,j)} S_j this is
+/// ∂M_ij/∂q_k = ∂S_i/∂q_kᵀ I^c S_j + S_iᵀ ∂I^c/∂q_k S_j + S_iᵀ I^c ∂S_j/∂q_k, evaluated by
+/// forward-mode differentiation of the CRBA. The Christoffel symbols of the first kind follow as
+/// Γ_ijk = ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i).
+///
+/// Fails when q is not a valid configuration ([`Robot::check_configuration`]).
+pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Result<Vec<DMatrix<f64>>> {
+    robot.check_configuration(q)?;
+    Ok(mass_matrix_derivatives_with::<DualSVec64<LANES>>(robot, q))
+}
+
+/// The Jacobians of forward dynamics q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇) (gravity-free, as
+/// [`Robot::forward_dynamics`]) with respect to q, q̇ and τ, and q̈ itself:
+///
+/// - ∂q̈/∂q = −M⁻¹ (∂M/∂q q̈ + ∂(C q̇)/∂q),
+/// - ∂q̈/∂q̇ = −M⁻¹ ∂(C q̇)/∂q̇,
+/// - ∂q̈/∂τ = M⁻¹,
+///
+/// all by forward-mode differentiation through [`Robot::forward_dynamics`] (the Cholesky solve
+/// included), 3n input directions in ⌈3n / [`LANES`]⌉ passes.
+///
+/// Fails when q is not a valid configuration, when q̇ or τ does not have n finite entries, or with
+/// [`crate::Error::SingularMassMatrix`] when M(q) is not positive definite.
+pub fn forward_dynamics_derivatives(robot: &Robot, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<ForwardDynamicsDerivatives> {
+    check_state(robot, q, qd, tau)?;
+    forward_dynamics_derivatives_with::<DualSVec64<LANES>>(robot, q, qd, tau)
+}
+
+/// q̇ and τ have n finite entries, q is a valid configuration.
+fn check_state(robot: &Robot, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<()> {
+    robot.check_configuration(q)?;
+    ensure_len("joint velocities q̇", qd, robot.dof())?;
+    ensure_finite("joint velocity", qd)?;
+    ensure_len("joint torques τ", tau, robot.dof())?;
+    ensure_finite("joint torque", tau)
+}
+
+/// A forward-mode dual number carrying [`Lanes::WIDTH`] derivative directions.
+trait Lanes: RealField + Copy {
+    /// Number of directions per evaluation.
+    const WIDTH: usize;
+    /// The constant `re` (all derivative lanes zero).
+    fn constant(re: f64) -> Self;
+    /// The variable `re` seeded with derivative 1 in `lane` (0 in the others).
+    fn seeded(re: f64, lane: usize) -> Self;
+    /// The real part.
+    fn value(&self) -> f64;
+    /// The derivative in `lane`.
+    fn lane(&self, lane: usize) -> f64;
+}
+
+impl Lanes for Dual64 {
+    const WIDTH: usize = 1;
+    fn constant(re: f64) -> Self {
+        Dual64::from_re(re)
+    }
+    fn seeded(re: f64, _lane: usize) -> Self {
+        Dual64::from_re(re).derivative()
+    }
+    fn value(&self) -> f64 {
+        self.re
+    }
+    fn lane(&self, _lane: usize) -> f64 {
+        self.eps
+    }
+}
+
+impl<const N: usize> Lanes for DualSVec64<N> {
+    const WIDTH: usize = N;
+    fn constant(re: f64) -> Self {
+        DualSVec64::from_re(re)
+    }
+    fn seeded(re: f64, lane: usize) -> Self {
+        DualSVec64::from_re(re).derivative(lane)
+    }
+    fn value(&self) -> f64 {
+        self.re
+    }
+    fn lane(&self, lane: usize) -> f64 {
+        // `None`: the result does not depend on any seeded input.
+        self.eps.0.as_ref().map_or(0.0, |eps| eps[lane])
+    }
+}
+
+/// Forward mode over every unit direction of ℝᵐ: evaluates `f` on dual inputs, input component j
+/// seeded in lane j − start of the pass that covers it, and returns the real part of the result and
+/// its derivative along each input component, `d[j] = ∂f/∂x_j`.
+fn forward_mode<D: Lanes>(x: &[f64], f: impl Fn(&[D]) -> Result<DMatrix<D>>) -> Result<(DMatrix<f64>, Vec<DMatrix<f64>>)> {
+    let m = x.len();
+    let mut value = None;
+    let mut derivatives = Vec::with_capacity(m);
+    let mut duals: Vec<D> = x.iter().map(|&v| D::constant(v)).collect();
+    for start in (0..m).step_by(D::WIDTH) {
+        let end = (start + D::WIDTH).min(m);
+        for (j, dual) in duals.iter_mut().enumerate() {
+            *dual = if (start..end).contains(&j) { D::seeded(x[j], j - start) } else { D::constant(x[j]) };
+        }
+        let y = f(&duals)?;
+        value.get_or_insert_with(|| y.map(|v| v.value()));
+        derivatives.extend((0..end - start).map(|lane| y.map(|v| v.lane(lane))));
+    }
+    let value = match value {
+        Some(value) => value,
+        None => f(&duals)?.map(|v| v.value()),
+    };
+    Ok((value, derivatives))
+}
+
+fn jacobian_derivatives_with<D: Lanes>(robot: &Robot, q: &[f64]) -> Vec<DMatrix<f64>> {
+    let (_, d) = forward_mode::<D>(q, |qd| Ok(robot.jacobian(qd))).expect("the Jacobian cannot fail");
+    d
+}
+
+fn mass_matrix_derivatives_with<D: Lanes>(robot: &Robot, q: &[f64]) -> Vec<DMatrix<f64>> {
+    let (_, d) = forward_mode::<D>(q, |qd| Ok(robot.mass_matrix(qd))).expect("the mass matrix cannot fail");
+    d
+}
+
+fn forward_dynamics_derivatives_with<D: Lanes>(robot: &Robot, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<ForwardDynamicsDerivatives> {
+    let n = robot.dof();
+    let x: Vec<f64> = q.iter().chain(qd).chain(tau).copied().collect();
+    // q̈ from the f64 evaluation, so that it equals `Robot::forward_dynamics` bit for bit (the dual
+    // real parts agree to rounding: nalgebra orders some f64 sums differently).
+    let qdd = robot.forward_dynamics(q, qd, tau)?;
+    let (_, d) = forward_mode::<D>(&x, |x| {
+        let qdd = robot.forward_dynamics(&x[..n], &x[n..2 * n], &x[2 * n..])?;
+        Ok(DMatrix::from_column_slice(n, 1, qdd.as_slice()))
+    })?;
+    let block = |offset: usize| DMatrix::from_fn(n, n, |i, k| d[offset + k][(i, 0)]);
+    Ok(ForwardDynamicsDerivatives { qdd, d_q: block(0), d_qd: block(n), d_tau: block(2 * n) })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ChainOptions;
+
+    fn arm7() -> Robot {
+        Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/arm7.urdf"), &ChainOptions::default()).unwrap()
+    }
+
+    fn state(n: usize, seed: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let f = |k: usize, a: f64| (0..n).map(|i| (seed * (i as f64 + 1.0) * a + k as f64).sin() * 2.0).collect::<Vec<f64>>();
+        (f(0, 1.3), f(1, 0.7), f(2, 2.9))
+    }
+
+    fn max_diff(a: &[DMatrix<f64>], b: &[DMatrix<f64>]) -> f64 {
+        a.iter().zip(b).map(|(x, y)| (x - y).amax()).fold(0.0, f64::max)
+    }
+
+    /// The scalar dual (one pass per direction), vector duals of several widths (so that the 7-DOF
+    /// inputs span one or several passes, with unused lanes) give the same derivatives.
+    #[test]
+    fn lane_widths_agree() {
+        let robot = arm7();
+        for seed in [0.3, 1.1, 2.7] {
+            let (q, qd, tau) = state(7, seed);
+            let j1 = jacobian_derivatives_with::<Dual64>(&robot, &q);
+            let m1 = mass_matrix_derivatives_with::<Dual64>(&robot, &q);
+            let f1 = forward_dynamics_derivatives_with::<Dual64>(&robot, &q, &qd, &tau).unwrap();
+            let widths: [(Vec<DMatrix<f64>>, Vec<DMatrix<f64>>, ForwardDynamicsDerivatives); 3] = [
+                (
+                    jacobian_derivatives_with::<DualSVec64<3>>(&robot, &q),
+                    mass_matrix_derivatives_with::<DualSVec64<3>>(&robot, &q),
+                    forward_dynamics_derivatives_with::<DualSVec64<3>>(&robot, &q, &qd, &tau).unwrap(),
+                ),
+                (
+                    jacobian_derivatives_with::<DualSVec64<LANES>>(&robot, &q),
+                    mass_matrix_derivatives_with::<DualSVec64<LANES>>(&robot, &q),
+                    forward_dynamics_derivatives_with::<DualSVec64<LANES>>(&robot, &q, &qd, &tau).unwrap(),
+                ),
+                (
+                    jacobian_derivatives_with::<DualSVec64<32>>(&robot, &q),
+                    mass_matrix_derivatives_with::<DualSVec64<32>>(&robot, &q),
+                    forward_dynamics_derivatives_with::<DualSVec64<32>>(&robot, &q, &qd, &tau).unwrap(),
+                ),
+            ];
+            for (j, m, f) in &widths {
+                assert_eq!(j.len(), 7);
+                assert_eq!(m.len(), 7);
+                assert!(max_diff(j, &j1) <= 1e-13, "∂J/∂q differs between lane widths");
+                assert!(max_diff(m, &m1) <= 1e-13, "∂M/∂q differs between lane widths");
+                let scale = f1.d_q.amax().max(1.0);
+                for (a, b) in [(&f.d_q, &f1.d_q), (&f.d_qd, &f1.d_qd), (&f.d_tau, &f1.d_tau)] {
+                    assert!((a - b).amax() <= 1e-13 * scale, "forward dynamics derivatives differ between lane widths");
+                }
+                assert_eq!(f.qdd, f1.qdd);
+            }
+        }
+    }
+
+    /// The real part of the dual evaluation is the f64 evaluation (to rounding: nalgebra sums some
+    /// f64 products in another order), and `qdd` is `Robot::forward_dynamics` bit for bit.
+    #[test]
+    fn real_part_is_the_f64_evaluation() {
+        let robot = arm7();
+        let (q, qd, tau) = state(7, 0.9);
+        let f64_qdd = robot.forward_dynamics(&q, &qd, &tau).unwrap();
+        assert_eq!(forward_dynamics_derivatives(&robot, &q, &qd, &tau).unwrap().qdd, f64_qdd);
+        let duals: Vec<DualSVec64<LANES>> = q.iter().enumerate().map(|(i, &v)| DualSVec64::seeded(v, i)).collect();
+        let qd_duals: Vec<DualSVec64<LANES>> = qd.iter().map(|&v| DualSVec64::constant(v)).collect();
+        let tau_duals: Vec<DualSVec64<LANES>> = tau.iter().map(|&v| DualSVec64::constant(v)).collect();
+        let dual_qdd = robot.forward_dynamics(&duals, &qd_duals, &tau_duals).unwrap().map(|v| v.value());
+        assert!((&dual_qdd - &f64_qdd).amax() <= 1e-13 * f64_qdd.amax(), "{dual_qdd} vs {f64_qdd}");
+        let (value, _) = forward_mode::<DualSVec64<LANES>>(&q, |q| Ok(robot.mass_matrix(q))).unwrap();
+        let m = robot.mass_matrix(&q);
+        assert!((&value - &m).amax() <= 1e-14 * m.amax());
+    }
+
+    fn median_micros(mut f: impl FnMut()) -> f64 {
+        let mut samples: Vec<f64> = (0..15)
+            .map(|_| {
+                let reps = 2000;
+                let t = std::time::Instant::now();
+                for _ in 0..reps {
+                    f();
+                }
+                t.elapsed().as_secs_f64() * 1e6 / reps as f64
+            })
+            .collect();
+        samples.sort_by(f64::total_cmp);
+        samples[samples.len() / 2]
+    }
+
+    /// Timing of the two dual types on arm7 (the figures in the module docs); run with
+    /// `cargo test --release -p esg-core --lib derivatives::tests::timing -- --ignored --nocapture`.
+    #[test]
+    #[ignore = "timing, run on demand in release mode"]
+    fn timing() {
+        use std::hint::black_box;
+        let robot = arm7();
+        let (q, qd, tau) = state(7, 0.9);
+        let rows = [
+            (
+                "dJ/dq",
+                median_micros(|| drop(black_box(jacobian_derivatives_with::<DualSVec64<LANES>>(&robot, black_box(&q))))),
+                median_micros(|| drop(black_box(jacobian_derivatives_with::<Dual64>(&robot, black_box(&q))))),
+                median_micros(|| drop(black_box(robot.jacobian(black_box(&q))))),
+            ),
+            (
+                "dM/dq",
+                median_micros(|| drop(black_box(mass_matrix_derivatives_with::<DualSVec64<LANES>>(&robot, black_box(&q))))),
+                median_micros(|| drop(black_box(mass_matrix_derivatives_with::<Dual64>(&robot, black_box(&q))))),
+                median_micros(|| drop(black_box(robot.mass_matrix(black_box(&q))))),
+            ),
+            (
+                "dqdd/d(q,qd,tau)",
+                median_micros(|| drop(black_box(forward_dynamics_derivatives_with::<DualSVec64<LANES>>(&robot, &q, &qd, black_box(&tau))))),
+                median_micros(|| drop(black_box(forward_dynamics_derivatives_with::<Dual64>(&robot, &q, &qd, black_box(&tau))))),
+                median_micros(|| drop(black_box(robot.forward_dynamics(&q, &qd, black_box(&tau))))),
+            ),
+        ];
+        for (what, vector, scalar, plain) in rows {
+            println!("{what}: DualSVec64<{LANES}> {vector:.2} µs, Dual64 {scalar:.2} µs, f64 {plain:.2} µs");
+        }
+    }
+}
