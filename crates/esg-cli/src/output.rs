@@ -25,7 +25,7 @@ pub fn ordered_vertices(vertices: &DMatrix<f64>) -> Vec<Vec<f64>> {
 }
 
 /// The `--format json` document of `max-vel` (keys as documented in the README).
-pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Value {
+pub fn speeds_json(analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Value {
     let mut speeds = Map::new();
     for (sense, sets) in &table.speeds {
         let mut per_set = Map::new();
@@ -49,7 +49,7 @@ pub fn speeds_json(analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: 
 }
 
 /// One CSV row per (sense, set, direction): `sense,hypothesis,direction,u<axis>…,speed`.
-pub fn write_speeds_csv(out: &mut dyn Write, analysis: &VelocityAnalysis<'_>, table: &SpeedTable) -> Result<()> {
+pub fn write_speeds_csv(out: &mut dyn Write, analysis: &VelocityAnalysis, table: &SpeedTable) -> Result<()> {
     let mut csv = csv_writer(out);
     let axes = analysis.axes().to_string();
     let mut header = vec!["sense".to_owned(), "hypothesis".to_owned(), "direction".to_owned()];
@@ -84,7 +84,7 @@ pub fn write_json(out: &mut dyn Write, value: &Value) -> Result<()> {
 }
 
 /// The human-readable table: every speed up to [`LIST_LIMIT`] directions, else min / mean / max per set.
-pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis<'_>, table: &SpeedTable, method: Method) -> Result<()> {
+pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Result<()> {
     let robot = analysis.robot();
     let q_deg: Vec<String> = analysis.q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
     writeln!(

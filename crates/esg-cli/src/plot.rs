@@ -75,13 +75,13 @@ impl Drop for PlotFile {
 
 /// The SVG drawing: one panel per sense; each set a closed curve ρ(u)·u over the directions of
 /// `curves`; the rigid TMP drawn thick and black.
-pub fn render_sets(analysis: &VelocityAnalysis<'_>, curves: &SpeedTable) -> Result<String> {
+pub fn render_sets(analysis: &VelocityAnalysis, curves: &SpeedTable) -> Result<String> {
     let mut svg = String::new();
     draw_sets(&mut svg, analysis, curves)?;
     Ok(svg)
 }
 
-fn draw_sets(svg: &mut String, analysis: &VelocityAnalysis<'_>, curves: &SpeedTable) -> Result<()> {
+fn draw_sets(svg: &mut String, analysis: &VelocityAnalysis, curves: &SpeedTable) -> Result<()> {
     let panels = curves.speeds.len().max(1);
     let root = SVGBackend::with_string(svg, (560 * panels as u32, 600)).into_drawing_area();
     root.fill(&WHITE).map_err(|e| anyhow!("{e}"))?;

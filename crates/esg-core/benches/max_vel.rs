@@ -4,7 +4,9 @@
 //! and M(q), J(q) on the 7-DOF arm.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use esg_core::{directions, max_speeds, ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{
+    directions, max_speeds, AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis,
+};
 use std::hint::black_box;
 
 fn data(name: &str) -> Robot {
@@ -28,13 +30,17 @@ fn planar_workload(c: &mut Criterion) {
     c.bench_function("planar3r: all sets, both senses, 100 directions, 3 configurations (geometric)", |b| {
         b.iter(|| {
             for q in &configs {
-                let analysis = VelocityAnalysis::new(&robot, q, None, Some(springs.clone()), axes.clone()).unwrap();
+                let analysis =
+                    VelocityAnalysis::new(&robot, q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build())
+                        .unwrap();
                 black_box(max_speeds(&analysis, &Hypothesis::ALL, &Sense::ALL, &dirs, Method::Geometric).unwrap());
             }
         })
     });
     // The peer: the same radial values from the exact cone program, one direction per set.
-    let analysis = VelocityAnalysis::new(&robot, &configs[1], None, Some(springs.clone()), axes.clone()).unwrap();
+    let analysis =
+        VelocityAnalysis::new(&robot, &configs[1], &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build())
+            .unwrap();
     for (h, sense) in [(Hypothesis::H2c, Sense::Strong), (Hypothesis::Tmp, Sense::Weak)] {
         let set = analysis.velocity_set(h, sense).unwrap();
         c.bench_function(&format!("planar3r {h} {sense}: one radial speed, geometric"), |b| {
@@ -55,7 +61,9 @@ fn arm_dynamics(c: &mut Criterion) {
     let dirs = directions(3, 100).unwrap();
     c.bench_function("arm7: all sets, both senses, 100 directions (geometric)", |b| {
         b.iter(|| {
-            let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), TaskAxes::xyz()).unwrap();
+            let analysis =
+                VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(TaskAxes::xyz()).build())
+                    .unwrap();
             black_box(max_speeds(&analysis, &Hypothesis::ALL, &Sense::ALL, &dirs, Method::Geometric).unwrap())
         })
     });
@@ -95,7 +103,9 @@ fn long_chain_workload(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("30 joints: all sets, both senses, 50 directions (geometric)", |b| {
         b.iter(|| {
-            let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), TaskAxes::xyz()).unwrap();
+            let analysis =
+                VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(TaskAxes::xyz()).build())
+                    .unwrap();
             black_box(max_speeds(&analysis, &Hypothesis::ALL, &Sense::ALL, &dirs, Method::Geometric).unwrap())
         })
     });

@@ -4,7 +4,9 @@
 //! `workload` it instead runs the benchmark workload (all sets, both senses, 100 directions, the three
 //! configurations of paper 000) 20 times, for instruction counts under `valgrind --tool=callgrind`.
 
-use esg_core::{directions, max_speeds, ChainOptions, ElasticJoints, Hypothesis, Method, Result, Robot, Sense, VelocityAnalysis};
+use esg_core::{
+    directions, max_speeds, AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Method, Result, Robot, Sense, VelocityAnalysis,
+};
 
 fn robot() -> Result<Robot> {
     Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"), &ChainOptions::default())
@@ -21,13 +23,21 @@ fn main() -> Result<()> {
         let dirs = directions(2, 100).unwrap();
         for _ in 0..20 {
             for q in [[140.0, -100.0, -100.0], [110.0, -70.0, -70.0], [70.0, 30.0, 30.0]] {
-                let analysis = VelocityAnalysis::new(&robot, &degrees(q), None, Some(springs.clone()), "xy".parse()?)?;
+                let analysis = VelocityAnalysis::new(
+                    &robot,
+                    &degrees(q),
+                    &AnalysisOptions::builder().springs(springs.clone()).axes("xy".parse()?).build(),
+                )?;
                 std::hint::black_box(max_speeds(&analysis, &Hypothesis::ALL, &Sense::ALL, &dirs, Method::Geometric)?);
             }
         }
         return Ok(());
     }
-    let analysis = VelocityAnalysis::new(&robot, &degrees([110.0, -70.0, -70.0]), None, Some(springs), "xy".parse()?)?;
+    let analysis = VelocityAnalysis::new(
+        &robot,
+        &degrees([110.0, -70.0, -70.0]),
+        &AnalysisOptions::builder().springs(springs).axes("xy".parse()?).build(),
+    )?;
     println!("{:<7} {:<11} {:>14} {:>13} {:>13} {:>9}", "sense", "set", "direction", "geometric", "exact", "rel.diff");
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {

@@ -14,7 +14,7 @@
 //! second-order cone program solved by Clarabel.
 //!
 //! ```
-//! use esg_core::{ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+//! use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 //!
 //! let robot = Robot::from_urdf_file(
 //!     concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/planar3r.urdf"),
@@ -22,7 +22,7 @@
 //! )?;
 //! let q = [110f64.to_radians(), -70f64.to_radians(), -70f64.to_radians()];
 //! let springs = ElasticJoints::from_energy(&robot, &[2.0])?;
-//! let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xy".parse()?)?;
+//! let analysis = VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs).axes("xy".parse()?).build())?;
 //! let rigid = analysis.velocity_set(Hypothesis::Tmp, Sense::Weak)?.radial_speed(&[1.0, 0.0], Method::Geometric)?;
 //! let elastic = analysis.velocity_set(Hypothesis::H2c, Sense::Weak)?.radial_speed(&[1.0, 0.0], Method::Geometric)?;
 //! assert!(elastic > rigid);
@@ -43,8 +43,11 @@ pub mod workspace;
 pub use dynamics::derivatives::{forward_dynamics_derivatives, jacobian_derivatives, mass_matrix_derivatives, ForwardDynamicsDerivatives};
 pub use elastic::ElasticJoints;
 pub use error::{Error, Result};
-pub use robot::{ChainOptions, Joint, JointKind, Robot};
-pub use workspace::Workspace;
 /// The linear algebra crate of esg's API (`DMatrix`, `DVector`, `RealField`): name the same types.
 pub use nalgebra;
-pub use sets::{directions, max_speeds, Hypothesis, Method, Sense, SpeedTable, TaskAxes, VelocityAnalysis, VelocitySet, MAX_DIRECTIONS};
+pub use robot::{ChainOptions, Joint, JointKind, Robot};
+pub use sets::{
+    directions, max_speeds, AnalysisOptions, AnalysisOptionsBuilder, Hypothesis, Method, Sense, SpeedTable, TaskAxes, VelocityAnalysis,
+    VelocitySet, MAX_DIRECTIONS,
+};
+pub use workspace::Workspace;

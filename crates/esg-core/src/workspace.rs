@@ -18,7 +18,7 @@ use crate::robot::{Pose, Robot};
 /// ```
 /// # use esg_core::{ChainOptions, Robot, Workspace};
 /// # let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/arm7.urdf"), &ChainOptions::default())?;
-/// let mut ws = Workspace::new(&robot); // allocates once
+/// let mut ws: Workspace = Workspace::new(&robot); // f64; allocates once
 /// for q in [[0.1; 7], [0.2; 7]] {
 ///     ws.update(&robot, &q)?; // frames once, then J and M: no allocation
 ///     let qdd = ws.forward_dynamics(&robot, &[0.0; 7], &[1.0; 7])?; // no allocation
@@ -132,6 +132,11 @@ impl<T: RealField + Copy> Workspace<T> {
             self.factored = true;
         }
         Ok(&self.cholesky)
+    }
+
+    /// The Cholesky factor if [`Workspace::cholesky`] ran since the last update.
+    pub fn cholesky_factor(&self) -> Option<&DMatrix<T>> {
+        self.factored.then_some(&self.cholesky)
     }
 
     /// C(q, q̇) q̇ at the configuration of the last update (recursive Newton–Euler, gravity-free).

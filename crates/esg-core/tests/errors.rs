@@ -4,7 +4,7 @@
 mod common;
 
 use common::*;
-use esg_core::{ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 
 /// A valid 2-joint planar URDF; `extra` is spliced in before `</robot>`.
 fn two_link(extra: &str) -> String {
@@ -175,13 +175,17 @@ fn bad_inertials_are_invalid_inertial() {
 #[test]
 fn bad_configurations() {
     let robot = planar3r();
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.0, 0.0], None, None, xy()), "two values for three joints");
+    let e = expect_err(
+        VelocityAnalysis::new(&robot, &[0.0, 0.0], &AnalysisOptions::builder().axes(xy()).build()),
+        "two values for three joints",
+    );
     assert!(matches!(e, Error::WrongLength { expected: 3, got: 2, .. }), "{e:?}");
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.0; 4], None, None, xy()), "four values");
+    let e = expect_err(VelocityAnalysis::new(&robot, &[0.0; 4], &AnalysisOptions::builder().axes(xy()).build()), "four values");
     assert!(matches!(e, Error::WrongLength { expected: 3, got: 4, .. }), "{e:?}");
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.0, f64::NAN, 0.0], None, None, xy()), "NaN in q");
+    let e = expect_err(VelocityAnalysis::new(&robot, &[0.0, f64::NAN, 0.0], &AnalysisOptions::builder().axes(xy()).build()), "NaN in q");
     assert!(matches!(e, Error::NotFinite { .. }), "{e:?}");
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.0, f64::INFINITY, 0.0], None, None, xy()), "inf in q");
+    let e =
+        expect_err(VelocityAnalysis::new(&robot, &[0.0, f64::INFINITY, 0.0], &AnalysisOptions::builder().axes(xy()).build()), "inf in q");
     assert!(matches!(e, Error::NotFinite { .. }), "{e:?}");
     let e = expect_err(robot.check_configuration(&[1.0]), "check_configuration");
     assert!(matches!(e, Error::WrongLength { .. }), "{e:?}");
@@ -190,7 +194,12 @@ fn bad_configurations() {
 #[test]
 fn bad_directions() {
     let robot = planar3r();
-    let a = VelocityAnalysis::new(&robot, &deg(&[110.0, -70.0, -70.0]), None, Some(springs(&robot)), xy()).unwrap();
+    let a = VelocityAnalysis::new(
+        &robot,
+        &deg(&[110.0, -70.0, -70.0]),
+        &AnalysisOptions::builder().springs(springs(&robot)).axes(xy()).build(),
+    )
+    .unwrap();
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
             let set = a.velocity_set(h, sense).unwrap();
@@ -220,22 +229,34 @@ fn velocity_limits() {
     );
     let robot = load(&text).unwrap();
     assert_eq!(robot.joints()[0].velocity_limit, None);
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.1, 0.2], None, None, xy()), "no velocity limit");
+    let e = expect_err(VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().axes(xy()).build()), "no velocity limit");
     assert!(matches!(&e, Error::MissingVelocityLimit { joint } if joint == "j1"), "{e:?}");
     // An override fixes it, one value or one per joint.
-    assert!(VelocityAnalysis::new(&robot, &[0.1, 0.2], Some(&[1.5]), None, xy()).is_ok());
-    assert!(VelocityAnalysis::new(&robot, &[0.1, 0.2], Some(&[1.5, 2.5]), None, xy()).is_ok());
+    assert!(VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().motor_velocity(&[1.5]).axes(xy()).build()).is_ok());
+    assert!(VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().motor_velocity(&[1.5, 2.5]).axes(xy()).build()).is_ok());
     // Override of the wrong length.
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.1, 0.2], Some(&[1.0, 2.0, 3.0]), None, xy()), "three overrides");
+    let e = expect_err(
+        VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().motor_velocity(&[1.0, 2.0, 3.0]).axes(xy()).build()),
+        "three overrides",
+    );
     assert!(matches!(e, Error::WrongLength { expected: 2, got: 3, .. }), "{e:?}");
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.1, 0.2], Some(&[]), None, xy()), "empty override");
+    let e = expect_err(
+        VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().motor_velocity(&[]).axes(xy()).build()),
+        "empty override",
+    );
     assert!(matches!(e, Error::WrongLength { .. }), "{e:?}");
     // Zero, negative, NaN overrides.
     for bad in [0.0, -1.0] {
-        let e = expect_err(VelocityAnalysis::new(&robot, &[0.1, 0.2], Some(&[1.0, bad]), None, xy()), "non-positive override");
+        let e = expect_err(
+            VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().motor_velocity(&[1.0, bad]).axes(xy()).build()),
+            "non-positive override",
+        );
         assert!(matches!(e, Error::OutOfRange { value, .. } if value == bad), "{e:?}");
     }
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.1, 0.2], Some(&[f64::NAN]), None, xy()), "NaN override");
+    let e = expect_err(
+        VelocityAnalysis::new(&robot, &[0.1, 0.2], &AnalysisOptions::builder().motor_velocity(&[f64::NAN]).axes(xy()).build()),
+        "NaN override",
+    );
     assert!(matches!(e, Error::NotFinite { .. }), "{e:?}");
 }
 
@@ -265,21 +286,21 @@ fn joint_moving_no_mass_is_singular_mass_matrix() {
         1,
     );
     let robot = load(&text).unwrap();
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.3, 0.4], None, None, xy()), "massless link");
+    let e = expect_err(VelocityAnalysis::new(&robot, &[0.3, 0.4], &AnalysisOptions::builder().axes(xy()).build()), "massless link");
     assert!(matches!(&e, Error::SingularMassMatrix { joint } if joint == "j2"), "{e:?}");
     let e = expect_err(robot.forward_dynamics(&[0.3, 0.4], &[0.0, 0.0], &[1.0, 1.0]), "forward dynamics");
     assert!(matches!(e, Error::SingularMassMatrix { .. }), "{e:?}");
     // A point mass on the axis of a joint: it moves no inertia about that axis.
     let on_axis = two_link("").replacen("<origin xyz=\"0.5 0 0\"/><mass value=\"1\"/>", "<origin xyz=\"0 0 0\"/><mass value=\"1\"/>", 2);
     let robot = load(&on_axis).unwrap();
-    let e = expect_err(VelocityAnalysis::new(&robot, &[0.3, 0.4], None, None, xy()), "mass on the axis");
+    let e = expect_err(VelocityAnalysis::new(&robot, &[0.3, 0.4], &AnalysisOptions::builder().axes(xy()).build()), "mass on the axis");
     assert!(matches!(&e, Error::SingularMassMatrix { joint } if joint == "j2"), "{e:?}");
 }
 
 #[test]
 fn elastic_hypotheses_without_springs_are_missing_elastic() {
     let robot = planar3r();
-    let a = VelocityAnalysis::new(&robot, &deg(&[110.0, -70.0, -70.0]), None, None, xy()).unwrap();
+    let a = VelocityAnalysis::new(&robot, &deg(&[110.0, -70.0, -70.0]), &AnalysisOptions::builder().axes(xy()).build()).unwrap();
     for sense in Sense::ALL {
         assert!(a.velocity_set(Hypothesis::Tmp, sense).is_ok(), "tmp needs no springs");
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_elastic() && h.is_defined_in(sense)) {
@@ -296,7 +317,12 @@ fn elastic_hypotheses_without_springs_are_missing_elastic() {
 #[test]
 fn h2c_simple_in_weak_sense_is_strong_only() {
     let robot = planar3r();
-    let a = VelocityAnalysis::new(&robot, &deg(&[110.0, -70.0, -70.0]), None, Some(springs(&robot)), xy()).unwrap();
+    let a = VelocityAnalysis::new(
+        &robot,
+        &deg(&[110.0, -70.0, -70.0]),
+        &AnalysisOptions::builder().springs(springs(&robot)).axes(xy()).build(),
+    )
+    .unwrap();
     let e = expect_err(a.velocity_set(Hypothesis::H2cSimple, Sense::Weak), "h2c-simple weak");
     assert!(matches!(e, Error::StrongOnly { .. }), "{e:?}");
     assert!(a.velocity_set(Hypothesis::H2cSimple, Sense::Strong).is_ok());

@@ -7,12 +7,12 @@
 mod common;
 
 use common::*;
-use esg_core::{ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, VelocityAnalysis, VelocitySet};
+use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, VelocityAnalysis, VelocitySet};
 use nalgebra::{DMatrix, DVector};
 
 const Q_ARM7: [f64; 7] = [0.3, -0.6, 0.2, 0.9, -0.4, 1.2, 0.5];
 
-fn set(a: &VelocityAnalysis<'_>, h: Hypothesis, s: Sense) -> VelocitySet {
+fn set(a: &VelocityAnalysis, h: Hypothesis, s: Sense) -> VelocitySet {
     a.velocity_set(h, s).unwrap()
 }
 
@@ -26,7 +26,9 @@ fn both(set: &VelocitySet, u: &[f64]) -> (f64, f64) {
 fn strong_tmp_with_one_fast_joint_equals_the_cone_program() {
     let robot = arm7();
     let limits = [1.7, 1.75, 1.95, 2.2, 300.0, 2.55, 2.6];
-    let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), None, "xyz".parse().unwrap()).unwrap();
+    let a =
+        VelocityAnalysis::new(&robot, &Q_ARM7, &AnalysisOptions::builder().motor_velocity(&limits).axes("xyz".parse().unwrap()).build())
+            .unwrap();
     let tmp = set(&a, Hypothesis::Tmp, Sense::Strong);
     for u in esg_core::directions(3, 5).unwrap() {
         let (g, e) = both(&tmp, &u);
@@ -55,7 +57,12 @@ fn box_sets_with_limit_ratios_of_a_thousand() {
     for fast in 0..7 {
         let mut limits = [2.0; 7];
         limits[fast] = 2000.0;
-        let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+        let a = VelocityAnalysis::new(
+            &robot,
+            &Q_ARM7,
+            &AnalysisOptions::builder().motor_velocity(&limits).springs(springs.clone()).axes("xyz".parse().unwrap()).build(),
+        )
+        .unwrap();
         for sense in esg_core::Sense::ALL {
             for h in [Hypothesis::Tmp, Hypothesis::H2a, Hypothesis::H2b, Hypothesis::H2c] {
                 let s = set(&a, h, sense);
@@ -71,7 +78,7 @@ fn box_sets_with_limit_ratios_of_a_thousand() {
 /// ρ(u) of the strong energy ellipsoid { J_v q̇ : q̇ᵀMq̇ ≤ 2V, J_ω q̇ = 0 } by a decomposition of its
 /// own: q̇ = N y with N an orthonormal null-space basis of J_ω, yᵀ(NᵀMN)y ≤ 2V, so with
 /// A = J_v N L_r⁻ᵀ (NᵀMN = L_r L_rᵀ) the set is √(2V)·A·ball and ρ(u) = √(2V) / ‖A⁺u‖ (0 if u ∉ range A).
-fn strong_ellipsoid_closed_form(a: &VelocityAnalysis<'_>, energy: f64, u: &[f64]) -> f64 {
+fn strong_ellipsoid_closed_form(a: &VelocityAnalysis, energy: f64, u: &[f64]) -> f64 {
     let j_w = a.angular_jacobian();
     let n = j_w.ncols();
     // Padded to n×n so that V is square and its last rows span the null space.
@@ -106,7 +113,12 @@ fn strong_energy_ellipsoids_near_a_singularity() {
         let eps = 10f64.powi(-k);
         for _ in 0..4 {
             let q: Vec<f64> = rng.vec(7, -eps, eps);
-            let a = VelocityAnalysis::new(&robot, &q, None, Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+            let a = VelocityAnalysis::new(
+                &robot,
+                &q,
+                &AnalysisOptions::builder().springs(springs.clone()).axes("xyz".parse().unwrap()).build(),
+            )
+            .unwrap();
             for h in [Hypothesis::H1a, Hypothesis::H1b] {
                 let energy = a.ellipsoid_energy(h).unwrap();
                 let s = set(&a, h, Sense::Strong);
@@ -138,7 +150,11 @@ fn extreme_values_are_refused_naming_the_value() {
     let robot = arm7();
     let analysis = |limits: &[f64], energy: f64| {
         let springs = ElasticJoints::from_energy(&robot, &[energy])?;
-        VelocityAnalysis::new(&robot, &Q_ARM7, Some(limits), Some(springs), "xyz".parse().unwrap())
+        VelocityAnalysis::new(
+            &robot,
+            &Q_ARM7,
+            &AnalysisOptions::builder().motor_velocity(limits).springs(springs).axes("xyz".parse().unwrap()).build(),
+        )
     };
     assert_unsupported(analysis(&[1e60], 1.0), "motor velocity limit of joint");
     assert_unsupported(analysis(&[1e300], 1.0), "motor velocity limit of joint");
@@ -152,9 +168,15 @@ fn extreme_values_are_refused_naming_the_value() {
     // A joint limit of 1e20 in the URDF itself.
     let text = std::fs::read_to_string(data_path("planar3r.urdf")).unwrap().replacen("velocity=\"2.0\"", "velocity=\"1e20\"", 1);
     let planar = Robot::from_urdf_str(&text, &ChainOptions::default()).unwrap();
-    assert_unsupported(VelocityAnalysis::new(&planar, &[0.1, 0.2, 0.3], None, None, "xy".parse().unwrap()), "motor velocity limit");
+    assert_unsupported(
+        VelocityAnalysis::new(&planar, &[0.1, 0.2, 0.3], &AnalysisOptions::builder().axes("xy".parse().unwrap()).build()),
+        "motor velocity limit",
+    );
     // Prismatic positions and angles beyond any robot.
-    assert_unsupported(VelocityAnalysis::new(&planar, &[1e300, 0.2, 0.3], None, None, "xy".parse().unwrap()), "position of joint");
+    assert_unsupported(
+        VelocityAnalysis::new(&planar, &[1e300, 0.2, 0.3], &AnalysisOptions::builder().axes("xy".parse().unwrap()).build()),
+        "position of joint",
+    );
 }
 
 /// Reproduction 3: a link of mass 1e-20 made h2a = 0 while tmp = 1.84. Its H2a bound √(2U/m) is 1e10
@@ -166,7 +188,12 @@ fn tiny_link_inertia_refuses_h2a_and_keeps_the_rest() {
     assert_ne!(light, text, "planar3r.urdf has the mass element this test edits");
     let robot = Robot::from_urdf_str(&light, &ChainOptions::default()).unwrap();
     let springs = ElasticJoints::from_energy(&robot, &[2.0]).unwrap();
-    let a = VelocityAnalysis::new(&robot, &deg(&[110.0, -70.0, -70.0]), None, Some(springs), "xy".parse().unwrap()).unwrap();
+    let a = VelocityAnalysis::new(
+        &robot,
+        &deg(&[110.0, -70.0, -70.0]),
+        &AnalysisOptions::builder().springs(springs).axes("xy".parse().unwrap()).build(),
+    )
+    .unwrap();
     assert_unsupported(a.velocity_set(Hypothesis::H2a, Sense::Weak), "h2a joint speed bound");
     let tmp = set(&a, Hypothesis::Tmp, Sense::Weak).radial_speed(&[1.0, 0.0], Method::Geometric).unwrap();
     let h2c = set(&a, Hypothesis::H2c, Sense::Weak).radial_speed(&[1.0, 0.0], Method::Geometric).unwrap();
@@ -177,7 +204,7 @@ fn tiny_link_inertia_refuses_h2a_and_keeps_the_rest() {
 #[test]
 fn huge_and_tiny_directions_normalize_without_overflow() {
     let robot = arm7();
-    let a = VelocityAnalysis::new(&robot, &Q_ARM7, None, None, "xyz".parse().unwrap()).unwrap();
+    let a = VelocityAnalysis::new(&robot, &Q_ARM7, &AnalysisOptions::builder().axes("xyz".parse().unwrap()).build()).unwrap();
     let s = set(&a, Hypothesis::Tmp, Sense::Weak);
     let reference = s.radial_speed(&[1.0, 1.0, 0.0], Method::Geometric).unwrap();
     for u in [[1e308, 1e308, 0.0], [1e-320, 1e-320, 0.0], [f64::MAX, f64::MAX, 0.0]] {
@@ -197,7 +224,12 @@ fn strong_h2c_simple_with_one_fast_joint() {
         for ratio in [100.0, 1000.0] {
             let mut limits = [1.7, 1.75, 1.95, 2.2, 2.45, 2.55, 2.6];
             limits[fast_joint] *= ratio;
-            let a = VelocityAnalysis::new(&robot, &Q_ARM7, Some(&limits), Some(springs.clone()), "xyz".parse().unwrap()).unwrap();
+            let a = VelocityAnalysis::new(
+                &robot,
+                &Q_ARM7,
+                &AnalysisOptions::builder().motor_velocity(&limits).springs(springs.clone()).axes("xyz".parse().unwrap()).build(),
+            )
+            .unwrap();
             let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
             for u in esg_core::directions(3, 12).unwrap() {
                 let (g, e) = both(&s, &u);
@@ -207,8 +239,12 @@ fn strong_h2c_simple_with_one_fast_joint() {
     }
     let planar = planar3r();
     let springs = ElasticJoints::from_energy(&planar, &[2.0]).unwrap();
-    let a = VelocityAnalysis::new(&planar, &deg(&[110.0, -70.0, -70.0]), Some(&[2.0, 2.0, 200.0]), Some(springs), "xy".parse().unwrap())
-        .unwrap();
+    let a = VelocityAnalysis::new(
+        &planar,
+        &deg(&[110.0, -70.0, -70.0]),
+        &AnalysisOptions::builder().motor_velocity(&[2.0, 2.0, 200.0]).springs(springs).axes("xy".parse().unwrap()).build(),
+    )
+    .unwrap();
     let s = set(&a, Hypothesis::H2cSimple, Sense::Strong);
     for u in esg_core::directions(2, 24).unwrap() {
         let (g, e) = both(&s, &u);
@@ -226,7 +262,7 @@ fn long_chains_give_every_strong_speed() {
     let robot = seeded_chain(&mut rng, 24).robot();
     let q = rng.vec(24, -1.0, 1.0);
     let springs = ElasticJoints::from_energy(&robot, &[1.0]).unwrap();
-    let a = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xyz".parse().unwrap()).unwrap();
+    let a = VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs).axes("xyz".parse().unwrap()).build()).unwrap();
     let table =
         esg_core::max_speeds(&a, &Hypothesis::ALL, &esg_core::Sense::ALL, &esg_core::directions(3, 4).unwrap(), Method::Geometric).unwrap();
     for (sense, sets) in &table.speeds {

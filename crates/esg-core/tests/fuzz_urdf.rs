@@ -38,7 +38,7 @@
 //! A failure is shrunk and its seed saved in `fuzz_urdf.proptest-regressions` (replayed first on every
 //! later run). What the fuzzing found is kept at the end of this file as plain regression tests.
 
-use esg_core::{ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
@@ -88,9 +88,9 @@ fn one_line(context: &str, error: &esg_core::Error) -> Result<(), TestCaseError>
 }
 
 /// The one place that builds a `VelocityAnalysis` (adapt here if its constructor changes).
-fn analysis<'r>(robot: &'r Robot, q: &[f64], axes: TaskAxes) -> esg_core::Result<VelocityAnalysis<'r>> {
+fn analysis(robot: &Robot, q: &[f64], axes: TaskAxes) -> esg_core::Result<VelocityAnalysis> {
     let springs = ElasticJoints::from_energy(robot, &[1.0])?;
-    VelocityAnalysis::new(robot, q, Some(&[1.0]), Some(springs), axes)
+    VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().motor_velocity(&[1.0]).springs(springs).axes(axes).build())
 }
 
 /// Loads `text` and, on success, evaluates everything downstream.

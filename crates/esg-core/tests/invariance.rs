@@ -17,13 +17,18 @@
 mod common;
 
 use common::*;
-use esg_core::{ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 use nalgebra::Matrix3;
 
 #[allow(clippy::too_many_arguments)]
 fn rho(robot: &Robot, q: &[f64], limits: Option<&[f64]>, energies: &[f64], axes: &str, h: Hypothesis, s: Sense, u: &[f64]) -> f64 {
     let springs = ElasticJoints::from_energy(robot, energies).unwrap();
-    let a = VelocityAnalysis::new(robot, q, limits, Some(springs), axes.parse().unwrap()).unwrap();
+    let a = VelocityAnalysis::new(
+        robot,
+        q,
+        &AnalysisOptions::builder().motor_velocity_if(limits).springs(springs).axes(axes.parse().unwrap()).build(),
+    )
+    .unwrap();
     a.velocity_set(h, s).unwrap().radial_speed(u, Method::Geometric).unwrap()
 }
 
@@ -200,8 +205,18 @@ fn speeds_are_homogeneous_in_motor_limits_and_sqrt_energy() {
     // The same relation through the exact method on one direction.
     for (s, h) in all_sets() {
         let springs = |e: &[f64]| ElasticJoints::from_energy(&robot, e).unwrap();
-        let a = VelocityAnalysis::new(&robot, &q, Some(&base_limits), Some(springs(&base_energy)), "xy".parse().unwrap()).unwrap();
-        let b = VelocityAnalysis::new(&robot, &q, Some(&scaled_limits), Some(springs(&scaled_energy)), "xy".parse().unwrap()).unwrap();
+        let a = VelocityAnalysis::new(
+            &robot,
+            &q,
+            &AnalysisOptions::builder().motor_velocity(&base_limits).springs(springs(&base_energy)).axes("xy".parse().unwrap()).build(),
+        )
+        .unwrap();
+        let b = VelocityAnalysis::new(
+            &robot,
+            &q,
+            &AnalysisOptions::builder().motor_velocity(&scaled_limits).springs(springs(&scaled_energy)).axes("xy".parse().unwrap()).build(),
+        )
+        .unwrap();
         let ra = a.velocity_set(h, s).unwrap().radial_speed(&[0.3, 0.8], Method::Exact).unwrap();
         let rb = b.velocity_set(h, s).unwrap().radial_speed(&[0.3, 0.8], Method::Exact).unwrap();
         assert!(close(rb, c * ra, 1e-7, 1e-9), "exact {s} {h}: {rb} vs {c}·{ra}");

@@ -15,7 +15,7 @@
 mod common;
 
 use common::*;
-use esg_core::{ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 
 /// Expected joint-space half-width of each hypothesis for inertia `i`, motor limit `theta`, energy `u`.
 fn expected_joint_speed(h: Hypothesis, i: f64, theta: f64, u: f64) -> f64 {
@@ -58,7 +58,8 @@ fn check_one_joint(
 ) {
     for &q in qs {
         let springs = ElasticJoints::from_energy(robot, &[u]).unwrap();
-        let analysis = VelocityAnalysis::new(robot, &[q], None, Some(springs), "xy".parse().unwrap()).unwrap();
+        let analysis =
+            VelocityAnalysis::new(robot, &[q], &AnalysisOptions::builder().springs(springs).axes("xy".parse().unwrap()).build()).unwrap();
         assert_close(analysis.mass_matrix()[(0, 0)], inertia, 1e-12, 1e-15, "M_11 = I");
         let t = tangent(q);
         let n = [-t[1], t[0]];
@@ -147,7 +148,8 @@ fn one_joint_box_limits_and_energies() {
     let inertial = InertialSpec { mass: m, com: [r, 0.0, 0.0], rpy: [0.0; 3], inertia: [0.0; 6] };
     let robot = Robot::from_urdf_str(&revolute_urdf(theta, &inertial, [r, 0.0, 0.0]), &ChainOptions::default()).unwrap();
     let springs = ElasticJoints::from_energy(&robot, &[u]).unwrap();
-    let analysis = VelocityAnalysis::new(&robot, &[0.3], None, Some(springs), "xy".parse().unwrap()).unwrap();
+    let analysis =
+        VelocityAnalysis::new(&robot, &[0.3], &AnalysisOptions::builder().springs(springs).axes("xy".parse().unwrap()).build()).unwrap();
     let i = m * r * r;
     let gain = theta + (2.0 * u / i).sqrt();
     assert_close(analysis.box_limits(Hypothesis::H2a).unwrap()[0], gain, 1e-12, 0.0, "H2a");

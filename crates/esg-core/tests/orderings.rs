@@ -24,7 +24,7 @@ use std::collections::HashMap;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use common::*;
-use esg_core::{ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use nalgebra::DVector;
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
@@ -42,7 +42,8 @@ fn le(a: f64, b: f64) -> bool {
 /// Checks every property at (robot, q) along u and −u.
 fn check_orderings(robot: &Robot, q: &[f64], energies: &[f64], axes: &str, u: &[f64]) -> Result<(), TestCaseError> {
     let springs = ok(ElasticJoints::from_energy(robot, energies))?;
-    let analysis = ok(VelocityAnalysis::new(robot, q, None, Some(springs), ok(axes.parse::<TaskAxes>())?))?;
+    let analysis =
+        ok(VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(ok(axes.parse::<TaskAxes>())?).build()))?;
     let (v_ch, v_f) = hand_energies(&analysis, energies);
     let compare_exact = CASE.fetch_add(1, Ordering::Relaxed) % 8 == 0;
     let mut rho: HashMap<(Sense, Hypothesis), f64> = HashMap::new();
@@ -94,7 +95,7 @@ fn check_orderings(robot: &Robot, q: &[f64], energies: &[f64], axes: &str, u: &[
 
 /// V_ch = ½ θ̇maxᵀ M θ̇max + U and V_f = V_ch + θ̇maxᵀ √(2M) √u (paper 000 eq. (4)), with M from the
 /// analysis and the square root by Denman–Beavers.
-fn hand_energies(analysis: &VelocityAnalysis<'_>, energies: &[f64]) -> (f64, f64) {
+fn hand_energies(analysis: &VelocityAnalysis, energies: &[f64]) -> (f64, f64) {
     let m = analysis.mass_matrix();
     let theta = DVector::from_column_slice(analysis.motor_limits());
     let v_ch = 0.5 * theta.dot(&(m * &theta)) + energies.iter().sum::<f64>();
@@ -106,7 +107,8 @@ fn hand_energies(analysis: &VelocityAnalysis<'_>, energies: &[f64]) -> (f64, f64
 /// Checks ρ_h1a ≤ ρ_h1b in both senses.
 fn check_h1a_le_h1b(robot: &Robot, q: &[f64], energies: &[f64], axes: &str, u: &[f64]) -> Result<(), TestCaseError> {
     let springs = ok(ElasticJoints::from_energy(robot, energies))?;
-    let analysis = ok(VelocityAnalysis::new(robot, q, None, Some(springs), ok(axes.parse::<TaskAxes>())?))?;
+    let analysis =
+        ok(VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(ok(axes.parse::<TaskAxes>())?).build()))?;
     for sense in Sense::ALL {
         let a = ok(ok(analysis.velocity_set(Hypothesis::H1a, sense))?.radial_speed(u, Method::Geometric))?;
         let b = ok(ok(analysis.velocity_set(Hypothesis::H1b, sense))?.radial_speed(u, Method::Geometric))?;

@@ -9,7 +9,7 @@
 mod common;
 
 use common::*;
-use esg_core::{ElasticJoints, Hypothesis, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, VelocityAnalysis};
 use nalgebra::{DMatrix, DVector};
 
 const A: f64 = 0.5;
@@ -127,7 +127,8 @@ fn analysis_energies_and_boxes_match_closed_form() {
     let robot = planar3r();
     let q = deg(&[110.0, -70.0, -70.0]);
     let springs = ElasticJoints::from_energy(&robot, &[2.0]).unwrap();
-    let analysis = VelocityAnalysis::new(&robot, &q, None, Some(springs), "xy".parse().unwrap()).unwrap();
+    let analysis =
+        VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs).axes("xy".parse().unwrap()).build()).unwrap();
     let m = point_mass_matrix(&q);
     let theta = DVector::from_element(3, 2.0);
     let u = 2.0;

@@ -19,15 +19,15 @@ mod common;
 
 use common::*;
 use esg_core::geometry::Polytope;
-use esg_core::{ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 use nalgebra::{DMatrix, DVector};
 
-fn analysis<'r>(robot: &'r Robot, q: &[f64], axes: &str) -> VelocityAnalysis<'r> {
+fn analysis(robot: &Robot, q: &[f64], axes: &str) -> VelocityAnalysis {
     let springs = ElasticJoints::from_energy(robot, &[2.0]).unwrap();
-    VelocityAnalysis::new(robot, q, None, Some(springs), axes.parse().unwrap()).unwrap()
+    VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(axes.parse().unwrap()).build()).unwrap()
 }
 
-fn polytope(a: &VelocityAnalysis<'_>, h: Hypothesis, sense: Sense) -> Polytope {
+fn polytope(a: &VelocityAnalysis, h: Hypothesis, sense: Sense) -> Polytope {
     a.velocity_set(h, sense).unwrap().polytope().unwrap().expect("a box hypothesis is a polytope")
 }
 
@@ -142,7 +142,7 @@ fn check_weak(p: &Polytope, j: &DMatrix<f64>, limits: &[f64], tol_rel: f64, labe
 
 /// Strong-sense checks: every vertex satisfies every halfspace and lies on the boundary of the strong
 /// set according to the exact cone program: ρ_exact(v/|v|) = |v|.
-fn check_strong(a: &VelocityAnalysis<'_>, h: Hypothesis, p: &Polytope, label: &str) {
+fn check_strong(a: &VelocityAnalysis, h: Hypothesis, p: &Polytope, label: &str) {
     let tol = 1e-8 * scale_of(p);
     let limits = a.box_limits(h).unwrap();
     let mut rng = SeededRng::new(3);

@@ -9,14 +9,14 @@
 mod common;
 
 use common::*;
-use esg_core::{directions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{directions, AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use nalgebra::{DMatrix, DVector};
 
 const REL: f64 = 1e-6;
 const ABS: f64 = 1e-9;
 
 /// Geometric vs exact radial speed for every hypothesis in every sense where it is defined.
-fn compare_methods(analysis: &VelocityAnalysis<'_>, dirs: &[Vec<f64>], label: &str) -> usize {
+fn compare_methods(analysis: &VelocityAnalysis, dirs: &[Vec<f64>], label: &str) -> usize {
     let mut count = 0;
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
@@ -38,14 +38,14 @@ fn compare_methods(analysis: &VelocityAnalysis<'_>, dirs: &[Vec<f64>], label: &s
     count
 }
 
-fn planar3r_analysis<'r>(robot: &'r Robot, q: &[f64]) -> VelocityAnalysis<'r> {
+fn planar3r_analysis(robot: &Robot, q: &[f64]) -> VelocityAnalysis {
     let springs = ElasticJoints::from_energy(robot, &[2.0]).unwrap();
-    VelocityAnalysis::new(robot, q, None, Some(springs), "xy".parse().unwrap()).unwrap()
+    VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes("xy".parse().unwrap()).build()).unwrap()
 }
 
-fn arm7_analysis<'r>(robot: &'r Robot, q: &[f64], axes: &str) -> VelocityAnalysis<'r> {
+fn arm7_analysis(robot: &Robot, q: &[f64], axes: &str) -> VelocityAnalysis {
     let springs = ElasticJoints::from_stiffness(robot, &[500.0], &[8f64.to_radians()]).unwrap();
-    VelocityAnalysis::new(robot, q, None, Some(springs), axes.parse::<TaskAxes>().unwrap()).unwrap()
+    VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(axes.parse::<TaskAxes>().unwrap()).build()).unwrap()
 }
 
 fn arm7_configurations() -> Vec<Vec<f64>> {

@@ -16,19 +16,19 @@
 mod common;
 
 use common::*;
-use esg_core::{directions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
+use esg_core::{directions, AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 use nalgebra::{DMatrix, DVector};
 
-fn analysis<'r>(robot: &'r Robot, q: &[f64], springs: ElasticJoints, axes: &str) -> VelocityAnalysis<'r> {
-    VelocityAnalysis::new(robot, q, None, Some(springs), axes.parse().unwrap()).unwrap()
+fn analysis(robot: &Robot, q: &[f64], springs: ElasticJoints, axes: &str) -> VelocityAnalysis {
+    VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(axes.parse().unwrap()).build()).unwrap()
 }
 
-fn speed(a: &VelocityAnalysis<'_>, h: Hypothesis, s: Sense, u: &[f64], m: Method) -> f64 {
+fn speed(a: &VelocityAnalysis, h: Hypothesis, s: Sense, u: &[f64], m: Method) -> f64 {
     a.velocity_set(h, s).unwrap().radial_speed(u, m).unwrap()
 }
 
 /// Every hypothesis in every sense, both methods, over `dirs`: finite, ≥ 0, methods agree.
-fn check_all_finite_and_agreeing(a: &VelocityAnalysis<'_>, dirs: &[Vec<f64>], label: &str) {
+fn check_all_finite_and_agreeing(a: &VelocityAnalysis, dirs: &[Vec<f64>], label: &str) {
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
             let set = a.velocity_set(h, sense).unwrap();

@@ -7,16 +7,16 @@
 mod common;
 
 use common::*;
-use esg_core::{max_speeds, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
+use esg_core::{max_speeds, AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 use nalgebra::{DMatrix, DVector};
 
-fn analysis<'r>(robot: &'r Robot, q: &[f64], axes: &str) -> VelocityAnalysis<'r> {
+fn analysis(robot: &Robot, q: &[f64], axes: &str) -> VelocityAnalysis {
     let springs = ElasticJoints::from_stiffness(robot, &[500.0], &[8f64.to_radians()]).unwrap();
-    VelocityAnalysis::new(robot, q, None, Some(springs), axes.parse().unwrap()).unwrap()
+    VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(axes.parse().unwrap()).build()).unwrap()
 }
 
 /// Hand support functions of the weak sets.
-fn weak_support(a: &VelocityAnalysis<'_>, h: Hypothesis, d: &DVector<f64>) -> f64 {
+fn weak_support(a: &VelocityAnalysis, h: Hypothesis, d: &DVector<f64>) -> f64 {
     let j = a.task_jacobian();
     let m_inv: DMatrix<f64> = a.mass_matrix().clone().try_inverse().unwrap();
     let jt_d = j.transpose() * d;

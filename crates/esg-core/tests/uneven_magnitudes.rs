@@ -18,7 +18,7 @@ mod common;
 use std::collections::HashMap;
 
 use common::*;
-use esg_core::{ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use proptest::prelude::*;
 use proptest::test_runner::TestCaseError;
 
@@ -53,7 +53,11 @@ fn arb_uneven_robot() -> impl Strategy<Value = (RandomRobot, Vec<f64>)> {
 
 fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str, u: &[f64]) -> Result<(), TestCaseError> {
     let springs = ok(ElasticJoints::from_energy(robot, energies))?;
-    let analysis = match VelocityAnalysis::new(robot, q, Some(limits), Some(springs), ok(axes.parse::<TaskAxes>())?) {
+    let analysis = match VelocityAnalysis::new(
+        robot,
+        q,
+        &AnalysisOptions::builder().motor_velocity(limits).springs(springs).axes(ok(axes.parse::<TaskAxes>())?).build(),
+    ) {
         Ok(a) => a,
         // A random chain may have a joint that moves no inertia at q (e.g. a prismatic joint along a
         // massless link): that is an error to report, not a set to test.

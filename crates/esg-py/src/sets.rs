@@ -1,6 +1,6 @@
 //! `esg.max_speed`, `esg.velocity_polytope`, `esg.directions`: the velocity sets of esg-core.
 
-use esg_core::{ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -75,7 +75,11 @@ pub(crate) fn max_speed<'py>(
         let (h, s) = (hypotheses[0], senses[0]);
         let speeds = py
             .detach(|| {
-                let analysis = VelocityAnalysis::new(robot, &q, motor_velocity.as_deref(), elastic, axes)?;
+                let analysis = VelocityAnalysis::new(
+                    robot,
+                    &q,
+                    &AnalysisOptions::builder().motor_velocity_if(motor_velocity.as_deref()).springs_if(elastic).axes(axes).build(),
+                )?;
                 let set = analysis.velocity_set(h, s)?;
                 directions.iter().map(|u| set.radial_speed(u, method)).collect::<esg_core::Result<Vec<f64>>>()
             })
@@ -84,7 +88,11 @@ pub(crate) fn max_speed<'py>(
     }
     let table = py
         .detach(|| {
-            let analysis = VelocityAnalysis::new(robot, &q, motor_velocity.as_deref(), elastic, axes)?;
+            let analysis = VelocityAnalysis::new(
+                robot,
+                &q,
+                &AnalysisOptions::builder().motor_velocity_if(motor_velocity.as_deref()).springs_if(elastic).axes(axes).build(),
+            )?;
             esg_core::max_speeds(&analysis, &hypotheses, &senses, &directions, method)
         })
         .py()?;
@@ -145,7 +153,11 @@ pub(crate) fn velocity_polytope<'py>(
     let motor_velocity = convert::per_joint(motor_velocity, "motor velocity limits", "motor_velocity")?;
     let polytope = py
         .detach(|| {
-            let analysis = VelocityAnalysis::new(robot, &q, motor_velocity.as_deref(), None, axes)?;
+            let analysis = VelocityAnalysis::new(
+                robot,
+                &q,
+                &AnalysisOptions::builder().motor_velocity_if(motor_velocity.as_deref()).axes(axes).build(),
+            )?;
             analysis.velocity_set(Hypothesis::Tmp, sense)?.polytope()
         })
         .py()?

@@ -8,7 +8,7 @@ use std::ops::Range;
 use std::path::Path;
 
 use anyhow::{anyhow, Context, Result};
-use esg_core::{ChainOptions, ElasticJoints, Robot, TaskAxes, VelocityAnalysis};
+use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Robot, TaskAxes, VelocityAnalysis};
 use toml::{Spanned, Value};
 
 use crate::args::{ChainArgs, Cli, Command, SpringArgs, StateArgs};
@@ -156,9 +156,13 @@ fn springs(robot: &Robot, springs: &SpringArgs, deg: bool) -> Result<Option<Elas
     })
 }
 
-fn analysis<'r>(robot: &'r Robot, state: &StateArgs, springs: Option<ElasticJoints>) -> Result<VelocityAnalysis<'r>> {
+fn analysis(robot: &Robot, state: &StateArgs, springs: Option<ElasticJoints>) -> Result<VelocityAnalysis> {
     let axes: TaskAxes = state.axes.parse().context("--axes")?;
     let q = configuration(robot, state);
-    VelocityAnalysis::new(robot, &q, state.motor_velocity.as_deref(), springs, axes)
-        .with_context(|| format!("evaluating {} at q = {:?}", robot.name(), q))
+    VelocityAnalysis::new(
+        robot,
+        &q,
+        &AnalysisOptions::builder().motor_velocity_if(state.motor_velocity.as_deref()).springs_if(springs).axes(axes).build(),
+    )
+    .with_context(|| format!("evaluating {} at q = {:?}", robot.name(), q))
 }

@@ -1,5 +1,7 @@
 //! A robot evaluated at one configuration: everything the velocity sets are built from.
 
+use std::sync::Arc;
+
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::{Hypothesis, Sense, TaskAxes, VelocitySet};
@@ -7,42 +9,165 @@ use crate::elastic::ElasticJoints;
 use crate::error::{Error, Result};
 use crate::robot::Robot;
 use crate::supported_range;
+use crate::workspace::Workspace;
+
+/// What a [`VelocityAnalysis`] evaluates besides the configuration: motor velocity limits (the URDF's
+/// `<limit velocity>` unless overridden), the springs (needed by every hypothesis but the rigid TMP)
+/// and the task axes. Built with [`AnalysisOptions::builder`]; checked against the robot (number of
+/// values, supported magnitudes) by [`VelocityAnalysis::new`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct AnalysisOptions {
+    motor_velocity: Option<Vec<f64>>,
+    springs: Option<ElasticJoints>,
+    axes: TaskAxes,
+}
+
+impl Default for AnalysisOptions {
+    /// URDF motor limits, no springs, task axes xyz.
+    fn default() -> Self {
+        Self { motor_velocity: None, springs: None, axes: TaskAxes::xyz() }
+    }
+}
+
+impl AnalysisOptions {
+    /// A builder starting from the defaults.
+    pub fn builder() -> AnalysisOptionsBuilder {
+        AnalysisOptionsBuilder(Self::default())
+    }
+
+    /// The motor velocity limits given (one value for all joints, or one per joint), if any.
+    pub fn motor_velocity(&self) -> Option<&[f64]> {
+        self.motor_velocity.as_deref()
+    }
+
+    /// The springs, if given.
+    pub fn springs(&self) -> Option<&ElasticJoints> {
+        self.springs.as_ref()
+    }
+
+    /// The task axes.
+    pub fn axes(&self) -> &TaskAxes {
+        &self.axes
+    }
+}
+
+/// Builds [`AnalysisOptions`]: `AnalysisOptions::builder().springs(s).axes(TaskAxes::xyz()).build()`.
+#[derive(Clone, Debug)]
+pub struct AnalysisOptionsBuilder(AnalysisOptions);
+
+impl AnalysisOptionsBuilder {
+    /// Motor velocity limits θ̇max [rad/s, m/s]: one value for every joint, or one per joint.
+    pub fn motor_velocity(mut self, limits: &[f64]) -> Self {
+        self.0.motor_velocity = Some(limits.to_vec());
+        self
+    }
+
+    /// Overrides the URDF limits when `limits` is `Some` (for callers holding an `Option`).
+    pub fn motor_velocity_if(self, limits: Option<&[f64]>) -> Self {
+        match limits {
+            Some(limits) => self.motor_velocity(limits),
+            None => self,
+        }
+    }
+
+    /// The springs of the elastic joints.
+    pub fn springs(mut self, springs: ElasticJoints) -> Self {
+        self.0.springs = Some(springs);
+        self
+    }
+
+    /// The springs when `springs` is `Some` (for callers holding an `Option`).
+    pub fn springs_if(mut self, springs: Option<ElasticJoints>) -> Self {
+        self.0.springs = springs.or(self.0.springs);
+        self
+    }
+
+    /// The translational task axes (default xyz).
+    pub fn axes(mut self, axes: TaskAxes) -> Self {
+        self.0.axes = axes;
+        self
+    }
+
+    /// The options. Their values are checked against the robot by [`VelocityAnalysis::new`]: how many
+    /// limits a robot needs, and which magnitudes esg supports for it, depend on the robot.
+    pub fn build(self) -> AnalysisOptions {
+        self.0
+    }
+}
 
 /// The robot at configuration q with its motor limits and springs: J(q), M(q) and its Cholesky factor,
 /// computed once and shared by every velocity set.
+///
+/// It owns what it needs (the robot behind an [`Arc`], a [`Workspace`]): it is `Send + Sync + 'static`,
+/// can live in a planner's state or move to another thread, and [`VelocityAnalysis::update`] moves it
+/// to the next configuration reusing its storage.
 #[derive(Clone, Debug)]
-pub struct VelocityAnalysis<'r> {
-    robot: &'r Robot,
+pub struct VelocityAnalysis {
+    robot: Arc<Robot>,
     q: Vec<f64>,
-    jacobian: DMatrix<f64>,
-    mass_matrix: DMatrix<f64>,
-    cholesky_l: DMatrix<f64>,
+    workspace: Workspace,
     motor_limits: Vec<f64>,
     elastic: Option<ElasticJoints>,
     axes: TaskAxes,
 }
 
-impl<'r> VelocityAnalysis<'r> {
-    /// Evaluates `robot` at `q`. `motor_velocity` overrides the URDF limits (one value or one per
-    /// joint); `elastic` is needed by every hypothesis but the rigid TMP.
-    pub fn new(
-        robot: &'r Robot,
-        q: &[f64],
-        motor_velocity: Option<&[f64]>,
-        elastic: Option<ElasticJoints>,
-        axes: TaskAxes,
-    ) -> Result<Self> {
+impl VelocityAnalysis {
+    /// Evaluates `robot` at `q` with `options` (motor limits, springs, task axes), validated here.
+    pub fn new(robot: &Robot, q: &[f64], options: &AnalysisOptions) -> Result<Self> {
+        Self::with_shared_robot(Arc::new(robot.clone()), q, options)
+    }
+
+    /// [`VelocityAnalysis::new`] for a robot already shared (no copy of the model).
+    pub fn with_shared_robot(robot: Arc<Robot>, q: &[f64], options: &AnalysisOptions) -> Result<Self> {
         robot.check_configuration(q)?;
-        let motor_limits = robot.motor_velocity_limits(motor_velocity)?;
-        let jacobian = robot.jacobian(q);
-        let mass_matrix = robot.mass_matrix(q);
-        let cholesky_l = cholesky_lower(robot, &mass_matrix)?;
-        Ok(Self { robot, q: q.to_vec(), jacobian, mass_matrix, cholesky_l, motor_limits, elastic, axes })
+        let motor_limits = robot.motor_velocity_limits(options.motor_velocity())?;
+        if let Some(springs) = options.springs() {
+            crate::error::ensure_count("spring energies (one per joint)", springs.energy().len(), robot.dof())?;
+        }
+        let workspace = Workspace::new(&robot);
+        let mut analysis = Self {
+            robot,
+            q: Vec::with_capacity(q.len()),
+            workspace,
+            motor_limits,
+            elastic: options.springs().cloned(),
+            axes: options.axes().clone(),
+        };
+        analysis.update(q)?;
+        Ok(analysis)
+    }
+
+    /// Moves the analysis to configuration `q` (same robot, limits, springs and axes), reusing its
+    /// storage: J, M and the Cholesky factor are recomputed in place. On error (a bad q, a mass matrix
+    /// that is not positive definite there) the analysis stays at its previous configuration.
+    pub fn update(&mut self, q: &[f64]) -> Result<()> {
+        self.robot.check_configuration(q)?;
+        let evaluated = self.workspace.update(&self.robot, q).and_then(|()| self.workspace.cholesky(&self.robot).map(|_| ()));
+        match evaluated {
+            Ok(()) => {
+                self.q.clear();
+                self.q.extend_from_slice(q);
+                Ok(())
+            }
+            Err(error) => {
+                if !self.q.is_empty() {
+                    // The previous configuration evaluated and factored before: restore it.
+                    self.workspace.update(&self.robot, &self.q)?;
+                    self.workspace.cholesky(&self.robot)?;
+                }
+                Err(error)
+            }
+        }
     }
 
     /// The robot.
     pub fn robot(&self) -> &Robot {
-        self.robot
+        &self.robot
+    }
+
+    /// The robot, shared.
+    pub fn shared_robot(&self) -> &Arc<Robot> {
+        &self.robot
     }
 
     /// Joint positions q.
@@ -52,17 +177,17 @@ impl<'r> VelocityAnalysis<'r> {
 
     /// The 6×n Jacobian J(q).
     pub fn jacobian(&self) -> &DMatrix<f64> {
-        &self.jacobian
+        self.workspace.jacobian()
     }
 
     /// The mass matrix M(q).
     pub fn mass_matrix(&self) -> &DMatrix<f64> {
-        &self.mass_matrix
+        self.workspace.mass_matrix()
     }
 
     /// Lower Cholesky factor L of M = L Lᵀ.
     pub fn cholesky_l(&self) -> &DMatrix<f64> {
-        &self.cholesky_l
+        self.workspace.cholesky_factor().expect("factored by update(), which every constructor runs")
     }
 
     /// Motor velocity limits θ̇max.
@@ -82,18 +207,18 @@ impl<'r> VelocityAnalysis<'r> {
 
     /// J_v restricted to the task rows (d×n).
     pub fn task_jacobian(&self) -> DMatrix<f64> {
-        self.jacobian.select_rows(self.axes.rows())
+        self.jacobian().select_rows(self.axes.rows())
     }
 
     /// The angular rows J_ω (3×n).
     pub fn angular_jacobian(&self) -> DMatrix<f64> {
-        self.jacobian.rows(3, 3).into_owned()
+        self.jacobian().rows(3, 3).into_owned()
     }
 
     /// [J_v(task rows); J_ω] ((d+3)×n): the map whose image, sliced at ω = 0, is a strong-sense set.
     pub fn combined_jacobian(&self) -> DMatrix<f64> {
         let rows: Vec<usize> = self.axes.rows().iter().copied().chain(3..6).collect();
-        self.jacobian.select_rows(&rows)
+        self.jacobian().select_rows(&rows)
     }
 
     /// The springs, or the error naming the hypothesis that needs them.
@@ -110,7 +235,7 @@ impl<'r> VelocityAnalysis<'r> {
                 let energy = self.require_elastic(hypothesis)?.energy();
                 (0..self.robot.dof())
                     .map(|i| {
-                        let inertia = if hypothesis == Hypothesis::H2b { self.mass_matrix[(i, i)] } else { self.link_inertia(i) };
+                        let inertia = if hypothesis == Hypothesis::H2b { self.mass_matrix()[(i, i)] } else { self.link_inertia(i) };
                         if energy[i] == 0.0 {
                             Ok(self.motor_limits[i])
                         } else if inertia > 0.0 {
@@ -163,11 +288,11 @@ impl<'r> VelocityAnalysis<'r> {
     pub fn ellipsoid_energy(&self, hypothesis: Hypothesis) -> Result<f64> {
         let elastic = self.require_elastic(hypothesis)?;
         let theta = nalgebra::DVector::from_column_slice(&self.motor_limits);
-        let v_ch = 0.5 * theta.dot(&(&self.mass_matrix * &theta)) + elastic.total_energy();
+        let v_ch = 0.5 * theta.dot(&(self.mass_matrix() * &theta)) + elastic.total_energy();
         match hypothesis {
             Hypothesis::H1a => Ok(v_ch),
             Hypothesis::H1b => {
-                let sqrt_2m = symmetric_sqrt(&(&self.mass_matrix * 2.0));
+                let sqrt_2m = symmetric_sqrt(&(self.mass_matrix() * 2.0));
                 let sqrt_u = nalgebra::DVector::from_iterator(elastic.energy().len(), elastic.energy().iter().map(|u| u.sqrt()));
                 Ok(v_ch + theta.dot(&(sqrt_2m * sqrt_u)))
             }
@@ -186,22 +311,4 @@ fn symmetric_sqrt(a: &DMatrix<f64>) -> DMatrix<f64> {
     let eig = SymmetricEigen::new(a.clone());
     let sqrt = eig.eigenvalues.map(|l| l.max(0.0).sqrt());
     &eig.eigenvectors * DMatrix::from_diagonal(&sqrt) * eig.eigenvectors.transpose()
-}
-
-/// Cholesky factor of M, or the error naming the first joint whose leading minor is not positive.
-fn cholesky_lower(robot: &Robot, m: &DMatrix<f64>) -> Result<DMatrix<f64>> {
-    let n = m.nrows();
-    let scale = m.diagonal().max().max(f64::MIN_POSITIVE);
-    let mut l = DMatrix::<f64>::zeros(n, n);
-    for j in 0..n {
-        let pivot = m[(j, j)] - (0..j).map(|k| l[(j, k)] * l[(j, k)]).sum::<f64>();
-        if pivot.is_nan() || pivot <= 1e-12 * scale {
-            return Err(Error::SingularMassMatrix { joint: robot.joints()[j].name.clone() });
-        }
-        l[(j, j)] = pivot.sqrt();
-        for i in j + 1..n {
-            l[(i, j)] = (m[(i, j)] - (0..j).map(|k| l[(i, k)] * l[(j, k)]).sum::<f64>()) / l[(j, j)];
-        }
-    }
-    Ok(l)
 }

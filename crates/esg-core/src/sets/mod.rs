@@ -8,7 +8,7 @@ mod speed_table;
 mod task_axes;
 mod velocity_set;
 
-pub use analysis::VelocityAnalysis;
+pub use analysis::{AnalysisOptions, AnalysisOptionsBuilder, VelocityAnalysis};
 pub use directions::{directions, MAX_DIRECTIONS};
 pub use hypothesis::{Hypothesis, Method, Sense};
 pub use speed_table::{max_speeds, SenseSpeeds, SpeedTable};

@@ -29,7 +29,7 @@ impl SpeedTable {
 /// Builds each set once and evaluates its radial speed along every direction (normalized). Hypotheses
 /// not defined in a sense (H2c-simple in the weak sense) are skipped.
 pub fn max_speeds(
-    analysis: &VelocityAnalysis<'_>,
+    analysis: &VelocityAnalysis,
     hypotheses: &[Hypothesis],
     senses: &[Sense],
     directions: &[Vec<f64>],

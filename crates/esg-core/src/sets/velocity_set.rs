@@ -48,7 +48,7 @@ pub struct VelocitySet {
 }
 
 impl VelocitySet {
-    pub(crate) fn new(analysis: &VelocityAnalysis<'_>, hypothesis: Hypothesis, sense: Sense) -> Result<Self> {
+    pub(crate) fn new(analysis: &VelocityAnalysis, hypothesis: Hypothesis, sense: Sense) -> Result<Self> {
         if !hypothesis.is_defined_in(sense) {
             return Err(Error::StrongOnly { hypothesis: hypothesis.to_string() });
         }
@@ -308,7 +308,7 @@ fn pad(u: &DVector<f64>, zeros: usize) -> DVector<f64> {
 
 /// The strong spring ellipsoid { J_v b : bᵀ M b ≤ 2U, J_ω b = 0 } (paper 000 eq. (7)): with N an
 /// orthonormal basis of null(J_ω), b = N y and yᵀ (Nᵀ M N) y ≤ 2U.
-fn strong_ellipsoid(analysis: &VelocityAnalysis<'_>, j_omega: &DMatrix<f64>, energy: f64) -> Result<Ellipsoid> {
+fn strong_ellipsoid(analysis: &VelocityAnalysis, j_omega: &DMatrix<f64>, energy: f64) -> Result<Ellipsoid> {
     let null = Subspace::null_space_of(j_omega)?;
     let d = analysis.axes().dim();
     if null.ncols() == 0 {
