@@ -1,6 +1,7 @@
 //! Cyrus–Beck clipping of the ray from the origin against a polytope in H-representation.
 
-use nalgebra::DVector;
+use nalgebra::storage::Storage;
+use nalgebra::{Dyn, Vector};
 
 use super::{Halfspaces, RANK_TOLERANCE};
 
@@ -10,7 +11,7 @@ impl Halfspaces {
     /// with aᵢᵀv > 0 is a potential exit, and the ray leaves at s = minᵢ bᵢ / (aᵢᵀv).
     ///
     /// A direction with a component across a flat set (E v ≠ 0) leaves at once: ρ = 0.
-    pub fn radial(&self, v: &DVector<f64>) -> f64 {
+    pub fn radial<S: Storage<f64, Dyn>>(&self, v: &Vector<f64, Dyn, S>) -> f64 {
         let norm = v.norm();
         let dim = v.len();
         let row_dot = |m: &nalgebra::DMatrix<f64>, i: usize| -> f64 { (0..dim).map(|j| m[(i, j)] * v[j]).sum() };

@@ -1,6 +1,8 @@
 //! Ellipsoids as linear images of the unit ball.
 
+use nalgebra::storage::Storage;
 use nalgebra::{DMatrix, DVector};
+use nalgebra::{Dyn, Vector};
 
 use super::{Subspace, RANK_TOLERANCE};
 use crate::error::Result;
@@ -55,7 +57,7 @@ impl Ellipsoid {
 
     /// Radial function ρ(v) = 1 / ‖B⁺ v‖ for v in the span of B, and 0 across a flat ellipsoid.
     /// For a full ellipsoid this is √(2V / vᵀ (T M⁻¹ Tᵀ)⁻¹ v), paper 000 eq. (6).
-    pub fn radial(&self, v: &DVector<f64>) -> f64 {
+    pub fn radial<S: Storage<f64, Dyn>>(&self, v: &Vector<f64, Dyn, S>) -> f64 {
         let norm = v.norm();
         let across: f64 = self.span.complement.column_iter().map(|c| c.dot(v).powi(2)).sum();
         if self.span.rank() == 0 || across.sqrt() > RANK_TOLERANCE * norm {

@@ -1,6 +1,8 @@
 //! The radial function of a polytope ⊕ ellipsoid Minkowski sum.
 
+use nalgebra::storage::Storage;
 use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{Dyn, Vector};
 
 use super::support_minimization::LowDimensionalSum;
 use super::{gjk_distance, ConvexPolytope, Ellipsoid, Subspace, RANK_TOLERANCE};
@@ -64,7 +66,7 @@ impl MinkowskiSum {
     /// In up to three (whitened) dimensions by exact minimization of the summed support functions
     /// (see `support_minimization.rs`); above, or for very many generators, by
     /// [`MinkowskiSum::radial_by_distance`].
-    pub fn radial(&self, v: &DVector<f64>) -> Result<f64> {
+    pub fn radial<S: Storage<f64, Dyn>>(&self, v: &Vector<f64, Dyn, S>) -> Result<f64> {
         self.radial_with(v, true)
     }
 
@@ -74,11 +76,11 @@ impl MinkowskiSum {
     /// δ(s) = dist(s e, P) (GJK) is convex in s, so Newton's method on δ(s) = 1 started at the upper bound
     /// s₀ = h_P(e) + 1 (no point of the sum lies beyond its support plane) decreases monotonically to
     /// the largest root, with δ'(s) = eᵀ(s e − x*)/δ(s) from the closest point x*.
-    pub fn radial_by_distance(&self, v: &DVector<f64>) -> Result<f64> {
+    pub fn radial_by_distance<S: Storage<f64, Dyn>>(&self, v: &Vector<f64, Dyn, S>) -> Result<f64> {
         self.radial_with(v, false)
     }
 
-    fn radial_with(&self, v: &DVector<f64>, allow_support: bool) -> Result<f64> {
+    fn radial_with<S: Storage<f64, Dyn>>(&self, v: &Vector<f64, Dyn, S>, allow_support: bool) -> Result<f64> {
         let norm = v.norm();
         let span = &self.span;
         let across: f64 = span.complement.column_iter().map(|c| c.dot(v).powi(2)).sum();

@@ -37,7 +37,7 @@ pub fn max_speeds(
 ) -> Result<SpeedTable> {
     let mut speeds = Vec::new();
     // Checked and normalized once, shared by every set.
-    let mut unit: Option<Vec<nalgebra::DVector<f64>>> = None;
+    let mut unit: Option<Vec<Vec<f64>>> = None;
     for &sense in senses {
         let mut sets = Vec::new();
         for &hypothesis in hypotheses.iter().filter(|h| h.is_defined_in(sense)) {
@@ -51,7 +51,7 @@ pub fn max_speeds(
         speeds.push((sense, sets));
     }
     let directions = match unit {
-        Some(unit) => unit.iter().map(|u| u.iter().copied().collect()).collect(),
+        Some(unit) => unit,
         None => directions.to_vec(),
     };
     Ok(SpeedTable { directions, speeds })

@@ -2,7 +2,7 @@
 
 use std::sync::OnceLock;
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, DVectorView};
 
 use super::{Hypothesis, Method, Sense, VelocityAnalysis};
 use crate::error::{Error, Result};
@@ -168,16 +168,22 @@ impl VelocitySet {
 
     /// The maximum speed along `direction` (normalized here): the radial function
     /// ρ(u) = max { s ≥ 0 : s u ∈ S } [m/s] — not the support function.
+    ///
+    /// The geometric method of the polytope, ellipsoid and low-dimensional Minkowski-sum sets makes no
+    /// heap allocation here (the direction is normalized on the stack; `tests/allocations.rs`).
     pub fn radial_speed(&self, direction: &[f64], method: Method) -> Result<f64> {
-        let u = self.unit_direction(direction)?;
-        self.radial_speed_unit(&u, method)
+        crate::error::ensure_len("direction", direction, self.task_dim)?;
+        crate::error::ensure_finite("direction component", direction)?;
+        let mut unit = [0.0; MAX_RAY_DIM];
+        normalize_into(direction, &mut unit[..self.task_dim])?;
+        self.radial_speed_unit(&unit[..self.task_dim], method)
     }
 
     /// [`VelocitySet::radial_speed`] along a direction already checked and normalized.
     ///
     /// A radial value of a bounded set is finite and non-negative: anything else is reported as
     /// [`Error::NonFiniteResult`], never returned.
-    pub(crate) fn radial_speed_unit(&self, u: &DVector<f64>, method: Method) -> Result<f64> {
+    pub(crate) fn radial_speed_unit(&self, u: &[f64], method: Method) -> Result<f64> {
         let speed = match method {
             Method::Geometric => self.radial_geometric(u)?,
             Method::Exact => self.radial_exact(u)?,
@@ -197,24 +203,23 @@ impl VelocitySet {
         matches!(self.shape, Shape::Program)
     }
 
-    fn radial_geometric(&self, u: &DVector<f64>) -> Result<f64> {
-        let padded;
-        let v = if self.pad_angular {
-            padded = pad(u, 3);
-            &padded
-        } else {
-            u
-        };
+    fn radial_geometric(&self, u: &[f64]) -> Result<f64> {
+        // The ray on the stack, padded with ω = 0 for the strong sets in the combined space.
+        let len = if self.pad_angular { u.len() + 3 } else { u.len() };
+        let mut ray = [0.0; MAX_RAY_DIM];
+        ray[..u.len()].copy_from_slice(u);
+        let v = DVectorView::from_slice(&ray[..len], len);
         match &self.shape {
-            Shape::Polytope(h) => Ok(h.radial(v)),
-            Shape::Ellipsoid(e) => Ok(e.radial(v)),
-            Shape::Sum(s) => s.radial(v),
+            Shape::Polytope(h) => Ok(h.radial(&v)),
+            Shape::Ellipsoid(e) => Ok(e.radial(&v)),
+            Shape::Sum(s) => s.radial(&v),
             Shape::Program => self.radial_exact(u),
         }
     }
 
-    fn radial_exact(&self, u: &DVector<f64>) -> Result<f64> {
-        let v = if self.hypothesis == Hypothesis::H2cSimple { u.clone() } else { self.ray_for_task_map(u) };
+    fn radial_exact(&self, u: &[f64]) -> Result<f64> {
+        let u = DVector::from_column_slice(u);
+        let v = if self.hypothesis == Hypothesis::H2cSimple { u } else { self.ray_for_task_map(&u) };
         let program = RadialProgram {
             task: &self.task_map,
             box_limits: self.box_limits.as_deref(),
@@ -285,19 +290,31 @@ impl VelocitySet {
         Ok(DVector::from_column_slice(direction))
     }
 
-    pub(crate) fn unit_direction(&self, direction: &[f64]) -> Result<DVector<f64>> {
-        let mut d = self.checked_direction(direction)?;
-        // Scaled by the largest component first, so that neither 1e308 nor 1e-320 components overflow
-        // or underflow the norm.
-        let largest = d.amax();
-        if largest == 0.0 {
-            return Err(Error::ZeroDirection { direction: direction.to_vec() });
-        }
-        d.unscale_mut(largest);
-        let norm = d.norm();
-        d.unscale_mut(norm);
-        Ok(d)
+    pub(crate) fn unit_direction(&self, direction: &[f64]) -> Result<Vec<f64>> {
+        crate::error::ensure_len("direction", direction, self.task_dim)?;
+        crate::error::ensure_finite("direction component", direction)?;
+        let mut unit = vec![0.0; direction.len()];
+        normalize_into(direction, &mut unit)?;
+        Ok(unit)
     }
+}
+
+/// The longest ray a radial function is taken along: three task axes and three angular rows.
+const MAX_RAY_DIM: usize = 6;
+
+/// `direction / |direction|` into `unit`, scaled by the largest component first so that neither
+/// 1e308 nor 1e-320 components overflow or underflow the norm.
+fn normalize_into(direction: &[f64], unit: &mut [f64]) -> Result<()> {
+    let largest = direction.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    if largest == 0.0 {
+        return Err(Error::ZeroDirection { direction: direction.to_vec() });
+    }
+    for (u, &x) in unit.iter_mut().zip(direction) {
+        *u = x / largest;
+    }
+    let norm = unit.iter().map(|x| x * x).sum::<f64>().sqrt();
+    unit.iter_mut().for_each(|u| *u /= norm);
+    Ok(())
 }
 
 fn pad(u: &DVector<f64>, zeros: usize) -> DVector<f64> {
