@@ -138,6 +138,15 @@ pub enum Error {
         /// The value (NaN or ±inf).
         value: f64,
     },
+    /// A row of a joint-space path that is not a configuration of the robot.
+    #[error("path row {row}: {source}")]
+    PathRow {
+        /// The row (0-based, header rows not counted).
+        row: usize,
+        /// What is wrong with it.
+        #[source]
+        source: Box<Error>,
+    },
     /// A direction of zero length.
     #[error("direction {direction:?} has zero length")]
     ZeroDirection {

@@ -47,7 +47,7 @@ pub use error::{Error, Result};
 pub use nalgebra;
 pub use robot::{ChainOptions, Joint, JointKind, Robot};
 pub use sets::{
-    directions, max_speeds, AnalysisOptions, AnalysisOptionsBuilder, Hypothesis, Method, Sense, SpeedTable, TaskAxes, VelocityAnalysis,
-    VelocitySet, MAX_DIRECTIONS,
+    directions, max_speeds, path_speed_limits, AnalysisOptions, AnalysisOptionsBuilder, Hypothesis, Method, Sense, SpeedTable, TaskAxes,
+    VelocityAnalysis, VelocitySet, Waypoint, WaypointStatus, MAX_DIRECTIONS,
 };
 pub use workspace::Workspace;

@@ -4,6 +4,7 @@
 mod analysis;
 mod directions;
 mod hypothesis;
+mod path_speed;
 mod speed_table;
 mod task_axes;
 mod velocity_set;
@@ -11,6 +12,7 @@ mod velocity_set;
 pub use analysis::{AnalysisOptions, AnalysisOptionsBuilder, VelocityAnalysis};
 pub use directions::{directions, MAX_DIRECTIONS};
 pub use hypothesis::{Hypothesis, Method, Sense};
+pub use path_speed::{path_speed_limits, Waypoint, WaypointStatus, STATIONARY_TOLERANCE};
 pub use speed_table::{max_speeds, SenseSpeeds, SpeedTable};
 pub use task_axes::TaskAxes;
 pub use velocity_set::VelocitySet;

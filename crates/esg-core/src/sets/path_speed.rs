@@ -1,0 +1,151 @@
+//! Speed limits along a joint-space path: how fast may the TCP move along the path at each waypoint?
+
+use std::fmt;
+
+use nalgebra::Vector3;
+
+use super::{AnalysisOptions, Hypothesis, Method, Sense, VelocityAnalysis};
+use crate::error::{Error, Result};
+use crate::robot::Robot;
+use crate::workspace::Workspace;
+
+/// A TCP displacement between the neighbouring waypoints shorter than this fraction of the robot's
+/// reach (the sum of its joint offsets, at least 1 mm) is no motion: the tangent is undefined there.
+pub const STATIONARY_TOLERANCE: f64 = 1e-12;
+
+/// What became of one waypoint.
+#[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
+pub enum WaypointStatus {
+    /// Tangent and speeds computed.
+    Ok,
+    /// The TCP does not move (in the task axes) between the neighbouring waypoints: no tangent, no
+    /// speed.
+    Stationary,
+    /// The analysis failed at this configuration (e.g. a mass matrix that is not positive definite);
+    /// the message says why.
+    Failed(String),
+}
+
+impl fmt::Display for WaypointStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            WaypointStatus::Ok => f.write_str("ok"),
+            WaypointStatus::Stationary => f.write_str("stationary: the TCP does not move here"),
+            WaypointStatus::Failed(why) => write!(f, "failed: {why}"),
+        }
+    }
+}
+
+/// One waypoint of a path: its configuration, the unit TCP tangent in task coordinates, and the
+/// maximum speed along the tangent of every requested set.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Waypoint {
+    /// Row index in the path (0-based).
+    pub index: usize,
+    /// Joint positions [rad, m].
+    pub q: Vec<f64>,
+    /// Unit tangent of the TCP path in the task axes; `None` where the status is not `Ok`.
+    pub tangent: Option<Vec<f64>>,
+    /// What became of the waypoint.
+    pub status: WaypointStatus,
+    /// Per sense, per hypothesis, the radial speed ρ(tangent) [m/s] (empty unless the status is `Ok`).
+    pub speeds: Vec<(Sense, Vec<(Hypothesis, f64)>)>,
+}
+
+impl Waypoint {
+    /// The speed of one set, if computed.
+    pub fn speed(&self, sense: Sense, hypothesis: Hypothesis) -> Option<f64> {
+        self.speeds.iter().find(|(s, _)| *s == sense)?.1.iter().find(|(h, _)| *h == hypothesis).map(|(_, v)| *v)
+    }
+}
+
+/// The maximum TCP speed along the path at every waypoint: for each configuration `path[k]`, the unit
+/// tangent t_k of the TCP path (central difference p_{k+1} − p_{k−1} of the TCP positions, one-sided
+/// at the ends, projected on the task axes) and ρ(t_k) of every requested hypothesis and sense.
+///
+/// One analysis is built and moved along the path ([`VelocityAnalysis::update`]); the TCP positions
+/// come from one [`Workspace`]. A row with the wrong number of values or a non-finite value is an error
+/// naming the row; a waypoint where the TCP does not move, or where the analysis fails, gets its
+/// [`WaypointStatus`] and no speeds.
+pub fn path_speed_limits(
+    robot: &Robot,
+    path: &[Vec<f64>],
+    options: &AnalysisOptions,
+    hypotheses: &[Hypothesis],
+    senses: &[Sense],
+) -> Result<Vec<Waypoint>> {
+    for (k, q) in path.iter().enumerate() {
+        robot.check_configuration(q).map_err(|e| with_row(e, k))?;
+    }
+    if path.is_empty() {
+        return Ok(Vec::new());
+    }
+    let positions = tcp_positions(robot, path)?;
+    let reach = robot.joints().iter().map(|j| j.origin.translation.norm()).sum::<f64>().max(1e-3);
+    let rows = options.axes().rows().to_vec();
+    let mut analysis: Option<VelocityAnalysis> = None;
+    let mut out = Vec::with_capacity(path.len());
+    for (k, q) in path.iter().enumerate() {
+        let (before, after) = (k.saturating_sub(1), (k + 1).min(path.len() - 1));
+        let delta = positions[after] - positions[before];
+        let projected: Vec<f64> = rows.iter().map(|&r| delta[r]).collect();
+        let length = projected.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let mut waypoint = Waypoint { index: k, q: q.clone(), tangent: None, status: WaypointStatus::Ok, speeds: Vec::new() };
+        if !(length > STATIONARY_TOLERANCE * reach) {
+            waypoint.status = WaypointStatus::Stationary;
+            out.push(waypoint);
+            continue;
+        }
+        let tangent: Vec<f64> = projected.iter().map(|x| x / length).collect();
+        let evaluated = match analysis.as_mut() {
+            Some(a) => a.update(q),
+            None => VelocityAnalysis::new(robot, q, options).map(|a| {
+                analysis = Some(a);
+            }),
+        };
+        let speeds = evaluated.and_then(|()| {
+            let analysis = analysis.as_ref().expect("evaluated");
+            senses
+                .iter()
+                .map(|&sense| {
+                    let per_set = hypotheses
+                        .iter()
+                        .filter(|h| h.is_defined_in(sense))
+                        .map(|&h| Ok((h, analysis.velocity_set(h, sense)?.radial_speed(&tangent, Method::Geometric)?)))
+                        .collect::<Result<Vec<_>>>()?;
+                    Ok((sense, per_set))
+                })
+                .collect::<Result<Vec<_>>>()
+        });
+        match speeds {
+            Ok(speeds) => {
+                waypoint.tangent = Some(tangent);
+                waypoint.speeds = speeds;
+            }
+            // Errors of the user's request (a hypothesis without springs) concern every row.
+            Err(e @ (Error::MissingElastic { .. } | Error::WrongLength { .. } | Error::UnsupportedMagnitude { .. })) => {
+                return Err(with_row(e, k))
+            }
+            Err(e) => waypoint.status = WaypointStatus::Failed(e.to_string()),
+        }
+        out.push(waypoint);
+    }
+    Ok(out)
+}
+
+/// TCP positions of every row, from one workspace.
+fn tcp_positions(robot: &Robot, path: &[Vec<f64>]) -> Result<Vec<Vector3<f64>>> {
+    let mut workspace: Workspace = Workspace::new(robot);
+    path.iter()
+        .map(|q| {
+            workspace.update_kinematics(robot, q)?;
+            Ok(workspace.tcp_pose().translation)
+        })
+        .collect()
+}
+
+/// `error` with "path row k" in front of what it names.
+fn with_row(error: Error, row: usize) -> Error {
+    Error::PathRow { row, source: Box::new(error) }
+}
