@@ -92,7 +92,7 @@ pub fn path_speed_limits(
         let projected: Vec<f64> = rows.iter().map(|&r| delta[r]).collect();
         let length = projected.iter().map(|x| x * x).sum::<f64>().sqrt();
         let mut waypoint = Waypoint { index: k, q: q.clone(), tangent: None, status: WaypointStatus::Ok, speeds: Vec::new() };
-        if !(length > STATIONARY_TOLERANCE * reach) {
+        if length <= STATIONARY_TOLERANCE * reach {
             waypoint.status = WaypointStatus::Stationary;
             out.push(waypoint);
             continue;
