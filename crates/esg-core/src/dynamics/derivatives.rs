@@ -229,32 +229,28 @@ mod tests {
         a.iter().zip(b).map(|(x, y)| (x - y).amax()).fold(0.0, f64::max)
     }
 
-    /// The scalar dual (one pass per direction), vector duals of several widths (so that the 7-DOF
-    /// inputs span one or several passes, with unused lanes) give the same derivatives.
+    type All = (Vec<DMatrix<f64>>, Vec<DMatrix<f64>>, ForwardDynamicsDerivatives);
+
+    fn all<D: Lanes>(robot: &Robot, q: &[f64], qd: &[f64], tau: &[f64]) -> All {
+        (
+            jacobian_derivatives_with::<D>(robot, q),
+            mass_matrix_derivatives_with::<D>(robot, q),
+            forward_dynamics_derivatives_with::<D>(robot, q, qd, tau).unwrap(),
+        )
+    }
+
+    /// The scalar dual (one pass per direction) and vector duals of several widths (so that the
+    /// 7-DOF inputs span one or several passes, with unused lanes) give the same derivatives.
     #[test]
     fn lane_widths_agree() {
         let robot = arm7();
         for seed in [0.3, 1.1, 2.7] {
             let (q, qd, tau) = state(7, seed);
-            let j1 = jacobian_derivatives_with::<Dual64>(&robot, &q);
-            let m1 = mass_matrix_derivatives_with::<Dual64>(&robot, &q);
-            let f1 = forward_dynamics_derivatives_with::<Dual64>(&robot, &q, &qd, &tau).unwrap();
-            let widths: [(Vec<DMatrix<f64>>, Vec<DMatrix<f64>>, ForwardDynamicsDerivatives); 3] = [
-                (
-                    jacobian_derivatives_with::<DualSVec64<3>>(&robot, &q),
-                    mass_matrix_derivatives_with::<DualSVec64<3>>(&robot, &q),
-                    forward_dynamics_derivatives_with::<DualSVec64<3>>(&robot, &q, &qd, &tau).unwrap(),
-                ),
-                (
-                    jacobian_derivatives_with::<DualSVec64<LANES>>(&robot, &q),
-                    mass_matrix_derivatives_with::<DualSVec64<LANES>>(&robot, &q),
-                    forward_dynamics_derivatives_with::<DualSVec64<LANES>>(&robot, &q, &qd, &tau).unwrap(),
-                ),
-                (
-                    jacobian_derivatives_with::<DualSVec64<32>>(&robot, &q),
-                    mass_matrix_derivatives_with::<DualSVec64<32>>(&robot, &q),
-                    forward_dynamics_derivatives_with::<DualSVec64<32>>(&robot, &q, &qd, &tau).unwrap(),
-                ),
+            let (j1, m1, f1) = all::<Dual64>(&robot, &q, &qd, &tau);
+            let widths = [
+                all::<DualSVec64<3>>(&robot, &q, &qd, &tau),
+                all::<DualSVec64<LANES>>(&robot, &q, &qd, &tau),
+                all::<DualSVec64<32>>(&robot, &q, &qd, &tau),
             ];
             for (j, m, f) in &widths {
                 assert_eq!(j.len(), 7);
