@@ -26,6 +26,9 @@ pub enum Command {
     MaxVel(MaxVelArgs),
     /// Vertices and facets of the rigid velocity polytope (TMP), weak or strong sense.
     Polytope(PolytopeArgs),
+    /// Speed limits along a joint-space path: the TCP tangent and the maximum speed along it at each
+    /// waypoint.
+    PathSpeed(PathSpeedArgs),
 }
 
 /// Which part of the URDF is the chain.
@@ -118,6 +121,37 @@ pub struct MaxVelArgs {
     /// Draw the sets as closed curves in the task plane (two task axes) into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct PathSpeedArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// CSV file, one configuration per row (base to TCP); an optional header row of joint names
+    /// (in any order) names the columns.
+    #[arg(long, value_name = "FILE.csv")]
+    pub path: PathBuf,
+    /// The path's rotational joint values (and --phi-max) are in degrees.
+    #[arg(long)]
+    pub deg: bool,
+    /// Translational task rows; the tangent is the TCP motion projected on them.
+    #[arg(long, default_value = "xyz", value_name = "xyz|xy|xz|yz")]
+    pub axes: String,
+    /// Motor velocity limits θ̇max [rad/s]: one value for all joints or one per joint (default: URDF
+    /// <limit velocity>).
+    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub motor_velocity: Option<Vec<f64>>,
+    #[command(flatten)]
+    pub springs: SpringArgs,
+    /// Velocity sets: all, or a comma-separated list of tmp, h1a, h1b, h2a, h2b, h2c, h2c-simple.
+    #[arg(long, default_value = "all", value_name = "all|tmp|h1a|...", value_delimiter = ',', num_args = 1)]
+    pub hypothesis: Vec<String>,
+    /// Weak sense (angular velocity free), strong sense (angular velocity zero), or both.
+    #[arg(long, value_enum, default_value_t = SenseArg::Both)]
+    pub sense: SenseArg,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
 }
 
 #[derive(Debug, Args)]

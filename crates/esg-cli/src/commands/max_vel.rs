@@ -72,7 +72,7 @@ pub fn run(args: &MaxVelArgs, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
-fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
+pub(super) fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
     if names.iter().any(|n| n.trim().eq_ignore_ascii_case("all")) {
         return Ok(Hypothesis::ALL.to_vec());
     }
@@ -89,7 +89,7 @@ fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
 /// Refuses a request in which no (hypothesis, sense) pair is defined — `--hypothesis h2c-simple
 /// --sense weak` — instead of printing an empty table. Pairs that are not defined are otherwise
 /// skipped (h2c-simple among the weak sets of `--sense both`).
-fn check_some_set_defined(hypotheses: &[Hypothesis], senses: &[Sense]) -> Result<()> {
+pub(super) fn check_some_set_defined(hypotheses: &[Hypothesis], senses: &[Sense]) -> Result<()> {
     if hypotheses.iter().any(|h| senses.iter().any(|&s| h.is_defined_in(s))) {
         return Ok(());
     }

@@ -2,6 +2,7 @@
 
 mod info;
 mod max_vel;
+mod path_speed;
 mod polytope;
 
 use std::ops::Range;
@@ -22,6 +23,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Info(args) => info::run(&args, &mut out),
         Command::MaxVel(args) => max_vel::run(&args, &mut out),
         Command::Polytope(args) => polytope::run(&args, &mut out),
+        Command::PathSpeed(args) => path_speed::run(&args, &mut out),
     };
     out.finish(result)
 }
