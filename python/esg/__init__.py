@@ -26,6 +26,7 @@ from ._esg import (
     __version__,
     directions,
     max_speed,
+    path_speed_limits,
     velocity_polytope,
 )
 
@@ -37,5 +38,6 @@ __all__ = [
     "__version__",
     "directions",
     "max_speed",
+    "path_speed_limits",
     "velocity_polytope",
 ]

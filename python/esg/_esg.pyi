@@ -20,6 +20,7 @@ __all__ = [
     "__version__",
     "directions",
     "max_speed",
+    "path_speed_limits",
     "velocity_polytope",
 ]
 
@@ -224,6 +225,27 @@ def velocity_polytope(
     """The rigid robot's velocity polytope (TMP) in task coordinates: J_v · { |q̇_i| ≤ θ̇max_i }
     (weak sense), or its slice { J_v q̇ : |q̇_i| ≤ θ̇max_i, J_ω q̇ = 0 } (strong sense).
     q: (n,); motor_velocity: overrides the URDF limits (one number or one per joint)."""
+
+def path_speed_limits(
+    robot: Robot,
+    path: _ArrayLike,
+    hypothesis: str = "all",
+    sense: str = "both",
+    motor_velocity: Optional[_PerJoint] = None,
+    energy: Optional[_PerJoint] = None,
+    stiffness: Optional[_PerJoint] = None,
+    phi_max: Optional[_PerJoint] = None,
+    axes: str = "xyz",
+) -> Dict[str, object]:
+    """Speed limits along a joint-space path: for each row of ``path`` ((N, n) joint positions), the
+    unit TCP tangent in the task axes (central differences of the TCP positions, one-sided at the
+    ends) and the maximum speed [m/s] along it of each requested set — ``esg path-speed``.
+
+    hypothesis: "all", one of ``HYPOTHESES``, or a comma-separated list. sense: "weak", "strong" or
+    "both". Springs and motor limits as in :func:`max_speed`. Returns ``{"tangent": (N, d) array,
+    "status": [str] * N, "speeds": {sense: {hypothesis: (N,) array}}}``; where the TCP does not move
+    (status "stationary: ...") or the analysis failed (status "failed: ..."), the tangent and the
+    speeds are NaN. A row with the wrong length or a NaN raises ``EsgError`` naming the row."""
 
 def directions(dim: SupportsIndex, count: SupportsIndex) -> _FloatArray:
     """(count, dim) evenly spread unit directions: for dim 2, u_k = (cos 2πk/N, sin 2πk/N); for dim

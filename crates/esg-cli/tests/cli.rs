@@ -29,7 +29,8 @@ fn planar(extra: &[&str]) -> Vec<String> {
 
 #[test]
 fn every_subcommand_has_help() {
-    for sub in [vec!["--help"], vec!["info", "--help"], vec!["max-vel", "--help"], vec!["polytope", "--help"], vec!["path-speed", "--help"]] {
+    for sub in [vec!["--help"], vec!["info", "--help"], vec!["max-vel", "--help"], vec!["polytope", "--help"], vec!["path-speed", "--help"]]
+    {
         esg().args(&sub).assert().success().stdout(predicate::str::contains("Usage"));
     }
 }

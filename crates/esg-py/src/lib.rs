@@ -4,6 +4,7 @@
 
 mod convert;
 mod errors;
+mod path_speed;
 mod robot;
 mod sets;
 
@@ -20,5 +21,6 @@ fn _esg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sets::max_speed, m)?)?;
     m.add_function(wrap_pyfunction!(sets::velocity_polytope, m)?)?;
     m.add_function(wrap_pyfunction!(sets::directions, m)?)?;
+    m.add_function(wrap_pyfunction!(path_speed::path_speed_limits, m)?)?;
     Ok(())
 }

@@ -9,7 +9,7 @@ use crate::errors::{esg_error_msg, value_error, IntoPyResult};
 use crate::robot::PyRobot;
 
 /// "weak", "strong" or "both".
-fn parse_senses(sense: &str) -> PyResult<Vec<Sense>> {
+pub(crate) fn parse_senses(sense: &str) -> PyResult<Vec<Sense>> {
     Sense::parse_senses(sense).py()
 }
 
@@ -18,7 +18,7 @@ fn parse_method(method: &str) -> PyResult<Method> {
 }
 
 /// The springs: spring energies U, or stiffness K with maximum deflection φmax, or none.
-fn springs(
+pub(crate) fn springs(
     robot: &Robot,
     energy: Option<&Bound<'_, PyAny>>,
     stiffness: Option<&Bound<'_, PyAny>>,
