@@ -7,7 +7,7 @@ C-ordered float64 arrays. Units: SI (m, rad, s, kg, J).
 """
 
 from os import PathLike
-from typing import Dict, List, Literal, Optional, Sequence, SupportsIndex, Union, final, overload
+from typing import Dict, List, Literal, Optional, Sequence, SupportsIndex, TypedDict, Union, final, overload
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +37,14 @@ _HypothesisName = Literal["tmp", "h1a", "h1b", "h2a", "h2b", "h2c", "h2c-simple"
 _SenseName = Literal["weak", "strong"]
 _Axes = Literal["xyz", "xy", "xz", "yz", "x", "y", "z"]
 _Method = Literal["geometric", "exact"]
+
+class _ForwardDynamicsDerivatives(TypedDict):
+    """What :meth:`Robot.forward_dynamics_derivatives` returns (a plain ``dict`` at run time)."""
+
+    qdd: _FloatArray
+    d_q: _FloatArray
+    d_qd: _FloatArray
+    d_tau: _FloatArray
 
 class EsgError(Exception):
     """An error reported by esg-core (bad URDF, unknown link, missing velocity limit, non-finite
@@ -120,6 +128,21 @@ class Robot:
     def coriolis(self, q: _ArrayLike, qd: _ArrayLike) -> _FloatArray:
         """Coriolis and centrifugal torques C(q, q̇) q̇ (recursive Newton–Euler, zero gravity,
         q̈ = 0). q, qd: (n,) → (n,); q, qd: (N, n) → (N, n). q and qd must have the same shape."""
+    def jacobian_derivatives(self, q: _ArrayLike) -> _FloatArray:
+        """∂J/∂q, exact to rounding (forward-mode dual numbers through :meth:`jacobian`): ``[k]`` is
+        the (6, n) matrix ∂J/∂q_k, so ``[k, r, i]`` = ∂J_ri/∂q_k. q: (n,) → (n, 6, n); q: (N, n) →
+        (N, n, 6, n). Computed with the GIL released."""
+    def mass_matrix_derivatives(self, q: _ArrayLike) -> _FloatArray:
+        """∂M/∂q, exact to rounding (forward-mode dual numbers through :meth:`mass_matrix`): ``[k]``
+        is the symmetric (n, n) matrix ∂M/∂q_k, so ``[k, i, j]`` = ∂M_ij/∂q_k. q: (n,) → (n, n, n);
+        q: (N, n) → (N, n, n, n). Computed with the GIL released."""
+    def forward_dynamics_derivatives(self, q: _ArrayLike, qd: _ArrayLike, tau: _ArrayLike) -> _ForwardDynamicsDerivatives:
+        """Forward dynamics q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇) (zero gravity) and its Jacobians, exact to
+        rounding (forward-mode dual numbers through the whole computation, Cholesky solve included):
+        ``{"qdd": (n,), "d_q": ∂q̈/∂q, "d_qd": ∂q̈/∂q̇, "d_tau": ∂q̈/∂τ = M⁻¹}``, each Jacobian
+        (n, n) with ``[i, k]`` = ∂q̈_i/∂x_k. q, qd, tau of one shape, (n,) or (N, n) (every array then
+        gains a leading axis N). A non-finite qd or tau raises ``EsgError``, a mass matrix that is
+        not positive definite too. Computed with the GIL released."""
 
 @final
 class Polytope:

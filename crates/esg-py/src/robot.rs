@@ -91,6 +91,60 @@ fn named(name: &str, values: &[f64]) -> String {
     format!("{name} = {values:?}")
 }
 
+/// `ValueError` unless `other` (e.g. q̇) has the shape of `q`: both 1-D, or both (N, n).
+fn same_shape(q: &JointBatch, other: &JointBatch, n: usize, name: &str) -> PyResult<()> {
+    if other.batched == q.batched && other.count(n) == q.count(n) {
+        return Ok(());
+    }
+    let dims = |b: &JointBatch| if b.batched { " (2-D)" } else { " (1-D)" };
+    Err(crate::errors::value_error(format!(
+        "q and {name} must have the same shape: q has {} row(s) of {n} values{}, {name} has {} row(s){}",
+        q.count(n),
+        dims(q),
+        other.count(n),
+        dims(other),
+    )))
+}
+
+/// Runs `f` on rows 0..count with the GIL released, each appending `item_len` values; an esg-core
+/// error or a non-finite result raises `EsgError` (naming `function`, the row's inputs and, in a
+/// batch, the row), like [`PyRobot::map_rows`].
+fn derivative_rows(
+    py: Python<'_>,
+    count: usize,
+    batched: bool,
+    item_len: usize,
+    function: &str,
+    inputs: impl Fn(usize) -> String,
+    f: impl Fn(usize, &mut Vec<f64>) -> esg_core::Result<()> + Send + Sync,
+) -> PyResult<Vec<f64>> {
+    enum Failure {
+        Esg(usize, esg_core::Error),
+        NotFinite(usize),
+    }
+    let run = || -> Result<Vec<f64>, Failure> {
+        let mut out = Vec::with_capacity(count * item_len);
+        for k in 0..count {
+            let start = out.len();
+            f(k, &mut out).map_err(|e| Failure::Esg(k, e))?;
+            if !out[start..].iter().all(|v| v.is_finite()) {
+                return Err(Failure::NotFinite(k));
+            }
+        }
+        Ok(out)
+    };
+    let row = |k: usize| if batched { format!(" (row {k})") } else { String::new() };
+    py.detach(run).map_err(|failure| match failure {
+        Failure::Esg(k, e) if batched => crate::errors::esg_error_msg(format!("{e}{}", row(k))),
+        Failure::Esg(_, e) => esg_error(e),
+        Failure::NotFinite(k) => crate::errors::esg_error_msg(format!(
+            "{function}: the result is not finite for {} (the inputs overflow double precision){}",
+            inputs(k),
+            row(k)
+        )),
+    })
+}
+
 #[pymethods]
 impl PyRobot {
     /// Loads the chain from a URDF file (meshes are never opened).
@@ -228,6 +282,85 @@ impl PyRobot {
         })?;
         let inputs = |k: usize| format!("{} and {}", named("q", batch.row(n, k)), named("q̇", velocities.row(n, k)));
         self.map_rows(py, &batch, &[n], "coriolis", inputs, |k, row, out| out.extend(self.inner.coriolis(row, velocities.row(n, k)).iter()))
+    }
+
+    /// ∂J/∂q, exact (forward-mode dual numbers): `[k]` is ∂J/∂q_k, the derivative of
+    /// [`jacobian`](Self::jacobian) along joint k. `q` (n,) → (n, 6, n); `q` (N, n) → (N, n, 6, n).
+    fn jacobian_derivatives<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let batch = self.configurations(q)?;
+        let n = self.inner.dof();
+        let count = batch.count(n);
+        let inputs = |k: usize| named("q", batch.row(n, k));
+        let data = derivative_rows(py, count, batch.batched, n * 6 * n, "jacobian_derivatives", inputs, |k, out| {
+            for d in esg_core::jacobian_derivatives(&self.inner, batch.row(n, k))? {
+                convert::push_rows(out, &d);
+            }
+            Ok(())
+        })?;
+        let shape: &[usize] = if batch.batched { &[count, n, 6, n] } else { &[n, 6, n] };
+        convert::to_numpy(py, data, shape)
+    }
+
+    /// ∂M/∂q, exact (forward-mode dual numbers): `[k]` is ∂M/∂q_k, the derivative of
+    /// [`mass_matrix`](Self::mass_matrix) along joint k (symmetric). `q` (n,) → (n, n, n);
+    /// `q` (N, n) → (N, n, n, n).
+    fn mass_matrix_derivatives<'py>(&self, py: Python<'py>, q: &Bound<'py, PyAny>) -> PyResult<Bound<'py, PyAny>> {
+        let batch = self.configurations(q)?;
+        let n = self.inner.dof();
+        let count = batch.count(n);
+        let inputs = |k: usize| named("q", batch.row(n, k));
+        let data = derivative_rows(py, count, batch.batched, n * n * n, "mass_matrix_derivatives", inputs, |k, out| {
+            for d in esg_core::mass_matrix_derivatives(&self.inner, batch.row(n, k))? {
+                convert::push_rows(out, &d);
+            }
+            Ok(())
+        })?;
+        let shape: &[usize] = if batch.batched { &[count, n, n, n] } else { &[n, n, n] };
+        convert::to_numpy(py, data, shape)
+    }
+
+    /// Forward dynamics q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇) (zero gravity) and its exact Jacobians
+    /// (forward-mode dual numbers), as a dict: `qdd` (n,), `d_q` = ∂q̈/∂q, `d_qd` = ∂q̈/∂q̇ and
+    /// `d_tau` = ∂q̈/∂τ = M⁻¹, each (n, n) with `[i, k]` = ∂q̈_i/∂x_k. `q`, `qd`, `tau` of one shape:
+    /// (n,), or (N, n) for a batch (every array then gains a leading axis N).
+    fn forward_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        tau: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let batch = self.configurations(q)?;
+        let n = self.inner.dof();
+        let velocities = convert::joint_vectors(qd, n, "joint velocities qd", "qd")?;
+        same_shape(&batch, &velocities, n, "qd")?;
+        let torques = convert::joint_vectors(tau, n, "joint torques tau", "tau")?;
+        same_shape(&batch, &torques, n, "tau")?;
+        let count = batch.count(n);
+        let inputs = |k: usize| {
+            format!("{}, {} and {}", named("q", batch.row(n, k)), named("q̇", velocities.row(n, k)), named("τ", torques.row(n, k)))
+        };
+        let item = n + 3 * n * n;
+        let data = derivative_rows(py, count, batch.batched, item, "forward_dynamics_derivatives", inputs, |k, out| {
+            let d = esg_core::forward_dynamics_derivatives(&self.inner, batch.row(n, k), velocities.row(n, k), torques.row(n, k))?;
+            out.extend(d.qdd.iter());
+            for m in [&d.d_q, &d.d_qd, &d.d_tau] {
+                convert::push_rows(out, m);
+            }
+            Ok(())
+        })?;
+        // Split the rows [qdd | d_q | d_qd | d_tau] into the four arrays.
+        let parts: [(&str, usize, &[usize]); 4] =
+            [("qdd", 0, &[n]), ("d_q", n, &[n, n]), ("d_qd", n + n * n, &[n, n]), ("d_tau", n + 2 * n * n, &[n, n])];
+        let dict = pyo3::types::PyDict::new(py);
+        for (name, offset, item_shape) in parts {
+            let len: usize = item_shape.iter().product();
+            let part: Vec<f64> = data.chunks(item).flat_map(|row| row[offset..offset + len].iter().copied()).collect();
+            let shape: Vec<usize> =
+                if batch.batched { std::iter::once(count).chain(item_shape.iter().copied()).collect() } else { item_shape.to_vec() };
+            dict.set_item(name, convert::to_numpy(py, part, &shape)?)?;
+        }
+        Ok(dict.into_any())
     }
 
     fn __repr__(&self) -> String {

@@ -284,15 +284,16 @@ mod tests {
         assert!((&value - &m).amax() <= 1e-14 * m.amax());
     }
 
+    /// Median over 15 samples of the time per call; `ESG_TIMING_REPS` calls per sample (default 2000).
     fn median_micros(mut f: impl FnMut()) -> f64 {
+        let reps: u32 = std::env::var("ESG_TIMING_REPS").ok().and_then(|s| s.parse().ok()).unwrap_or(2000);
         let mut samples: Vec<f64> = (0..15)
             .map(|_| {
-                let reps = 2000;
                 let t = std::time::Instant::now();
                 for _ in 0..reps {
                     f();
                 }
-                t.elapsed().as_secs_f64() * 1e6 / reps as f64
+                t.elapsed().as_secs_f64() * 1e6 / f64::from(reps)
             })
             .collect();
         samples.sort_by(f64::total_cmp);
