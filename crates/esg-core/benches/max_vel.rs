@@ -112,9 +112,28 @@ fn long_chain_workload(c: &mut Criterion) {
     group.finish();
 }
 
+/// `path_speed_limits` on arm7: 1000 waypoints, weak TMP and weak H2c, on the default rayon pool
+/// (the machine's cores) and inside a one-thread pool (serial).
+fn path_speed_workload(c: &mut Criterion) {
+    let robot = data("arm7.urdf");
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let options = AnalysisOptions::builder().springs(springs).build();
+    let start = [0.0, 0.6, 0.0, -1.2, 0.0, 0.9, 0.0];
+    let goal = [0.8, 0.4, 0.3, -1.4, 0.2, 1.0, 0.4];
+    let path: Vec<Vec<f64>> = (0..1000).map(|k| start.iter().zip(&goal).map(|(a, b)| a + (b - a) * k as f64 / 999.0).collect()).collect();
+    let run =
+        || black_box(esg_core::path_speed_limits(&robot, &path, &options, &[Hypothesis::Tmp, Hypothesis::H2c], &[Sense::Weak]).unwrap());
+    let mut group = c.benchmark_group("path-speed");
+    group.sample_size(20);
+    group.bench_function("arm7, 1000 waypoints, weak tmp + h2c, parallel", |b| b.iter(run));
+    let serial = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    group.bench_function("arm7, 1000 waypoints, weak tmp + h2c, serial", |b| b.iter(|| serial.install(run)));
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default();
-    targets = planar_workload, arm_dynamics, long_chain_workload
+    targets = planar_workload, arm_dynamics, long_chain_workload, path_speed_workload
 }
 criterion_main!(benches);

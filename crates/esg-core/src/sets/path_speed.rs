@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 
 use super::{AnalysisOptions, Hypothesis, Method, Sense, VelocityAnalysis};
 use crate::error::{Error, Result};
+use crate::parallel::try_map;
 use crate::robot::Robot;
 use crate::workspace::Workspace;
 
@@ -84,54 +85,82 @@ pub fn path_speed_limits(
     let positions = tcp_positions(robot, path)?;
     let reach = robot.joints().iter().map(|j| j.origin.translation.norm()).sum::<f64>().max(1e-3);
     let rows = options.axes().rows().to_vec();
-    let mut analysis: Option<VelocityAnalysis> = None;
-    let mut out = Vec::with_capacity(path.len());
-    for (k, q) in path.iter().enumerate() {
-        let (before, after) = (k.saturating_sub(1), (k + 1).min(path.len() - 1));
-        let delta = positions[after] - positions[before];
-        let projected: Vec<f64> = rows.iter().map(|&r| delta[r]).collect();
-        let length = projected.iter().map(|x| x * x).sum::<f64>().sqrt();
-        let mut waypoint = Waypoint { index: k, q: q.clone(), tangent: None, status: WaypointStatus::Ok, speeds: Vec::new() };
-        if length <= STATIONARY_TOLERANCE * reach {
-            waypoint.status = WaypointStatus::Stationary;
-            out.push(waypoint);
-            continue;
+    let tangents: Vec<Option<Vec<f64>>> = (0..path.len())
+        .map(|k| {
+            let (before, after) = (k.saturating_sub(1), (k + 1).min(path.len() - 1));
+            let delta = positions[after] - positions[before];
+            let projected: Vec<f64> = rows.iter().map(|&r| delta[r]).collect();
+            let length = projected.iter().map(|x| x * x).sum::<f64>().sqrt();
+            (length > STATIONARY_TOLERANCE * reach).then(|| projected.iter().map(|x| x / length).collect())
+        })
+        .collect();
+    // Contiguous chunks of waypoints, each with one analysis moved along it (in parallel with the
+    // `parallel` feature; an updated analysis equals a fresh one bit for bit, so the chunking changes
+    // no number).
+    let chunk = path.len().div_ceil(CHUNKS).max(1);
+    let starts: Vec<usize> = (0..path.len()).step_by(chunk).collect();
+    let chunks = try_map(&starts, |&start| {
+        let mut analysis: Option<VelocityAnalysis> = None;
+        (start..(start + chunk).min(path.len()))
+            .map(|k| waypoint(robot, k, &path[k], tangents[k].clone(), options, hypotheses, senses, &mut analysis))
+            .collect::<Result<Vec<_>>>()
+    })?;
+    Ok(chunks.into_iter().flatten().collect())
+}
+
+/// Chunks of a path evaluated in parallel (enough for load balance on a few cores, few enough that the
+/// analyses built per chunk cost nothing next to the sets).
+const CHUNKS: usize = 64;
+
+/// One waypoint: the speeds along `tangent` (`None`: stationary) with `analysis` moved to `q`.
+#[allow(clippy::too_many_arguments)]
+fn waypoint(
+    robot: &Robot,
+    k: usize,
+    q: &[f64],
+    tangent: Option<Vec<f64>>,
+    options: &AnalysisOptions,
+    hypotheses: &[Hypothesis],
+    senses: &[Sense],
+    analysis: &mut Option<VelocityAnalysis>,
+) -> Result<Waypoint> {
+    let mut waypoint = Waypoint { index: k, q: q.to_vec(), tangent: None, status: WaypointStatus::Ok, speeds: Vec::new() };
+    let Some(tangent) = tangent else {
+        waypoint.status = WaypointStatus::Stationary;
+        return Ok(waypoint);
+    };
+    let evaluated = match analysis.as_mut() {
+        Some(a) => a.update(q),
+        None => VelocityAnalysis::new(robot, q, options).map(|a| {
+            *analysis = Some(a);
+        }),
+    };
+    let speeds = evaluated.and_then(|()| {
+        let analysis = analysis.as_ref().expect("evaluated");
+        senses
+            .iter()
+            .map(|&sense| {
+                let per_set = hypotheses
+                    .iter()
+                    .filter(|h| h.is_defined_in(sense))
+                    .map(|&h| Ok((h, analysis.velocity_set(h, sense)?.radial_speed(&tangent, Method::Geometric)?)))
+                    .collect::<Result<Vec<_>>>()?;
+                Ok((sense, per_set))
+            })
+            .collect::<Result<Vec<_>>>()
+    });
+    match speeds {
+        Ok(speeds) => {
+            waypoint.tangent = Some(tangent);
+            waypoint.speeds = speeds;
         }
-        let tangent: Vec<f64> = projected.iter().map(|x| x / length).collect();
-        let evaluated = match analysis.as_mut() {
-            Some(a) => a.update(q),
-            None => VelocityAnalysis::new(robot, q, options).map(|a| {
-                analysis = Some(a);
-            }),
-        };
-        let speeds = evaluated.and_then(|()| {
-            let analysis = analysis.as_ref().expect("evaluated");
-            senses
-                .iter()
-                .map(|&sense| {
-                    let per_set = hypotheses
-                        .iter()
-                        .filter(|h| h.is_defined_in(sense))
-                        .map(|&h| Ok((h, analysis.velocity_set(h, sense)?.radial_speed(&tangent, Method::Geometric)?)))
-                        .collect::<Result<Vec<_>>>()?;
-                    Ok((sense, per_set))
-                })
-                .collect::<Result<Vec<_>>>()
-        });
-        match speeds {
-            Ok(speeds) => {
-                waypoint.tangent = Some(tangent);
-                waypoint.speeds = speeds;
-            }
-            // Errors of the user's request (a hypothesis without springs) concern every row.
-            Err(e @ (Error::MissingElastic { .. } | Error::WrongLength { .. } | Error::UnsupportedMagnitude { .. })) => {
-                return Err(with_row(e, k))
-            }
-            Err(e) => waypoint.status = WaypointStatus::Failed(e.to_string()),
+        // Errors of the user's request (a hypothesis without springs) concern every row.
+        Err(e @ (Error::MissingElastic { .. } | Error::WrongLength { .. } | Error::UnsupportedMagnitude { .. })) => {
+            return Err(with_row(e, k))
         }
-        out.push(waypoint);
+        Err(e) => waypoint.status = WaypointStatus::Failed(e.to_string()),
     }
-    Ok(out)
+    Ok(waypoint)
 }
 
 /// TCP positions of every row, from one workspace.

@@ -2,6 +2,7 @@
 
 use super::{Hypothesis, Method, Sense, VelocityAnalysis};
 use crate::error::Result;
+use crate::parallel::try_map;
 
 /// The speeds of the sets of one sense: per hypothesis, one speed per direction.
 pub type SenseSpeeds = Vec<(Hypothesis, Vec<f64>)>;
@@ -27,7 +28,9 @@ impl SpeedTable {
 }
 
 /// Builds each set once and evaluates its radial speed along every direction (normalized). Hypotheses
-/// not defined in a sense (H2c-simple in the weak sense) are skipped.
+/// not defined in a sense (H2c-simple in the weak sense) are skipped. With the `parallel` feature the
+/// sets are built, and the (set, direction) pairs evaluated, on rayon's threads; the values are the
+/// serial ones bit for bit.
 pub fn max_speeds(
     analysis: &VelocityAnalysis,
     hypotheses: &[Hypothesis],
@@ -35,24 +38,22 @@ pub fn max_speeds(
     directions: &[Vec<f64>],
     method: Method,
 ) -> Result<SpeedTable> {
-    let mut speeds = Vec::new();
-    // Checked and normalized once, shared by every set.
-    let mut unit: Option<Vec<Vec<f64>>> = None;
-    for &sense in senses {
-        let mut sets = Vec::new();
-        for &hypothesis in hypotheses.iter().filter(|h| h.is_defined_in(sense)) {
-            let set = analysis.velocity_set(hypothesis, sense)?;
-            if unit.is_none() {
-                unit = Some(directions.iter().map(|u| set.unit_direction(u)).collect::<Result<_>>()?);
-            }
-            let values = unit.iter().flatten().map(|u| set.radial_speed_unit(u, method)).collect::<Result<Vec<_>>>()?;
-            sets.push((hypothesis, values));
-        }
-        speeds.push((sense, sets));
-    }
-    let directions = match unit {
-        Some(unit) => unit,
-        None => directions.to_vec(),
+    let pairs: Vec<(Sense, Hypothesis)> =
+        senses.iter().flat_map(|&s| hypotheses.iter().filter(move |h| h.is_defined_in(s)).map(move |&h| (s, h))).collect();
+    let Some(&(first_sense, first_hypothesis)) = pairs.first() else {
+        return Ok(SpeedTable { directions: directions.to_vec(), speeds: senses.iter().map(|&s| (s, Vec::new())).collect() });
     };
-    Ok(SpeedTable { directions, speeds })
+    // Checked and normalized once, shared by every set (all sets of an analysis share the task axes).
+    let probe = analysis.velocity_set(first_hypothesis, first_sense)?;
+    let unit: Vec<Vec<f64>> = directions.iter().map(|u| probe.unit_direction(u)).collect::<Result<_>>()?;
+    let sets = try_map(&pairs, |&(s, h)| analysis.velocity_set(h, s))?;
+    let jobs: Vec<(usize, usize)> = (0..sets.len()).flat_map(|i| (0..unit.len()).map(move |k| (i, k))).collect();
+    let values = try_map(&jobs, |&(i, k)| sets[i].radial_speed_unit(&unit[k], method))?;
+    let mut per_set = values.chunks(unit.len().max(1));
+    let mut speeds: Vec<(Sense, SenseSpeeds)> = senses.iter().map(|&s| (s, Vec::new())).collect();
+    for &(sense, hypothesis) in &pairs {
+        let row = if unit.is_empty() { Vec::new() } else { per_set.next().expect("one chunk per set").to_vec() };
+        speeds.iter_mut().find(|(s, _)| *s == sense).expect("every sense listed").1.push((hypothesis, row));
+    }
+    Ok(SpeedTable { directions: unit, speeds })
 }
