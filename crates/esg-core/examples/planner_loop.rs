@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p esg-core --example planner_loop`
 
-use esg_core::{path_speed_limits, AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Robot, Sense, Workspace, WaypointStatus};
+use esg_core::{path_speed_limits, AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Robot, Sense, WaypointStatus, Workspace};
 
 fn main() -> esg_core::Result<()> {
     let robot = Robot::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/arm7.urdf"), &ChainOptions::default())?;
@@ -16,13 +16,21 @@ fn main() -> esg_core::Result<()> {
     let goals = [[0.8, 0.4, 0.0, -1.4, 0.0, 1.0, 0.0], [0.0, 1.0, 0.3, -0.6, 0.2, 0.5, 0.0], [-0.6, 0.2, -0.2, -1.8, 0.4, 1.4, 0.3]];
     let mut best: Option<(usize, f64)> = None;
     for (i, goal) in goals.iter().enumerate() {
-        let path: Vec<Vec<f64>> =
-            (0..20).map(|k| start.iter().zip(goal).map(|(a, b)| a + (b - a) * k as f64 / 19.0).collect()).collect();
+        let path: Vec<Vec<f64>> = (0..20).map(|k| start.iter().zip(goal).map(|(a, b)| a + (b - a) * k as f64 / 19.0).collect()).collect();
         let waypoints = path_speed_limits(&robot, &path, &options, &[Hypothesis::Tmp, Hypothesis::H2c], &[Sense::Weak])?;
         // The slowest waypoint bounds the speed along the whole path.
-        let limit = |h| waypoints.iter().filter(|w| w.status == WaypointStatus::Ok).filter_map(|w| w.speed(Sense::Weak, h)).fold(f64::INFINITY, f64::min);
+        let limit = |h| {
+            waypoints
+                .iter()
+                .filter(|w| w.status == WaypointStatus::Ok)
+                .filter_map(|w| w.speed(Sense::Weak, h))
+                .fold(f64::INFINITY, f64::min)
+        };
         let (rigid, elastic) = (limit(Hypothesis::Tmp), limit(Hypothesis::H2c));
-        println!("path {i}: slowest waypoint allows {rigid:.3} m/s rigid (TMP), {elastic:.3} m/s elastic (H2c), gain {:.2}×", elastic / rigid);
+        println!(
+            "path {i}: slowest waypoint allows {rigid:.3} m/s rigid (TMP), {elastic:.3} m/s elastic (H2c), gain {:.2}×",
+            elastic / rigid
+        );
         if best.is_none_or(|(_, v)| elastic > v) {
             best = Some((i, elastic));
         }
