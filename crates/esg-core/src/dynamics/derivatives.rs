@@ -4,30 +4,34 @@
 //! # How
 //!
 //! The kinematics and dynamics of [`Robot`] are generic over [`nalgebra::RealField`]; here they are
-//! evaluated on the vector dual numbers of the [`num_dual`] crate (version 0.16, whose dual types
-//! implement nalgebra 0.35's `RealField`; versions before 0.14 target older nalgebra releases).
-//! A dual number x + Σ_l ε_l ẋ_l with ε_l ε_m = 0 carries the value and its derivative along
-//! [`LANES`] input directions at once: seeding input component j with ẋ_l = 1 in lane l (and every
-//! other component with 0) makes the dual result f(x) + Σ_l ε_l ∂f/∂x_j — the derivative exact to
-//! rounding, not a finite-difference estimate. Inputs with more than [`LANES`] components take
-//! ⌈m / LANES⌉ passes.
+//! evaluated on the dual numbers of the [`num_dual`] crate (version 0.16: its dual types implement
+//! nalgebra 0.35's `RealField`; releases before 0.14 target older nalgebra versions). A dual number
+//! x + ε ẋ with ε² = 0 carries a value and its derivative along one input direction: seeding input
+//! component k with ẋ = 1 (every other component with 0) makes the dual result f(x) + ε ∂f/∂x_k,
+//! the derivative exact to rounding, not a finite-difference estimate. m inputs take m passes (n for
+//! ∂J/∂q and ∂M/∂q, 3n for forward dynamics).
 //!
-//! The type is `num_dual::DualSVec64<LANES>` (a real part and a fixed-size array of derivative
-//! lanes, `Copy`, as esg's generic code requires). The alternative, the scalar `num_dual::Dual64`
-//! with one pass per input direction, gives the same numbers (checked by this module's unit tests to
-//! 1e-13) and is slower on the 7-DOF arm (timings below).
+//! The type is the scalar `num_dual::Dual64` (`Copy`, as esg's generic code requires). The vector
+//! duals `num_dual::DualSVec64<N>`, which carry N directions in one pass, give the same numbers
+//! (this module's unit tests: 1e-13, for N = 3, 8, 32) but were slower here: the derivative lanes
+//! are an `Option` of an array that nalgebra's generic (non-BLAS) matrix products move and test at
+//! every operation, so N lanes cost more than N scalar passes (table below).
 //!
 //! # Timing
 //!
-//! `data/arm7.urdf` (7 joints), release build, this project's 2-core machine, medians of the
-//! `#[ignore]`d timing test of this module (`cargo test --release -p esg-core --lib
-//! derivatives::tests::timing -- --ignored --nocapture`):
+//! `data/arm7.urdf` (7 joints), release build, the `#[ignore]`d timing test of this module
+//! (`cargo test --release -p esg-core --lib derivatives::tests::timing -- --ignored --nocapture`),
+//! on this project's 2-core machine while other builds kept it loaded (about 3 runnable processes
+//! per core: absolute times are about 2× what an idle machine gives, ratios steady over three runs),
+//! and instructions per call counted by callgrind (load-independent):
 //!
-//! | quantity | vector dual, 8 lanes | scalar dual, one pass per direction | f64 evaluation it differentiates |
+//! | per call | ∂J/∂q (7 passes) | ∂M/∂q (7 passes) | ∂q̈/∂(q, q̇, τ) (21 passes) |
 //! |---|---:|---:|---:|
-//! | ∂J/∂q (7 directions) | 1.9 µs | 2.9 µs | J: 0.27 µs |
-//! | ∂M/∂q (7 directions) | 4.6 µs | 7.6 µs | M: 0.6 µs |
-//! | ∂q̈/∂(q, q̇, τ) (21 directions, 3 passes) | 28 µs | 49 µs | q̈: 2.1 µs |
+//! | f64 J, M, q̈ (what is differentiated) | 0.63 µs, 9.2 k instr. | 0.70 µs, 10.3 k | 1.1 µs, 16 k |
+//! | **`Dual64`, one pass per direction** | **31 µs, 209 k** | **36 µs, 233 k** | **154 µs, 1.03 M** |
+//! | `DualSVec64<8>`, 8 directions per pass | 51 µs, 290 k | 57 µs, 319 k | 212 µs, 1.09 M |
+//! | `DualSVec64<4>` | 111 µs, 384 k | 111 µs, 407 k | 406 µs, 1.54 M |
+//! | `DualSVec64<16>` | 190 µs, 894 k | 206 µs, 980 k | 505 µs, 2.36 M |
 //!
 //! # Checks
 //!
@@ -41,9 +45,6 @@ use num_dual::{Dual64, DualSVec64};
 
 use crate::error::{ensure_finite, ensure_len, Result};
 use crate::robot::Robot;
-
-/// How many input directions one evaluation carries (the lane count of the vector dual number).
-pub const LANES: usize = 8;
 
 /// The partial derivatives of joint accelerations q̈ = FD(q, q̇, τ) = M(q)⁻¹ (τ − C(q, q̇) q̇)
 /// (gravity-free, as [`Robot::forward_dynamics`]) at one state.
@@ -73,7 +74,7 @@ pub struct ForwardDynamicsDerivatives {
 /// Fails when q is not a valid configuration ([`Robot::check_configuration`]).
 pub fn jacobian_derivatives(robot: &Robot, q: &[f64]) -> Result<Vec<DMatrix<f64>>> {
     robot.check_configuration(q)?;
-    Ok(jacobian_derivatives_with::<DualSVec64<LANES>>(robot, q))
+    Ok(jacobian_derivatives_with::<Dual64>(robot, q))
 }
 
 /// ∂M/∂q: element k is the n×n matrix ∂M/∂q_k of the mass matrix M(q) of [`Robot::mass_matrix`]
@@ -87,7 +88,7 @@ pub fn jacobian_derivatives(robot: &Robot, q: &[f64]) -> Result<Vec<DMatrix<f64>
 /// Fails when q is not a valid configuration ([`Robot::check_configuration`]).
 pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Result<Vec<DMatrix<f64>>> {
     robot.check_configuration(q)?;
-    Ok(mass_matrix_derivatives_with::<DualSVec64<LANES>>(robot, q))
+    Ok(mass_matrix_derivatives_with::<Dual64>(robot, q))
 }
 
 /// The Jacobians of forward dynamics q̈ = M(q)⁻¹ (τ − C(q, q̇) q̇) (gravity-free, as
@@ -98,13 +99,13 @@ pub fn mass_matrix_derivatives(robot: &Robot, q: &[f64]) -> Result<Vec<DMatrix<f
 /// - ∂q̈/∂τ = M⁻¹,
 ///
 /// all by forward-mode differentiation through [`Robot::forward_dynamics`] (the Cholesky solve
-/// included), 3n input directions in ⌈3n / [`LANES`]⌉ passes.
+/// included), one pass for each of the 3n input directions.
 ///
 /// Fails when q is not a valid configuration, when q̇ or τ does not have n finite entries, or with
 /// [`crate::Error::SingularMassMatrix`] when M(q) is not positive definite.
 pub fn forward_dynamics_derivatives(robot: &Robot, q: &[f64], qd: &[f64], tau: &[f64]) -> Result<ForwardDynamicsDerivatives> {
     check_state(robot, q, qd, tau)?;
-    forward_dynamics_derivatives_with::<DualSVec64<LANES>>(robot, q, qd, tau)
+    forward_dynamics_derivatives_with::<Dual64>(robot, q, qd, tau)
 }
 
 /// q̇ and τ have n finite entries, q is a valid configuration.
@@ -214,6 +215,9 @@ fn forward_dynamics_derivatives_with<D: Lanes>(robot: &Robot, q: &[f64], qd: &[f
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The vector width compared with the scalar dual.
+    const LANES: usize = 8;
     use crate::ChainOptions;
 
     fn arm7() -> Robot {
@@ -300,36 +304,50 @@ mod tests {
         samples[samples.len() / 2]
     }
 
-    /// Timing of the two dual types on arm7 (the figures in the module docs); run with
+    /// The three derivatives of arm7 with dual type `D`: microseconds per call (`ESG_TIMING_REPS`
+    /// calls per sample, median of 15).
+    fn time_dual<D: Lanes>(name: &str) {
+        use std::hint::black_box;
+        let robot = arm7();
+        let (q, qd, tau) = state(7, 0.9);
+        let j = median_micros(|| drop(black_box(jacobian_derivatives_with::<D>(&robot, black_box(&q)))));
+        let m = median_micros(|| drop(black_box(mass_matrix_derivatives_with::<D>(&robot, black_box(&q)))));
+        let f = median_micros(|| drop(black_box(forward_dynamics_derivatives_with::<D>(&robot, &q, &qd, black_box(&tau)))));
+        println!("{name:>16}: dJ/dq {j:8.2} µs, dM/dq {m:8.2} µs, dqdd/d(q, qd, tau) {f:8.2} µs");
+    }
+
+    /// Timing of the dual types on arm7 (the figures in the module docs); run with
     /// `cargo test --release -p esg-core --lib derivatives::tests::timing -- --ignored --nocapture`.
+    /// `ESG_TIMING_ONLY=Dual64` (or `f64`, `DualSVec64<8>`, ...) times one variant only, e.g. under
+    /// `valgrind --tool=callgrind` for instruction counts.
     #[test]
     #[ignore = "timing, run on demand in release mode"]
     fn timing() {
         use std::hint::black_box;
-        let robot = arm7();
-        let (q, qd, tau) = state(7, 0.9);
-        let rows = [
-            (
-                "dJ/dq",
-                median_micros(|| drop(black_box(jacobian_derivatives_with::<DualSVec64<LANES>>(&robot, black_box(&q))))),
-                median_micros(|| drop(black_box(jacobian_derivatives_with::<Dual64>(&robot, black_box(&q))))),
-                median_micros(|| drop(black_box(robot.jacobian(black_box(&q))))),
-            ),
-            (
-                "dM/dq",
-                median_micros(|| drop(black_box(mass_matrix_derivatives_with::<DualSVec64<LANES>>(&robot, black_box(&q))))),
-                median_micros(|| drop(black_box(mass_matrix_derivatives_with::<Dual64>(&robot, black_box(&q))))),
-                median_micros(|| drop(black_box(robot.mass_matrix(black_box(&q))))),
-            ),
-            (
-                "dqdd/d(q,qd,tau)",
-                median_micros(|| drop(black_box(forward_dynamics_derivatives_with::<DualSVec64<LANES>>(&robot, &q, &qd, black_box(&tau))))),
-                median_micros(|| drop(black_box(forward_dynamics_derivatives_with::<Dual64>(&robot, &q, &qd, black_box(&tau))))),
-                median_micros(|| drop(black_box(robot.forward_dynamics(&q, &qd, black_box(&tau))))),
-            ),
-        ];
-        for (what, vector, scalar, plain) in rows {
-            println!("{what}: DualSVec64<{LANES}> {vector:.2} µs, Dual64 {scalar:.2} µs, f64 {plain:.2} µs");
+        let only = std::env::var("ESG_TIMING_ONLY").ok();
+        let run = |name: &str| only.as_deref().is_none_or(|o| o == name);
+        if run("f64") {
+            let robot = arm7();
+            let (q, qd, tau) = state(7, 0.9);
+            let j = median_micros(|| drop(black_box(robot.jacobian(black_box(&q)))));
+            let m = median_micros(|| drop(black_box(robot.mass_matrix(black_box(&q)))));
+            let f = median_micros(|| drop(black_box(robot.forward_dynamics(&q, &qd, black_box(&tau)))));
+            println!("{:>16}: J     {j:8.2} µs, M     {m:8.2} µs, qdd                {f:8.2} µs", "f64");
+        }
+        if run("Dual64") {
+            time_dual::<Dual64>("Dual64");
+        }
+        if run("DualSVec64<4>") {
+            time_dual::<DualSVec64<4>>("DualSVec64<4>");
+        }
+        if run("DualSVec64<8>") {
+            time_dual::<DualSVec64<8>>("DualSVec64<8>");
+        }
+        if run("DualSVec64<16>") {
+            time_dual::<DualSVec64<16>>("DualSVec64<16>");
+        }
+        if run("DualSVec64<21>") {
+            time_dual::<DualSVec64<21>>("DualSVec64<21>");
         }
     }
 }
