@@ -361,3 +361,36 @@ def test_robot_argument_must_be_a_robot():
         esg.max_speed("planar3r.urdf", Q, U2)
     with pytest.raises(TypeError):
         esg.velocity_polytope(None, Q)
+
+
+# --- causes in the message ------------------------------------------------------------------------------
+
+
+def test_missing_file_message_names_the_os_reason(tmp_path):
+    """esg-core keeps the operating system's error as the cause of its UrdfRead error; the EsgError
+    message is the whole chain on one line, so it still says why the file could not be read."""
+    missing = tmp_path / "nope.urdf"
+    with pytest.raises(esg.EsgError) as info:
+        esg.Robot.from_urdf(missing)
+    message = str(info.value)
+    assert message.startswith(f"cannot read URDF file {missing}: ")
+    assert "No such file or directory" in message and "(os error 2)" in message
+    assert "\n" not in message
+    # A directory is another reason, named the same way.
+    with pytest.raises(esg.EsgError) as info:
+        esg.Robot.from_urdf(tmp_path)
+    message = str(info.value)
+    assert message.startswith(f"cannot read URDF file {tmp_path}: ")
+    assert "Is a directory" in message and "\n" not in message
+
+
+def test_malformed_urdf_message_names_the_parser_reason():
+    """The URDF parser's error is the cause of UrdfParse; its (possibly multi-line) text follows
+    "malformed URDF: " on the same line."""
+    for text in ["<robot name='x'>\n<link name='a'>\n\n", "this is not xml",
+                 "<robot name='x'><link name='a'/><joint name='j' type='revolute'><parent link='a'/></joint></robot>"]:
+        with pytest.raises(esg.EsgError) as info:
+            esg.Robot.from_urdf_string(text)
+        message = str(info.value)
+        assert message.startswith("malformed URDF: ") and len(message) > len("malformed URDF: "), message
+        assert "\n" not in message, message

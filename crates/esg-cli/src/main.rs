@@ -16,8 +16,9 @@ fn main() -> ExitCode {
     match commands::run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            // If standard error is gone too, the exit status is all that is left to report.
-            let _ = writeln!(std::io::stderr(), "error: {error:#}");
+            // The error with its causes on one line (a parser's multi-line message folded). If standard
+            // error is gone too, the exit status is all that is left to report.
+            let _ = writeln!(std::io::stderr(), "error: {}", esg_core::error::report(error.as_ref()));
             ExitCode::FAILURE
         }
     }

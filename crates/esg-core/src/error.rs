@@ -1,27 +1,40 @@
-//! The one error type of esg-core.
+//! The one error type of esg-core, the typed outcomes of its numerical methods, and [`report`], the
+//! one-line message of an error with its causes.
 
+use std::fmt;
 use std::path::PathBuf;
 
 /// Everything that can go wrong in esg-core, with the facts needed to fix it.
 ///
-/// Every variant prints as one self-contained line (no trailing period), so the CLI can show it as-is
-/// and the Python bindings can raise it unchanged.
+/// Every variant prints as one self-contained line (no trailing period). Two variants keep their
+/// cause as [`std::error::Error::source`] instead of copying its text: [`Error::UrdfRead`] (the
+/// `std::io::Error`) and [`Error::UrdfParse`] (the URDF parser's error). [`report`] prints an error
+/// with all its causes on one line, `error: cause: cause`, as the CLI and the Python bindings do.
+///
+/// Match on the variant to tell a caller's bad value (most variants) from a numerical method that did
+/// not reach its tolerance ([`Error::NotConverged`], with a typed [`NumericalMethod`] and
+/// [`SolverStatus`]) and from a defect of esg itself ([`Error::Internal`], [`Error::NonFiniteResult`]).
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
-    /// The URDF file could not be read.
-    #[error("cannot read URDF file {path}: {reason}")]
+    /// The URDF file could not be read. The operating system's error is the [`source`](std::error::Error::source).
+    #[error("cannot read URDF file {path}")]
     UrdfRead {
         /// The file asked for.
         path: PathBuf,
-        /// What the operating system said.
-        reason: String,
+        /// What the operating system said (e.g. [`std::io::ErrorKind::NotFound`]).
+        #[source]
+        source: std::io::Error,
     },
-    /// The URDF text is not valid URDF.
-    #[error("malformed URDF: {reason}")]
+    /// The URDF text is not valid URDF (malformed XML, a missing required element or attribute, a value
+    /// that is not a number). The parser's error is the [`source`](std::error::Error::source); its text
+    /// may span several lines, which [`report`] folds into one.
+    #[error("malformed URDF")]
     UrdfParse {
-        /// What the parser said.
-        reason: String,
+        /// What the parser said: a `urdf_rs::UrdfError` (boxed, so that esg's API does not depend on
+        /// the parser's version; `downcast_ref` recovers it).
+        #[source]
+        source: Box<dyn std::error::Error + Send + Sync + 'static>,
     },
     /// The URDF describes no tree (cycles, several roots, a joint naming a missing link, ...).
     #[error("invalid URDF tree: {reason}")]
@@ -130,7 +143,7 @@ pub enum Error {
         range: String,
     },
     /// A computed quantity came out NaN or infinite although every input was in range: a defect of
-    /// esg, reported instead of printing the number.
+    /// esg, reported instead of printing the number (see also [`Error::Internal`]).
     #[error("internal numerical failure: {what} is {value} (please report this with the command line)")]
     NonFiniteResult {
         /// The quantity.
@@ -193,13 +206,14 @@ pub enum Error {
         /// The first joint whose pivot failed in the Cholesky factorization.
         joint: String,
     },
-    /// A numerical method did not reach its tolerance.
+    /// A numerical method did not reach its tolerance on this input: its iteration cap, or a solver
+    /// status other than solved. The computed value is withheld.
     #[error("{method} did not converge: {status}")]
     NotConverged {
-        /// The method (e.g. "Clarabel SOCP", "GJK distance").
-        method: String,
-        /// The solver status or the reason.
-        status: String,
+        /// The method.
+        method: NumericalMethod,
+        /// How it stopped.
+        status: SolverStatus,
     },
     /// A computation whose size grows combinatorially was asked for a too large problem.
     #[error("{what} is too large: {detail}")]
@@ -209,6 +223,129 @@ pub enum Error {
         /// Why it is too large.
         detail: String,
     },
+    /// An invariant of esg's own code does not hold (a defect of esg, never a consequence of the values
+    /// given), or a low-level function of [`crate::geometry`] was called against its documented
+    /// precondition.
+    #[error("internal error: {what} (please report this as a bug of esg, with the input that caused it)")]
+    Internal {
+        /// What went wrong, e.g. "the cone program is malformed: A and b incompatible dimensions".
+        what: String,
+    },
+}
+
+/// A numerical method of esg-core that can stop without an answer ([`Error::NotConverged`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum NumericalMethod {
+    /// The second-order cone program of the exact radial value, solved by Clarabel
+    /// ([`crate::geometry::radial_socp`]).
+    ConeProgram,
+    /// The point–polytope distance by the Gilbert–Johnson–Keerthi algorithm.
+    GjkDistance,
+    /// Newton's iteration on the GJK distance for the radial value of a Minkowski sum
+    /// ([`crate::geometry::MinkowskiSum::radial_by_distance`]).
+    MinkowskiNewton,
+    /// The singular value decomposition (implicit QR sweeps) of a range or null-space computation
+    /// ([`crate::geometry::Subspace`]).
+    SingularValueDecomposition,
+    /// The vertex enumeration of a polytope given by halfspaces (the strong-sense slice of H2c-simple).
+    VertexEnumeration,
+}
+
+impl fmt::Display for NumericalMethod {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Self::ConeProgram => "the cone program (Clarabel)",
+            Self::GjkDistance => "the GJK point-polytope distance",
+            Self::MinkowskiNewton => "Newton's iteration for the Minkowski-sum radial value",
+            Self::SingularValueDecomposition => "the singular value decomposition",
+            Self::VertexEnumeration => "the vertex enumeration",
+        })
+    }
+}
+
+/// How a numerical method stopped without an answer ([`Error::NotConverged`]).
+///
+/// The Clarabel variants are the outcomes of `clarabel::solver::SolverStatus` other than `Solved`,
+/// one to one; the others are esg's own iterations.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum SolverStatus {
+    /// Clarabel: solved to reduced accuracy only (esg retries at Clarabel's default tolerances and then
+    /// accepts nothing but `Solved`).
+    AlmostSolved,
+    /// Clarabel: the problem is primal infeasible.
+    PrimalInfeasible,
+    /// Clarabel: the problem is dual infeasible (unbounded).
+    DualInfeasible,
+    /// Clarabel: primal infeasible to reduced accuracy.
+    AlmostPrimalInfeasible,
+    /// Clarabel: dual infeasible to reduced accuracy.
+    AlmostDualInfeasible,
+    /// Clarabel: its iteration limit was reached.
+    MaxIterations,
+    /// Clarabel: its time limit was reached.
+    MaxTime,
+    /// Clarabel: a numerical error (e.g. in the KKT factorization).
+    NumericalError,
+    /// Clarabel: no sufficient progress between iterations.
+    InsufficientProgress,
+    /// Clarabel: stopped by a user callback.
+    CallbackTerminated,
+    /// Clarabel: the solver did not run.
+    Unsolved,
+    /// An iteration of esg (GJK, Newton, SVD sweeps) stopped at its cap.
+    IterationLimit {
+        /// The cap that was reached.
+        iterations: usize,
+    },
+    /// The vertex enumeration of a polytope that contains the origin returned no vertex.
+    NoVertex,
+}
+
+impl fmt::Display for SolverStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::AlmostSolved => f.write_str("solved to reduced accuracy only (AlmostSolved)"),
+            Self::PrimalInfeasible => f.write_str("primal infeasible (PrimalInfeasible)"),
+            Self::DualInfeasible => f.write_str("dual infeasible (DualInfeasible)"),
+            Self::AlmostPrimalInfeasible => f.write_str("primal infeasible to reduced accuracy (AlmostPrimalInfeasible)"),
+            Self::AlmostDualInfeasible => f.write_str("dual infeasible to reduced accuracy (AlmostDualInfeasible)"),
+            Self::MaxIterations => f.write_str("iteration limit reached (MaxIterations)"),
+            Self::MaxTime => f.write_str("time limit reached (MaxTime)"),
+            Self::NumericalError => f.write_str("numerical error (NumericalError)"),
+            Self::InsufficientProgress => f.write_str("insufficient progress (InsufficientProgress)"),
+            Self::CallbackTerminated => f.write_str("stopped by a callback (CallbackTerminated)"),
+            Self::Unsolved => f.write_str("the solver did not run (Unsolved)"),
+            Self::IterationLimit { iterations } => write!(f, "stopped at its limit of {iterations} iterations"),
+            Self::NoVertex => f.write_str("no vertex found"),
+        }
+    }
+}
+
+/// `error` and its chain of [`source`](std::error::Error::source)s on one line, joined by ": " —
+/// the message the `esg` command line prints and `esg.EsgError` carries.
+///
+/// A message that spans several lines (some parsers' do) is folded into one, runs of whitespace
+/// becoming one space; a cause whose text the message before it already ends with (a wrapper that
+/// repeats its source) is not repeated.
+pub fn report(error: &(dyn std::error::Error + 'static)) -> String {
+    let mut line = String::new();
+    let mut previous = String::new();
+    let mut next = Some(error);
+    while let Some(e) = next {
+        let text = e.to_string();
+        let text = if text.contains(['\n', '\r']) { text.split_whitespace().collect::<Vec<_>>().join(" ") } else { text };
+        if !text.is_empty() && !previous.ends_with(&text) {
+            if !line.is_empty() {
+                line.push_str(": ");
+            }
+            line.push_str(&text);
+        }
+        previous = text;
+        next = e.source();
+    }
+    line
 }
 
 /// `Result` with [`Error`].

@@ -4,6 +4,7 @@
 mod common;
 
 use common::*;
+use esg_core::error::{NumericalMethod, SolverStatus};
 use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 
 /// A valid 2-joint planar URDF; `extra` is spliced in before `</robot>`.
@@ -352,8 +353,8 @@ fn bad_names() {
 #[test]
 fn every_error_displays_on_one_line() {
     let errors = [
-        Error::UrdfRead { path: "/x".into(), reason: "no such file".into() },
-        Error::UrdfParse { reason: "bad".into() },
+        Error::UrdfRead { path: "/x".into(), source: std::io::Error::from(std::io::ErrorKind::NotFound) },
+        Error::UrdfParse { source: "bad".into() },
         Error::UrdfTree { reason: "cycle".into() },
         Error::UnknownLink { name: "a".into(), available: "b, c".into() },
         Error::NotADescendant { base: "a".into(), tcp: "b".into() },
@@ -366,20 +367,33 @@ fn every_error_displays_on_one_line() {
         Error::WrongLength { what: "q".into(), expected: 3, got: 2 },
         Error::NotFinite { what: "q".into(), value: f64::NAN },
         Error::OutOfRange { what: "v".into(), requirement: "positive".into(), value: -1.0 },
+        Error::UnsupportedMagnitude { what: "U".into(), value: 1e12, unit: "J".into(), range: "0 or 1e-9 to 1e9 J".into() },
+        Error::NonFiniteResult { what: "the weak tmp radial speed".into(), value: f64::INFINITY },
+        Error::PathRow { row: 2, source: Box::new(Error::NotFinite { what: "q".into(), value: f64::NAN }) },
         Error::ZeroDirection { direction: vec![0.0, 0.0] },
         Error::InvalidAxes { axes: "xw".into() },
         Error::UnknownHypothesis { name: "h3".into() },
+        Error::UnknownName { what: "sense".into(), name: "both".into(), expected: "weak, strong".into() },
         Error::StrongOnly { hypothesis: "h2c-simple".into() },
         Error::MissingElastic { hypothesis: "h2c".into() },
         Error::SingularMassMatrix { joint: "j".into() },
-        Error::NotConverged { method: "Clarabel SOCP".into(), status: "MaxIterations".into() },
+        Error::NotConverged { method: NumericalMethod::ConeProgram, status: SolverStatus::MaxIterations },
+        Error::NotConverged {
+            method: NumericalMethod::SingularValueDecomposition,
+            status: SolverStatus::IterationLimit { iterations: 10_000 },
+        },
+        Error::NotConverged { method: NumericalMethod::VertexEnumeration, status: SolverStatus::NoVertex },
         Error::TooLarge { what: "vertex enumeration".into(), detail: "many".into() },
+        Error::Internal { what: "the cone program is malformed".into() },
     ];
     for e in errors {
-        let text = e.to_string();
-        assert!(!text.contains('\n') && !text.is_empty(), "{e:?} displays as {text:?}");
+        for text in [e.to_string(), esg_core::error::report(&e)] {
+            assert!(!text.contains('\n') && !text.is_empty(), "{e:?} displays as {text:?}");
+        }
     }
-    // The parser's own multi-line messages are folded into one line.
+    // The parser's own multi-line messages are folded into one line by `report`.
     let e = expect_err(load("<robot name=\"x\">\n<link name=\"a\">\n\n"), "multi-line parser message");
     assert!(matches!(e, Error::UrdfParse { .. }));
+    let text = esg_core::error::report(&e);
+    assert!(text.starts_with("malformed URDF: ") && !text.contains('\n'), "{text:?}");
 }

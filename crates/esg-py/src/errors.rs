@@ -11,12 +11,15 @@ pyo3::create_exception!(
      The message is the esg-core error text, the same line the `esg` command line prints."
 );
 
-/// `esg_core::Error` → `esg.EsgError(str(error))`, except a vector of the wrong length (a shape
-/// error: `ValueError`, with the same message).
+/// `esg_core::Error` → `esg.EsgError(message)`, except a vector of the wrong length (a shape error:
+/// `ValueError`, with the same message). The message is the error and its causes on one line, joined
+/// by ": " ([`esg_core::error::report`]), so that a file that cannot be read still names the operating
+/// system's reason and a malformed URDF the parser's.
 pub(crate) fn esg_error(error: esg_core::Error) -> PyErr {
+    let message = esg_core::error::report(&error);
     match error {
-        esg_core::Error::WrongLength { .. } => PyValueError::new_err(error.to_string()),
-        _ => EsgError::new_err(error.to_string()),
+        esg_core::Error::WrongLength { .. } => PyValueError::new_err(message),
+        _ => EsgError::new_err(message),
     }
 }
 

@@ -33,9 +33,9 @@ impl Ellipsoid {
     /// The image under `task` of the joint-space energy ellipsoid { q̇ : q̇ᵀ M q̇ ≤ 2V }, given the
     /// lower Cholesky factor L of M: B = √(2V) (L⁻¹ Tᵀ)ᵀ.
     pub fn from_energy(task: &DMatrix<f64>, cholesky_l: &DMatrix<f64>, energy: f64) -> Result<Self> {
-        let x = cholesky_l.solve_lower_triangular(&task.transpose()).ok_or_else(|| crate::error::Error::NonFiniteResult {
-            what: "L⁻¹ Jᵀ (the Cholesky factor of M has a zero pivot)".into(),
-            value: f64::NAN,
+        // A Cholesky factor has a positive diagonal; a zero one breaks this function's precondition.
+        let x = cholesky_l.solve_lower_triangular(&task.transpose()).ok_or_else(|| crate::error::Error::Internal {
+            what: "L⁻¹ Jᵀ of the energy ellipsoid: the Cholesky factor of M has a zero pivot".into(),
         })?;
         Self::new(x.transpose() * (2.0 * energy).sqrt())
     }

@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::ConvexPolytope;
-use crate::error::{Error, Result};
+use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 /// Relative duality gap at which GJK stops: ‖x‖² − xᵀw ≤ GAP · ‖x‖².
 const GAP: f64 = 1e-13;
@@ -17,11 +17,16 @@ const MAX_ITERATIONS: usize = 200;
 /// adds the support point w of Q in direction −x. It stops when the lower bound xᵀw/‖x‖ meets the
 /// upper bound ‖x‖, which for a polytope happens after finitely many steps.
 pub(crate) fn gjk_distance(polytope: &ConvexPolytope, point: &DVector<f64>) -> Result<(f64, DVector<f64>)> {
+    gjk_distance_capped(polytope, point, MAX_ITERATIONS)
+}
+
+/// [`gjk_distance`] with at most `max_iterations` support points.
+fn gjk_distance_capped(polytope: &ConvexPolytope, point: &DVector<f64>, max_iterations: usize) -> Result<(f64, DVector<f64>)> {
     let support = |d: &DVector<f64>| polytope.support_point(d) - point;
     let scale = point.norm().max(polytope.support_point(&(-point.clone())).norm()).max(f64::MIN_POSITIVE);
     let mut simplex: Vec<DVector<f64>> = vec![support(&(-point.clone()))];
     let mut x = simplex[0].clone();
-    for _ in 0..MAX_ITERATIONS {
+    for _ in 0..max_iterations {
         let xx = x.norm_squared();
         if xx.sqrt() <= 1e-15 * scale {
             return Ok((0.0, point.clone()));
@@ -39,24 +44,26 @@ pub(crate) fn gjk_distance(polytope: &ConvexPolytope, point: &DVector<f64>) -> R
         x = closest;
         simplex = face;
     }
-    Err(Error::NotConverged { method: "GJK distance".into(), status: format!("{MAX_ITERATIONS} iterations") })
+    Err(Error::NotConverged { method: NumericalMethod::GjkDistance, status: SolverStatus::IterationLimit { iterations: max_iterations } })
 }
 
 /// The point of conv(simplex) nearest the origin and the smallest face containing it, by trying the
 /// affine hull of every face: a face qualifies when the origin's projection onto its hull has positive
-/// barycentric coordinates; the nearest qualifying projection is the answer.
+/// barycentric coordinates; the nearest qualifying projection is the answer. A single vertex always
+/// qualifies, so the search starts from the first one (the simplex is never empty: the caller has just
+/// added a support point).
 fn nearest_face(simplex: &[DVector<f64>]) -> (DVector<f64>, Vec<DVector<f64>>) {
     let m = simplex.len();
-    let mut best: Option<(f64, DVector<f64>, u32)> = None;
-    for mask in 1u32..(1 << m) {
+    let mut best = (simplex[0].norm_squared(), simplex[0].clone(), 1u32);
+    for mask in 2u32..(1 << m) {
         let idx: Vec<usize> = (0..m).filter(|i| mask & (1 << i) != 0).collect();
         let Some(p) = affine_projection(simplex, &idx) else { continue };
         let d = p.norm_squared();
-        if best.as_ref().is_none_or(|(bd, _, _)| d < *bd) {
-            best = Some((d, p, mask));
+        if d < best.0 {
+            best = (d, p, mask);
         }
     }
-    let (_, p, mask) = best.expect("a single vertex always qualifies");
+    let (_, p, mask) = best;
     let face = (0..m).filter(|i| mask & (1 << i) != 0).map(|i| simplex[i].clone()).collect();
     (p, face)
 }
@@ -83,4 +90,23 @@ fn affine_projection(points: &[DVector<f64>], idx: &[usize]) -> Option<DVector<f
         return None;
     }
     Some(p0 + d * lambda)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The distance from (3, 0.5) to the square [−1, 1]² is 2 (closest point (1, 0.5), on an edge):
+    /// GJK needs several support points; capped below that, it reports the typed iteration limit.
+    #[test]
+    fn iteration_cap_is_a_typed_status() {
+        let square = ConvexPolytope::Vertices(DMatrix::from_column_slice(2, 4, &[1.0, 1.0, -1.0, 1.0, -1.0, -1.0, 1.0, -1.0]));
+        let point = DVector::from_column_slice(&[3.0, 0.5]);
+        let (distance, closest) = gjk_distance(&square, &point).unwrap();
+        assert!((distance - 2.0).abs() < 1e-12 && (closest[1] - 0.5).abs() < 1e-12, "{distance} {closest}");
+        match gjk_distance_capped(&square, &point, 1) {
+            Err(Error::NotConverged { method: NumericalMethod::GjkDistance, status: SolverStatus::IterationLimit { iterations: 1 } }) => {}
+            other => panic!("expected the GJK iteration limit, got {other:?}"),
+        }
+    }
 }

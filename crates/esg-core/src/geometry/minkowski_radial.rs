@@ -6,7 +6,7 @@ use nalgebra::{Dyn, Vector};
 
 use super::support_minimization::LowDimensionalSum;
 use super::{gjk_distance, ConvexPolytope, Ellipsoid, Subspace, RANK_TOLERANCE};
-use crate::error::{Error, Result};
+use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 const MAX_NEWTON_STEPS: usize = 100;
 
@@ -113,8 +113,8 @@ impl MinkowskiSum {
             s = next;
         }
         Err(Error::NotConverged {
-            method: "Newton iteration for the Minkowski-sum radial".into(),
-            status: format!("{MAX_NEWTON_STEPS} steps"),
+            method: NumericalMethod::MinkowskiNewton,
+            status: SolverStatus::IterationLimit { iterations: MAX_NEWTON_STEPS },
         })
     }
 }

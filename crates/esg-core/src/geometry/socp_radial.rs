@@ -1,10 +1,10 @@
 //! The exact radial value of a velocity set as a second-order cone program, solved by Clarabel.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as Clarabel, SupportedConeT};
 use nalgebra::{DMatrix, DVector};
 
-use crate::error::{Error, Result};
+use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 /// A velocity set described in joint space for the cone program: joint velocities q̇ = a + b with a in
 /// the box |aᵢ| ≤ lᵢ and b in the energy ellipsoid bᵀ M b ≤ 2V (either part may be absent), mapped to
@@ -27,7 +27,10 @@ pub struct RadialProgram<'a> {
 /// Solves  maximize s  subject to  T (a + b) = s v,  |a| ≤ l,  ‖Lᵀ b‖ ≤ √(2V),  N_a a = 0,  N_b b = 0
 /// with Clarabel (interior point, Goulart & Chen 2024) and returns the optimal s = ρ(v).
 ///
-/// The status is checked: anything but `Solved` is an [`Error::NotConverged`] naming it.
+/// The status is checked: anything but `Solved` is an [`Error::NotConverged`] with
+/// [`NumericalMethod::ConeProgram`] and the [`SolverStatus`] Clarabel reported. A program Clarabel
+/// refuses to set up (inconsistent dimensions, which `program` cannot produce when its matrices have
+/// the sizes documented above) is an [`Error::Internal`].
 pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64> {
     let t = program.task;
     let (dim, n) = t.shape();
@@ -105,7 +108,7 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     // lose primal feasibility below 1e-10 and Clarabel stops with `AlmostSolved` (seen on arm7, e.g.
     // weak H2c along x). Then solve again to Clarabel's default tolerances (1e-8), and accept only
     // `Solved`.
-    let mut status = SolverStatus::Unsolved;
+    let not_converged = |status| Error::NotConverged { method: NumericalMethod::ConeProgram, status };
     for tol in [1e-10, 1e-8] {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
@@ -113,19 +116,27 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
             .tol_gap_rel(tol)
             .tol_feas(tol)
             .build()
-            .expect("valid Clarabel settings");
+            .map_err(|e| Error::Internal { what: format!("the Clarabel settings are invalid: {e}") })?;
         let mut solver = DefaultSolver::new(&p, &q, &a_mat, &rhs, &cones, settings)
-            .map_err(|e| Error::NotConverged { method: "Clarabel SOCP setup".into(), status: e.to_string() })?;
+            .map_err(|e| Error::Internal { what: format!("the cone program is malformed: {e}") })?;
         solver.solve();
-        status = solver.solution.status;
-        if status == SolverStatus::Solved {
-            return Ok(solver.solution.x[0].max(0.0));
-        }
-        if status != SolverStatus::AlmostSolved {
-            break;
-        }
+        let status = match solver.solution.status {
+            Clarabel::Solved => return Ok(solver.solution.x[0].max(0.0)),
+            Clarabel::AlmostSolved => continue,
+            Clarabel::Unsolved => SolverStatus::Unsolved,
+            Clarabel::PrimalInfeasible => SolverStatus::PrimalInfeasible,
+            Clarabel::DualInfeasible => SolverStatus::DualInfeasible,
+            Clarabel::AlmostPrimalInfeasible => SolverStatus::AlmostPrimalInfeasible,
+            Clarabel::AlmostDualInfeasible => SolverStatus::AlmostDualInfeasible,
+            Clarabel::MaxIterations => SolverStatus::MaxIterations,
+            Clarabel::MaxTime => SolverStatus::MaxTime,
+            Clarabel::NumericalError => SolverStatus::NumericalError,
+            Clarabel::InsufficientProgress => SolverStatus::InsufficientProgress,
+            Clarabel::CallbackTerminated => SolverStatus::CallbackTerminated,
+        };
+        return Err(not_converged(status));
     }
-    Err(Error::NotConverged { method: "Clarabel SOCP".into(), status: format!("{status:?}") })
+    Err(not_converged(SolverStatus::AlmostSolved))
 }
 
 #[derive(Default)]

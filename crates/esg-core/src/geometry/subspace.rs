@@ -3,7 +3,7 @@
 use nalgebra::{DMatrix, SVD};
 
 use super::RANK_TOLERANCE;
-use crate::error::{Error, Result};
+use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 /// Implicit-QR sweeps allowed to the SVD of one small matrix (it needs a few dozen); beyond, it is
 /// reported as not converged instead of looping (nalgebra's default is no limit).
@@ -44,10 +44,11 @@ impl Subspace {
         // Pad with zero columns so that U is square and also spans the complement.
         let mut padded = DMatrix::zeros(d, n + d);
         padded.columns_mut(0, n).copy_from(a);
-        let not_converged =
-            || Error::NotConverged { method: "singular value decomposition".into(), status: format!("{MAX_SVD_SWEEPS} sweeps") };
-        let svd = SVD::try_new(padded, true, false, f64::EPSILON * 5.0, MAX_SVD_SWEEPS).ok_or_else(not_converged)?;
-        let Some(u) = svd.u else { return Err(not_converged()) };
+        let svd = SVD::try_new(padded, true, false, f64::EPSILON * 5.0, MAX_SVD_SWEEPS).ok_or(Error::NotConverged {
+            method: NumericalMethod::SingularValueDecomposition,
+            status: SolverStatus::IterationLimit { iterations: MAX_SVD_SWEEPS },
+        })?;
+        let Some(u) = svd.u else { return Err(Error::Internal { what: "the SVD returned no U although asked for it".into() }) };
         let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
         order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
         let sigma_max = order.first().map_or(0.0, |&i| svd.singular_values[i]);

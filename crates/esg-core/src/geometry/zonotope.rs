@@ -177,10 +177,11 @@ pub(crate) fn distinct_unit_vectors(vectors: Vec<DVector<f64>>) -> Vec<DVector<f
         }
     }
     // The first of each group of repeats, in the original order.
-    let mut first_of_group: Vec<usize> = kept.into_iter().map(|(_, i)| i).collect();
-    first_of_group.sort_unstable();
-    let mut vectors: Vec<Option<DVector<f64>>> = vectors.into_iter().map(Some).collect();
-    first_of_group.into_iter().map(|i| vectors[i].take().expect("each index once")).collect()
+    let mut first_of_group = vec![false; vectors.len()];
+    for (_, i) in kept {
+        first_of_group[i] = true;
+    }
+    vectors.into_iter().zip(first_of_group).filter_map(|(v, first)| first.then_some(v)).collect()
 }
 
 impl Zonotope {
@@ -385,9 +386,12 @@ fn zonogon_signs(
         }
     }
     // Angles just below π are parallel to angles near 0: merge the last group into the first, flipped.
-    if groups.len() > 1 && groups[0].unit.cross(&groups[groups.len() - 1].first).norm() <= tol {
-        let last = groups.pop().expect("two groups");
-        groups[0].members.extend(last.members.into_iter().map(|(k, o)| (k, -o)));
+    if let [first, .., last] = groups.as_mut_slice() {
+        if first.unit.cross(&last.first).norm() <= tol {
+            let flipped = std::mem::take(&mut last.members).into_iter().map(|(k, o)| (k, -o));
+            first.members.extend(flipped);
+            groups.pop();
+        }
     }
     let m = groups.len();
     let set = |signs: &mut [i8], positive: &dyn Fn(usize) -> bool| {

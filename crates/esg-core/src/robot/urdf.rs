@@ -13,19 +13,15 @@ impl Robot {
     /// Loads the chain from a URDF file. Meshes are never opened: `package://` paths do not matter.
     pub fn from_urdf_file(path: impl AsRef<Path>, options: &ChainOptions) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| Error::UrdfRead { path: path.to_path_buf(), reason: e.to_string() })?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::UrdfRead { path: path.to_path_buf(), source })?;
         Self::from_urdf_str(&text, options)
     }
 
     /// Loads the chain from URDF text.
     pub fn from_urdf_str(text: &str, options: &ChainOptions) -> Result<Self> {
-        let urdf = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfParse { reason: one_line(&e.to_string()) })?;
+        let urdf = urdf_rs::read_from_string(text).map_err(|e| Error::UrdfParse { source: Box::new(e) })?;
         build(&urdf, options)
     }
-}
-
-fn one_line(s: &str) -> String {
-    s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// The URDF tree: each link's parent joint, each link's child joints.

@@ -117,8 +117,8 @@ impl VelocitySet {
                         // A slice through the origin has at least one vertex; none is a defect.
                         Ok(polytope) if polytope.vertices.ncols() == 0 => {
                             return Err(Error::NotConverged {
-                                method: "vertex enumeration of the strong slice".into(),
-                                status: "no vertex found".into(),
+                                method: crate::error::NumericalMethod::VertexEnumeration,
+                                status: crate::error::SolverStatus::NoVertex,
                             })
                         }
                         Ok(polytope) => Shape::Sum(Box::new(MinkowskiSum::new(
