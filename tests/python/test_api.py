@@ -15,7 +15,7 @@ import esg
 from conftest import PANDA, PLANAR3R, random_configurations, random_unit_vectors
 
 Q_PAPER = np.radians([110.0, -70.0, -70.0])
-ENERGY = 2.0  # J per joint, DESIGN.md §2
+ENERGY = 2.0  # J per joint, docs/design.md §2
 WEAK = ["tmp", "h1a", "h1b", "h2a", "h2b", "h2c"]
 STRONG = WEAK + ["h2c-simple"]
 
@@ -309,7 +309,7 @@ def test_one_joint_closed_form(tmp_path):
     np.testing.assert_array_equal(again.mass_matrix([q]), robot.mass_matrix([q]))
 
 
-# --- orderings and symmetry (DESIGN.md §2) ------------------------------------------------------------
+# --- orderings and symmetry (docs/design.md §2) -------------------------------------------------------
 
 
 def assert_le(a, b, what, rel=1e-9):

@@ -1,5 +1,5 @@
 //! One-joint robots, where every velocity set has a closed form derived by hand (paper 000 Sec. II,
-//! DESIGN §3 "Known exact case").
+//! docs/design.md §4 "Known exact case").
 //!
 //! A single joint of inertia I about its axis (or mass m along it) carries the TCP at lever arm L
 //! (L = 1 for a prismatic joint). Joint-space sets are intervals |q̇| ≤ q̇max:

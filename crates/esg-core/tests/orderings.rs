@@ -1,4 +1,4 @@
-//! Set inclusions that hold by construction (DESIGN §2 "Expected orderings"), as property tests over
+//! Set inclusions that hold by construction (docs/design.md §2 "Expected orderings"), as property tests over
 //! random configurations of planar3r and of random planar and spatial robots written as URDF text:
 //!
 //! - strong ≤ weak for every hypothesis (the strong set is a subset of the weak one);
@@ -10,7 +10,7 @@
 //!   here (matrix square root by the Denman–Beavers iteration);
 //! - every set is symmetric: ρ(u) = ρ(−u); every ρ is finite and ≥ 0.
 //!
-//! h1a ≤ h1b (V_ch ≤ V_f, claimed by paper 000 after eq. (4) and DESIGN §2) does NOT hold in general:
+//! h1a ≤ h1b (V_ch ≤ V_f, claimed by paper 000 after eq. (4); docs/design.md §2) does NOT hold in general:
 //! the cross term θ̇maxᵀ √(2M) √u of eq. (4b) is negative when √(2M) has negative off-diagonal entries
 //! (e.g. two joints with opposite axis signs). It is checked on planar3r (where it holds) and in a
 //! separate ignored property test that shows the counterexamples.
@@ -174,7 +174,7 @@ proptest! {
 proptest! {
     #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
 
-    /// h1a ≤ h1b on random planar robots (DESIGN §2 expects it). Fails: V_f < V_ch when the cross term
+    /// h1a ≤ h1b on random planar robots (paper 000 expects it; docs/design.md §2). Fails: V_f < V_ch when the cross term
     /// θ̇maxᵀ √(2M) √u of paper 000 eq. (4b) is negative, e.g. 2 joints with axes −z, +z, q2 ≈ −131°,
     /// energies [0, 0.1] J (proptest's shrunk case, saved in orderings.proptest-regressions).
     #[test]

@@ -88,7 +88,7 @@ fn arm7_xy_geometric_matches_exact() {
 }
 
 /// Support function of the weak sets, written here from the joint-space descriptions (paper 000,
-/// DESIGN §2): box image h(d) = Σ l_i |(J_vᵀd)_i|, energy ellipsoid h(d) = sqrt(2V dᵀ J_v M⁻¹ J_vᵀ d),
+/// docs/design.md §2): box image h(d) = Σ l_i |(J_vᵀd)_i|, energy ellipsoid h(d) = sqrt(2V dᵀ J_v M⁻¹ J_vᵀ d),
 /// H2c the sum of the motor box and the spring ellipsoid of energy U.
 fn weak_support(
     h: Hypothesis,

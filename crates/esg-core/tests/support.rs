@@ -1,6 +1,6 @@
 //! `VelocitySet::support` (the support function h(d) = max dᵀν over the set) and `max_speeds`,
 //! against formulas written here: box image h(d) = Σ lᵢ |(J_vᵀd)ᵢ|, energy ellipsoid
-//! h(d) = √(2V dᵀ J_v M⁻¹ J_vᵀ d), Minkowski sum = sum of the two (DESIGN §2), the strong box image by
+//! h(d) = √(2V dᵀ J_v M⁻¹ J_vᵀ d), Minkowski sum = sum of the two (docs/design.md §2), the strong box image by
 //! the linear program of common/mod.rs; and the inequality ρ(u) ≤ h(u) (a point s·u of the set has
 //! uᵀ(s·u) = s ≤ h(u)).
 

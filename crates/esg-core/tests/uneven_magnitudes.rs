@@ -8,7 +8,7 @@
 //!   absolute floor of 1e-9 of the set's size (plus 1e-15 m/s for sets that are a point) (the interior point method's feasibility tolerance is
 //!   relative to the data; values far below the size of the set are only that accurate). The size is
 //!   the largest geometric radial value of the set over the coordinate directions and u;
-//! - the orderings of DESIGN §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
+//! - the orderings of docs/design.md §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
 //!   (as a ≤ b + 1e-9 · max(a, sizes)).
 //!
 //! `ESG_PROPTEST_CASES` sets the number of cases (default 64).

@@ -1,7 +1,7 @@
 //! The radial function of P ⊕ ball from support functions, by exact enumeration in up to 3 dimensions.
 //!
 //! For a convex body S with the origin inside, ρ(e) = min { h_S(d) : dᵀe = 1 }, and support functions
-//! add under Minkowski sums: h_{P⊕B}(d) = h_P(d) + ‖d‖ (DESIGN.md §2). On the plane dᵀe = 1, written
+//! add under Minkowski sums: h_{P⊕B}(d) = h_P(d) + ‖d‖ (docs/design.md §2). On the plane dᵀe = 1, written
 //! d = e + Y y with Y an orthonormal basis of e^⊥ (y has p = r − 1 ≤ 2 coordinates), the objective
 //! f(y) = h_P(e + Y y) + √(1 + |y|²) is convex and piecewise smooth: h_P is linear where one support
 //! point of P stays optimal, with kinks where two tie. Its minimizer is therefore, for some piece
