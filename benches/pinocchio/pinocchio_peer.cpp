@@ -71,6 +71,44 @@ namespace
     return std::chrono::duration<double, std::nano>(t1 - t0).count() / static_cast<double>(calls);
   }
 
+  // The calls under test. Not inlined into the timing loop, so that `valgrind --tool=callgrind` can
+  // count their instructions per call (inclusive cost / calls), as for the Rust bench's functions.
+  struct Ctx
+  {
+    const pinocchio::Model & model;
+    pinocchio::Data & data;
+    pinocchio::FrameIndex fid;
+    pinocchio::Data::Matrix6x & J;
+  };
+
+  __attribute__((noinline)) void call_mj(Ctx & c, const Eigen::VectorXd & q)
+  {
+    pinocchio::crba(c.model, c.data, q);
+    pinocchio::computeFrameJacobian(c.model, c.data, q, c.fid, pinocchio::LOCAL_WORLD_ALIGNED, c.J);
+    g_sink = c.data.M(0, 0) + c.J(0, 0);
+  }
+
+  __attribute__((noinline)) void call_m(Ctx & c, const Eigen::VectorXd & q)
+  {
+    pinocchio::crba(c.model, c.data, q);
+    g_sink = c.data.M(0, 0);
+  }
+
+  __attribute__((noinline)) void call_j(Ctx & c, const Eigen::VectorXd & q)
+  {
+    pinocchio::computeFrameJacobian(c.model, c.data, q, c.fid, pinocchio::LOCAL_WORLD_ALIGNED, c.J);
+    g_sink = c.J(0, 0);
+  }
+
+  // crba fills the upper triangle only; esg returns the full symmetric M.
+  __attribute__((noinline)) void call_msym_j(Ctx & c, const Eigen::VectorXd & q)
+  {
+    pinocchio::crba(c.model, c.data, q);
+    c.data.M.triangularView<Eigen::StrictlyLower>() = c.data.M.transpose().triangularView<Eigen::StrictlyLower>();
+    pinocchio::computeFrameJacobian(c.model, c.data, q, c.fid, pinocchio::LOCAL_WORLD_ALIGNED, c.J);
+    g_sink = c.data.M(c.model.nv - 1, 0) + c.J(0, 0);
+  }
+
   [[noreturn]] void usage(const char * msg)
   {
     std::fprintf(stderr, "pinocchio_peer: %s\nusage: pinocchio_peer NAME URDF TCP_FRAME [--lock JOINT]... "
@@ -139,25 +177,11 @@ int main(int argc, char ** argv)
               name.c_str(), pool[0][0], data.M(0, 0), model.nv - 1, data.M(0, model.nv - 1), J(0, 0), model.nv - 1,
               J(5, model.nv - 1));
 
-  const auto mj = [&](const Eigen::VectorXd & q) {
-    pinocchio::crba(model, data, q);
-    pinocchio::computeFrameJacobian(model, data, q, fid, pinocchio::LOCAL_WORLD_ALIGNED, J);
-    g_sink = data.M(0, 0) + J(0, 0);
-  };
-  const auto m = [&](const Eigen::VectorXd & q) {
-    pinocchio::crba(model, data, q);
-    g_sink = data.M(0, 0);
-  };
-  const auto j = [&](const Eigen::VectorXd & q) {
-    pinocchio::computeFrameJacobian(model, data, q, fid, pinocchio::LOCAL_WORLD_ALIGNED, J);
-    g_sink = J(0, 0);
-  };
-  const auto msym_j = [&](const Eigen::VectorXd & q) {
-    pinocchio::crba(model, data, q);
-    data.M.triangularView<Eigen::StrictlyLower>() = data.M.transpose().triangularView<Eigen::StrictlyLower>();
-    pinocchio::computeFrameJacobian(model, data, q, fid, pinocchio::LOCAL_WORLD_ALIGNED, J);
-    g_sink = data.M(model.nv - 1, 0) + J(0, 0);
-  };
+  Ctx ctx{model, data, fid, J};
+  const auto mj = [&](const Eigen::VectorXd & q) { call_mj(ctx, q); };
+  const auto m = [&](const Eigen::VectorXd & q) { call_m(ctx, q); };
+  const auto j = [&](const Eigen::VectorXd & q) { call_j(ctx, q); };
+  const auto msym_j = [&](const Eigen::VectorXd & q) { call_msym_j(ctx, q); };
 
   const auto report = [&](const char * label, const Stats & s) {
     std::printf("RESULT %s %s median_ns=%.2f min_ns=%.2f max_ns=%.2f calls=%ld reps=%d\n", name.c_str(), label,

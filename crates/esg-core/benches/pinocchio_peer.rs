@@ -31,7 +31,8 @@ use std::process::Command;
 //  * `Robot::mass_matrix` / `Robot::jacobian`: the allocating convenience API, a fresh matrix per call;
 //  * `Workspace` (issue 7's reusable per-configuration data, Pinocchio's `Data`): `update` evaluates
 //    frames once, then J and M, into storage reused from call to call.
-// Each returns one number of the result so that nothing is optimized away.
+// Each returns one number of the result so that nothing is optimized away, and is not inlined, so
+// that `valgrind --tool=callgrind` counts its instructions per call (inclusive cost / calls).
 
 /// What the calls under test need: the robot and a reusable workspace.
 struct Evaluator {
@@ -47,6 +48,7 @@ impl Evaluator {
 }
 
 /// M(q) and J(q) of one configuration, through `Robot::mass_matrix` and `Robot::jacobian`.
+#[inline(never)]
 fn robot_m_and_j(e: &mut Evaluator, q: &[f64]) -> f64 {
     let m: DMatrix<f64> = e.robot.mass_matrix(q);
     let j: DMatrix<f64> = e.robot.jacobian(q);
@@ -54,22 +56,26 @@ fn robot_m_and_j(e: &mut Evaluator, q: &[f64]) -> f64 {
 }
 
 /// M(q) alone, `Robot::mass_matrix`.
+#[inline(never)]
 fn robot_m(e: &mut Evaluator, q: &[f64]) -> f64 {
     e.robot.mass_matrix(q)[(0, 0)]
 }
 
 /// J(q) alone, `Robot::jacobian`.
+#[inline(never)]
 fn robot_j(e: &mut Evaluator, q: &[f64]) -> f64 {
     e.robot.jacobian(q)[(0, 0)]
 }
 
 /// M(q) and J(q) through the workspace: one pass over the chain.
+#[inline(never)]
 fn ws_m_and_j(e: &mut Evaluator, q: &[f64]) -> f64 {
     e.ws.update(&e.robot, q).expect("q has the robot's length");
     e.ws.mass_matrix()[(0, 0)] + e.ws.jacobian()[(0, 0)]
 }
 
 /// M(q) alone through the workspace (kinematics, then the composite rigid body algorithm).
+#[inline(never)]
 fn ws_m(e: &mut Evaluator, q: &[f64]) -> f64 {
     e.ws.update_kinematics(&e.robot, q).expect("q has the robot's length");
     e.ws.compute_mass_matrix();
@@ -77,6 +83,7 @@ fn ws_m(e: &mut Evaluator, q: &[f64]) -> f64 {
 }
 
 /// J(q) alone through the workspace (kinematics, then the Jacobian).
+#[inline(never)]
 fn ws_j(e: &mut Evaluator, q: &[f64]) -> f64 {
     e.ws.update_kinematics(&e.robot, q).expect("q has the robot's length");
     e.ws.compute_jacobian(&e.robot);
