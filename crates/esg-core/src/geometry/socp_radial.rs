@@ -44,10 +44,24 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     let mut rhs = Vec::new();
     let mut cones = Vec::new();
 
-    // Zero cone: T a + T b − s v = 0, then N_a a = 0, N_b b = 0.
+    // The speed is solved for in units of an estimate σ of the set's size (s = σ s'), so that the
+    // interior point method's tolerances, absolute in part, are relative to the answer: a set of
+    // µm/s comes back as accurately as one of m/s.
+    let column = |j: usize| t.column(j).norm();
+    let box_size: f64 = program.box_limits.map_or(0.0, |l| (0..n).map(|j| column(j) * l[j]).sum());
+    let ellipsoid_size = program.ellipsoid.map_or(0.0, |(l, energy)| {
+        let smallest_pivot = l.diagonal().iter().fold(f64::INFINITY, |m, &x| m.min(x.abs()));
+        (2.0 * energy).sqrt() * (0..n).map(column).fold(0.0, f64::max) / smallest_pivot
+    });
+    let sigma = match box_size.max(ellipsoid_size) {
+        size if size.is_finite() && size > 0.0 => size,
+        _ => 1.0,
+    };
+
+    // Zero cone: T a + T b − σ s' v = 0, then N_a a = 0, N_b b = 0.
     let mut zero_rows = 0;
     for i in 0..dim {
-        rows.push(zero_rows, 0, -v[i]);
+        rows.push(zero_rows, 0, -sigma * v[i]);
         for j in 0..n {
             if has_a {
                 rows.push(zero_rows, a0 + j, t[(i, j)]);
@@ -109,7 +123,7 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     // weak H2c along x). Then solve again to Clarabel's default tolerances (1e-8), and accept only
     // `Solved`.
     let not_converged = |status| Error::NotConverged { method: NumericalMethod::ConeProgram, status };
-    for tol in [1e-10, 1e-8] {
+    for tol in [1e-12, 1e-10, 1e-8] {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .tol_gap_abs(tol)
@@ -121,7 +135,7 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
             .map_err(|e| Error::Internal { what: format!("the cone program is malformed: {e}") })?;
         solver.solve();
         let status = match solver.solution.status {
-            Clarabel::Solved => return Ok(solver.solution.x[0].max(0.0)),
+            Clarabel::Solved => return Ok(sigma * solver.solution.x[0].max(0.0)),
             Clarabel::AlmostSolved => continue,
             Clarabel::Unsolved => SolverStatus::Unsolved,
             Clarabel::PrimalInfeasible => SolverStatus::PrimalInfeasible,
