@@ -423,7 +423,7 @@ fn generalized_cross(a: &DMatrix<f64>) -> DVector<f64> {
     DVector::from_fn(r, |j, _| {
         let minor = a.clone().remove_row(j);
         let det = if minor.nrows() == 0 { 1.0 } else { minor.determinant() };
-        if (j + r + 1) % 2 == 0 {
+        if (j + r + 1).is_multiple_of(2) {
             det
         } else {
             -det
