@@ -45,7 +45,7 @@ fn check_orderings(robot: &Robot, q: &[f64], energies: &[f64], axes: &str, u: &[
     let analysis =
         ok(VelocityAnalysis::new(robot, q, &AnalysisOptions::builder().springs(springs).axes(ok(axes.parse::<TaskAxes>())?).build()))?;
     let (v_ch, v_f) = hand_energies(&analysis, energies);
-    let compare_exact = CASE.fetch_add(1, Ordering::Relaxed) % 8 == 0;
+    let compare_exact = CASE.fetch_add(1, Ordering::Relaxed).is_multiple_of(8);
     let mut rho: HashMap<(Sense, Hypothesis), f64> = HashMap::new();
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
