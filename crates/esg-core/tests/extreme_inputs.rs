@@ -8,7 +8,6 @@ mod common;
 
 use common::*;
 use esg_core::{AnalysisOptions, ChainOptions, ElasticJoints, Error, Hypothesis, Method, Robot, Sense, VelocityAnalysis, VelocitySet};
-use nalgebra::{DMatrix, DVector};
 
 const Q_ARM7: [f64; 7] = [0.3, -0.6, 0.2, 0.9, -0.4, 1.2, 0.5];
 
@@ -73,29 +72,6 @@ fn box_sets_with_limit_ratios_of_a_thousand() {
             }
         }
     }
-}
-
-/// ρ(u) of the strong energy ellipsoid { J_v q̇ : q̇ᵀMq̇ ≤ 2V, J_ω q̇ = 0 } by a decomposition of its
-/// own: q̇ = N y with N an orthonormal null-space basis of J_ω, yᵀ(NᵀMN)y ≤ 2V, so with
-/// A = J_v N L_r⁻ᵀ (NᵀMN = L_r L_rᵀ) the set is √(2V)·A·ball and ρ(u) = √(2V) / ‖A⁺u‖ (0 if u ∉ range A).
-fn strong_ellipsoid_closed_form(a: &VelocityAnalysis, energy: f64, u: &[f64]) -> f64 {
-    let j_w = a.angular_jacobian();
-    let n = j_w.ncols();
-    // Padded to n×n so that V is square and its last rows span the null space.
-    let mut padded = DMatrix::zeros(n, n);
-    padded.rows_mut(0, 3).copy_from(&j_w);
-    let svd = padded.svd(false, true);
-    let v_t = svd.v_t.unwrap();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
-    let v_t = DMatrix::from_fn(n, n, |i, j| v_t[(order[i], j)]);
-    let rank = svd.singular_values.iter().filter(|&&s| s > 1e-12).count();
-    let null = v_t.rows(rank, n - rank).transpose();
-    let reduced = null.transpose() * a.mass_matrix() * &null;
-    let l = reduced.cholesky().unwrap().l();
-    let big_a = a.task_jacobian() * &null * l.transpose().try_inverse().unwrap();
-    let pinv = big_a.pseudo_inverse(1e-14).unwrap();
-    (2.0 * energy).sqrt() / (pinv * DVector::from_column_slice(u)).norm()
 }
 
 /// Reproduction 2: closed-form strong ellipsoids (h1a/h1b) were off by ~1e-4 near singular

@@ -108,6 +108,14 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
     // program too — a strong set that is a point is computed by Clarabel to ~1e-14 of those, not to 0.
     for (sense, h, e) in exact {
         let (r, size) = rho[&(sense, h)];
+        // The strong energy ellipsoids are checked against their closed form (common/mod.rs, an
+        // independent decomposition): near singular strong programs the cone program is only accurate
+        // to ~1e-5 relative (its answer moves that much with the scaling of the program).
+        let e = if sense == Sense::Strong && matches!(h, Hypothesis::H1a | Hypothesis::H1b) {
+            strong_ellipsoid_closed_form(&analysis, ok(analysis.ellipsoid_energy(h))?, u)
+        } else {
+            e
+        };
         let weak = if h == Hypothesis::H2cSimple { Hypothesis::H2c } else { h };
         let scale = size.max(rho[&(Sense::Weak, weak)].1);
         prop_assert!(

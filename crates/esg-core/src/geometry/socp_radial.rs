@@ -49,10 +49,10 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     // µm/s comes back as accurately as one of m/s.
     let column = |j: usize| t.column(j).norm();
     let box_size: f64 = program.box_limits.map_or(0.0, |l| (0..n).map(|j| column(j) * l[j]).sum());
-    let ellipsoid_size = program.ellipsoid.map_or(0.0, |(l, energy)| {
-        let smallest_pivot = l.diagonal().iter().fold(f64::INFINITY, |m, &x| m.min(x.abs()));
-        (2.0 * energy).sqrt() * (0..n).map(column).fold(0.0, f64::max) / smallest_pivot
-    });
+    // The ellipsoid image √(2V) T L⁻ᵀ · ball: its Frobenius norm bounds its size.
+    let ellipsoid_size = program
+        .ellipsoid
+        .map_or(0.0, |(l, energy)| l.solve_lower_triangular(&t.transpose()).map_or(0.0, |x| (2.0 * energy).sqrt() * x.norm()));
     let sigma = match box_size.max(ellipsoid_size) {
         size if size.is_finite() && size > 0.0 => size,
         _ => 1.0,
@@ -123,7 +123,7 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     // weak H2c along x). Then solve again to Clarabel's default tolerances (1e-8), and accept only
     // `Solved`.
     let not_converged = |status| Error::NotConverged { method: NumericalMethod::ConeProgram, status };
-    for tol in [1e-12, 1e-10, 1e-8] {
+    for tol in [1e-10, 1e-8] {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
             .tol_gap_abs(tol)

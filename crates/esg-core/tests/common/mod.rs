@@ -470,3 +470,34 @@ pub fn strong_box_support(j_v: &DMatrix<f64>, j_w: &DMatrix<f64>, limits: &[f64]
     assert!(matches!(solver.solution.status, SolverStatus::Solved | SolverStatus::AlmostSolved), "LP status {:?}", solver.solution.status);
     -solver.solution.obj_val
 }
+
+/// ρ(u) of the strong energy ellipsoid { J_v q̇ : q̇ᵀMq̇ ≤ 2V, J_ω q̇ = 0 } by a decomposition of its
+/// own: q̇ = N y with N an orthonormal null-space basis of J_ω, yᵀ(NᵀMN)y ≤ 2V, so with
+/// A = J_v N L_r⁻ᵀ (NᵀMN = L_r L_rᵀ) the set is √(2V)·A·ball and ρ(u) = √(2V) / ‖A⁺u‖ (0 if u ∉ range A).
+pub fn strong_ellipsoid_closed_form(a: &esg_core::VelocityAnalysis, energy: f64, u: &[f64]) -> f64 {
+    let j_w = a.angular_jacobian();
+    let n = j_w.ncols();
+    // Padded to n×n so that V is square and its last rows span the null space.
+    let mut padded = nalgebra::DMatrix::zeros(n.max(3), n);
+    padded.rows_mut(0, 3).copy_from(&j_w);
+    let svd = padded.svd(false, true);
+    let v_t = svd.v_t.unwrap();
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
+    let v_t = nalgebra::DMatrix::from_fn(n, n, |i, j| v_t[(order[i], j)]);
+    let rank = svd.singular_values.iter().filter(|&&s| s > 1e-12).count();
+    if rank == n {
+        return 0.0; // J_ω has full column rank: the strong set is the point 0
+    }
+    let null = v_t.rows(rank, n - rank).transpose();
+    let reduced = null.transpose() * a.mass_matrix() * &null;
+    let l = reduced.cholesky().unwrap().l();
+    let big_a = a.task_jacobian() * &null * l.transpose().try_inverse().unwrap();
+    let pinv = big_a.clone().pseudo_inverse(1e-14).unwrap();
+    let u = nalgebra::DVector::from_column_slice(u);
+    let x = &pinv * &u;
+    if (&big_a * &x - &u).norm() > 1e-6 * u.norm() {
+        return 0.0; // u is not in the span of the (flat) strong set
+    }
+    (2.0 * energy).sqrt() / x.norm()
+}
