@@ -18,18 +18,7 @@ const PLOT_DIRECTIONS: usize = 720;
 pub fn run(args: &MaxVelArgs, out: &mut dyn Write) -> Result<()> {
     let robot = load_robot(&args.chain)?;
     let springs = springs(&robot, &args.springs, args.state.deg)?;
-    let hypotheses = parse_hypotheses(&args.hypothesis)?;
-    if springs.is_none() {
-        if let Some(h) = hypotheses.iter().find(|h| h.is_elastic()) {
-            bail!("hypothesis {h} needs spring data: give --energy U, or --stiffness K with --phi-max P (or ask for --hypothesis tmp)");
-        }
-    }
-    let senses: Vec<Sense> = match args.sense {
-        SenseArg::Weak => vec![Sense::Weak],
-        SenseArg::Strong => vec![Sense::Strong],
-        SenseArg::Both => Sense::ALL.to_vec(),
-    };
-    check_some_set_defined(&hypotheses, &senses)?;
+    let (hypotheses, senses) = requested_sets(&args.hypothesis, args.sense, springs.is_some())?;
     let analysis = analysis(&robot, &args.state, springs)?;
     let d = analysis.axes().dim();
     let dirs = match &args.direction {
@@ -72,7 +61,25 @@ pub fn run(args: &MaxVelArgs, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
-pub(super) fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
+/// The (hypotheses, senses) asked for by `--hypothesis` and `--sense`, checked: elastic sets need
+/// springs, and at least one pair must be defined.
+pub(super) fn requested_sets(names: &[String], sense: SenseArg, have_springs: bool) -> Result<(Vec<Hypothesis>, Vec<Sense>)> {
+    let hypotheses = parse_hypotheses(names)?;
+    if !have_springs {
+        if let Some(h) = hypotheses.iter().find(|h| h.is_elastic()) {
+            bail!("hypothesis {h} needs spring data: give --energy U, or --stiffness K with --phi-max P (or ask for --hypothesis tmp)");
+        }
+    }
+    let senses: Vec<Sense> = match sense {
+        SenseArg::Weak => vec![Sense::Weak],
+        SenseArg::Strong => vec![Sense::Strong],
+        SenseArg::Both => Sense::ALL.to_vec(),
+    };
+    check_some_set_defined(&hypotheses, &senses)?;
+    Ok((hypotheses, senses))
+}
+
+fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
     if names.iter().any(|n| n.trim().eq_ignore_ascii_case("all")) {
         return Ok(Hypothesis::ALL.to_vec());
     }
@@ -89,7 +96,7 @@ pub(super) fn parse_hypotheses(names: &[String]) -> Result<Vec<Hypothesis>> {
 /// Refuses a request in which no (hypothesis, sense) pair is defined — `--hypothesis h2c-simple
 /// --sense weak` — instead of printing an empty table. Pairs that are not defined are otherwise
 /// skipped (h2c-simple among the weak sets of `--sense both`).
-pub(super) fn check_some_set_defined(hypotheses: &[Hypothesis], senses: &[Sense]) -> Result<()> {
+fn check_some_set_defined(hypotheses: &[Hypothesis], senses: &[Sense]) -> Result<()> {
     if hypotheses.iter().any(|h| senses.iter().any(|&s| h.is_defined_in(s))) {
         return Ok(());
     }

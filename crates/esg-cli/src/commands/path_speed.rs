@@ -7,26 +7,15 @@ use anyhow::{bail, Context, Result};
 use esg_core::{path_speed_limits, AnalysisOptions, Robot, Sense, TaskAxes, Waypoint, WaypointStatus};
 use serde_json::{json, Map, Value};
 
-use super::max_vel::{check_some_set_defined, parse_hypotheses};
+use super::max_vel::requested_sets;
 use super::{angle_scale, load_robot, springs};
-use crate::args::{Format, PathSpeedArgs, SenseArg};
+use crate::args::{Format, PathSpeedArgs};
 use crate::output::{csv_writer, fmt_vector, write_json};
 
 pub fn run(args: &PathSpeedArgs, out: &mut dyn Write) -> Result<()> {
     let robot = load_robot(&args.chain)?;
     let springs = springs(&robot, &args.springs, args.deg)?;
-    let hypotheses = parse_hypotheses(&args.hypothesis)?;
-    if springs.is_none() {
-        if let Some(h) = hypotheses.iter().find(|h| h.is_elastic()) {
-            bail!("hypothesis {h} needs spring data: give --energy U, or --stiffness K with --phi-max P (or ask for --hypothesis tmp)");
-        }
-    }
-    let senses: Vec<Sense> = match args.sense {
-        SenseArg::Weak => vec![Sense::Weak],
-        SenseArg::Strong => vec![Sense::Strong],
-        SenseArg::Both => Sense::ALL.to_vec(),
-    };
-    check_some_set_defined(&hypotheses, &senses)?;
+    let (hypotheses, senses) = requested_sets(&args.hypothesis, args.sense, springs.is_some())?;
     let axes: TaskAxes = args.axes.parse().context("--axes")?;
     let path = read_path(&robot, &args.path, args.deg).with_context(|| format!("reading the path {}", args.path.display()))?;
     let options =
