@@ -250,6 +250,11 @@ pub enum NumericalMethod {
     SingularValueDecomposition,
     /// The vertex enumeration of a polytope given by halfspaces (the strong-sense slice of H2c-simple).
     VertexEnumeration,
+    /// The sequential quadratic programming method for smooth nonlinear programs
+    /// ([`crate::optim::SqpSolver`]).
+    Sqp,
+    /// A quadratic subproblem of the SQP method, solved by Clarabel ([`crate::optim::QpSubproblem`]).
+    SqpSubproblem,
 }
 
 impl fmt::Display for NumericalMethod {
@@ -260,6 +265,8 @@ impl fmt::Display for NumericalMethod {
             Self::MinkowskiNewton => "Newton's iteration for the Minkowski-sum radial value",
             Self::SingularValueDecomposition => "the singular value decomposition",
             Self::VertexEnumeration => "the vertex enumeration",
+            Self::Sqp => "the SQP method",
+            Self::SqpSubproblem => "the SQP method's QP subproblem (Clarabel)",
         })
     }
 }
@@ -301,6 +308,15 @@ pub enum SolverStatus {
     },
     /// The vertex enumeration of a polytope that contains the origin returned no vertex.
     NoVertex,
+    /// The SQP method stopped at a point where no step reduces the constraint violation to first
+    /// order although it is not zero: the nonlinear program is (locally) infeasible.
+    LocallyInfeasible,
+    /// The SQP line search found no step length with sufficient decrease of the merit function.
+    LineSearchFailed,
+    /// The SQP iterates or the function values at them became non-finite or unbounded.
+    Diverged,
+    /// An iteration of esg (the SQP method) reached the wall-clock limit of its settings.
+    TimeLimit,
 }
 
 impl fmt::Display for SolverStatus {
@@ -319,6 +335,10 @@ impl fmt::Display for SolverStatus {
             Self::Unsolved => f.write_str("the solver did not run (Unsolved)"),
             Self::IterationLimit { iterations } => write!(f, "stopped at its limit of {iterations} iterations"),
             Self::NoVertex => f.write_str("no vertex found"),
+            Self::LocallyInfeasible => f.write_str("the constraints cannot be satisfied (locally infeasible)"),
+            Self::LineSearchFailed => f.write_str("the line search found no acceptable step"),
+            Self::Diverged => f.write_str("the iterates diverged"),
+            Self::TimeLimit => f.write_str("time limit reached"),
         }
     }
 }

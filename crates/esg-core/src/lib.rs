@@ -35,6 +35,7 @@ pub mod elastic;
 pub mod error;
 pub mod geometry;
 pub mod kinematics;
+pub mod optim;
 mod parallel;
 pub mod robot;
 pub mod sets;

@@ -1,0 +1,307 @@
+//! The quadratic term of the QP subproblem: a block-diagonal, positive definite model B of the
+//! Hessian of the Lagrangian.
+//!
+//! The variables are partitioned into blocks (one per shooting node in direct multiple shooting);
+//! B is dense within a block and zero between blocks, and it is positive definite, so that the QP is
+//! strictly convex on the whole space — more than the SQP theory needs (positive definiteness on the
+//! null space of the active constraints, Nocedal & Wright, 2nd ed., §18.1, (18.8)), but the only
+//! condition that can be enforced without knowing the active set in advance, and the one Clarabel
+//! requires (P ⪰ 0). Two sources:
+//!
+//! - **Exact** (or Gauss–Newton) Hessian from the problem, each block made positive definite by
+//!   raising its eigenvalues below δ to δ (eigenvalue modification, Nocedal & Wright §3.4, the
+//!   discussion after (3.41)): B = Q max(Λ, δ) Qᵀ. It keeps the exact curvature wherever that is
+//!   positive — so the local convergence stays quadratic at a minimizer where the Hessian is
+//!   positive definite — and costs one symmetric eigendecomposition per block per iteration, cheap
+//!   for blocks of tens of variables. Inertia correction on the full KKT matrix (IPOPT's) would
+//!   modify less but needs the inertia of an LDLᵀ factorization that Clarabel does not report.
+//! - **Damped BFGS** (Powell 1978; Nocedal & Wright, Procedure 18.2), block by block (partitioned
+//!   quasi-Newton, Griewank & Toint 1982): with s and y the block's parts of the step and of the
+//!   change of the Lagrangian's gradient,
+//!   θ = 1 if sᵀy ≥ 0.2 sᵀBs, else 0.8 sᵀBs / (sᵀBs − sᵀy);   r = θy + (1 − θ)Bs;
+//!   B ← B − B s sᵀB / (sᵀBs) + r rᵀ / (sᵀr),
+//!   which keeps B positive definite (sᵀr ≥ 0.2 sᵀBs > 0) even where the Lagrangian has negative
+//!   curvature, as it can on constrained problems. B starts as the identity and is scaled by
+//!   yᵀy / sᵀy before its first update (Nocedal & Wright, (6.20)).
+
+use std::ops::Range;
+
+use nalgebra::{DMatrix, DVector, SymmetricEigen};
+
+use super::sparse::SparseMatrix;
+use crate::error::{Error, Result};
+
+/// A block-diagonal positive definite Hessian model and its QP pattern.
+#[derive(Clone, Debug)]
+pub(crate) struct HessianModel {
+    blocks: Vec<Vec<usize>>,
+    matrices: Vec<DMatrix<f64>>,
+    /// Whether each block's BFGS matrix has had its initial scaling.
+    scaled: Vec<bool>,
+    /// The upper triangle of B in the QP's pattern (dense per block).
+    pattern: SparseMatrix,
+    /// For each block, the index in `pattern`'s values of its entry (a, b), a ≤ b, row by row.
+    slots: Vec<Vec<usize>>,
+    /// The problem's exact Hessian entries, if it has them: the entry and its place (block, a, b).
+    exact: Option<Vec<(usize, usize, usize)>>,
+    work_s: Vec<f64>,
+    work_y: Vec<f64>,
+}
+
+impl HessianModel {
+    /// The model for n variables with the problem's Hessian entries `structure` (if the exact
+    /// Hessian is to be used, `exact`), and the blocks `blocks` (else the connected components of
+    /// `structure`, else one block).
+    pub(crate) fn new(n: usize, structure: Option<&[(usize, usize)]>, blocks: Option<&[Range<usize>]>, exact: bool) -> Result<Self> {
+        if let Some(&(i, j)) = structure.and_then(|s| s.iter().find(|&&(i, j)| i >= n || j >= n)) {
+            return Err(Error::OutOfRange {
+                what: format!("Hessian entry ({i}, {j})"),
+                requirement: format!("inside the {n}×{n} matrix"),
+                value: i.max(j) as f64,
+            });
+        }
+        let blocks: Vec<Vec<usize>> = match (blocks, structure) {
+            (Some(ranges), _) => {
+                let mut next = 0;
+                for r in ranges {
+                    if r.start != next || r.end <= r.start || r.end > n {
+                        return Err(Error::OutOfRange {
+                            what: format!("Hessian block {}..{}", r.start, r.end),
+                            requirement: format!(
+                                "a non-empty range starting where the previous block ends ({next}) and ending at most at {n}"
+                            ),
+                            value: r.start as f64,
+                        });
+                    }
+                    next = r.end;
+                }
+                if next != n {
+                    return Err(Error::OutOfRange {
+                        what: "the Hessian blocks' end".to_owned(),
+                        requirement: format!("the number of variables {n}"),
+                        value: next as f64,
+                    });
+                }
+                ranges.iter().map(|r| r.clone().collect()).collect()
+            }
+            (None, Some(structure)) => components(n, structure),
+            (None, None) => vec![(0..n).collect()],
+        };
+        let mut position = vec![(0, 0); n];
+        for (b, block) in blocks.iter().enumerate() {
+            for (a, &j) in block.iter().enumerate() {
+                position[j] = (b, a);
+            }
+        }
+        let exact = match (exact, structure) {
+            (true, Some(structure)) => {
+                let mut places = Vec::with_capacity(structure.len());
+                for &(i, j) in structure {
+                    let ((bi, ai), (bj, aj)) = (position[i], position[j]);
+                    if bi != bj {
+                        return Err(Error::OutOfRange {
+                            what: format!("Hessian entry ({i}, {j})"),
+                            requirement: "inside one of the Hessian blocks".to_owned(),
+                            value: j as f64,
+                        });
+                    }
+                    places.push((bi, ai, aj));
+                }
+                Some(places)
+            }
+            (true, None) => return Err(Error::Internal { what: "exact Hessian requested without a Hessian structure".to_owned() }),
+            (false, _) => None,
+        };
+        let mut entries = Vec::new();
+        for block in &blocks {
+            for (a, &i) in block.iter().enumerate() {
+                for &j in &block[a..] {
+                    entries.push((i, j));
+                }
+            }
+        }
+        let pattern = SparseMatrix::symmetric_upper_from_entries("Hessian model", n, &entries)?;
+        let mut slots = Vec::with_capacity(blocks.len());
+        let mut k = 0;
+        for block in &blocks {
+            let mut s = Vec::with_capacity(block.len() * (block.len() + 1) / 2);
+            for _ in 0..block.len() * (block.len() + 1) / 2 {
+                s.push(pattern.nonzero_of_entry(k).unwrap_or(0));
+                k += 1;
+            }
+            slots.push(s);
+        }
+        let matrices = blocks.iter().map(|b| DMatrix::identity(b.len(), b.len())).collect();
+        let largest = blocks.iter().map(Vec::len).max().unwrap_or(0);
+        let mut model = Self {
+            scaled: vec![false; blocks.len()],
+            blocks,
+            matrices,
+            pattern,
+            slots,
+            exact,
+            work_s: Vec::with_capacity(largest),
+            work_y: Vec::with_capacity(largest),
+        };
+        model.write(0.0);
+        Ok(model)
+    }
+
+    /// Whether the model uses the problem's Hessian.
+    pub(crate) fn is_exact(&self) -> bool {
+        self.exact.is_some()
+    }
+
+    /// The QP's quadratic term: the upper triangle of B (+ the shift of the last [`Self::write`]).
+    pub(crate) fn matrix(&self) -> &SparseMatrix {
+        &self.pattern
+    }
+
+    /// Sets B from the problem's Hessian `values` (in the order of its structure), each block's
+    /// eigenvalues raised to at least `min_curvature`. Returns how many blocks were modified.
+    pub(crate) fn set_exact(&mut self, values: &[f64], min_curvature: f64) -> usize {
+        let Some(places) = &self.exact else { return 0 };
+        for m in &mut self.matrices {
+            m.fill(0.0);
+        }
+        for (&(b, i, j), &v) in places.iter().zip(values) {
+            let m = &mut self.matrices[b];
+            m[(i, j)] += v;
+            if i != j {
+                m[(j, i)] += v;
+            }
+        }
+        let mut modified = 0;
+        for m in &mut self.matrices {
+            if m.iter().any(|v| !v.is_finite()) {
+                m.fill_with_identity();
+                modified += 1;
+                continue;
+            }
+            if m.nrows() == 1 {
+                if m[(0, 0)] < min_curvature {
+                    m[(0, 0)] = min_curvature;
+                    modified += 1;
+                }
+                continue;
+            }
+            // A Cholesky factorization that succeeds with the diagonal lowered by δ proves
+            // λ_min ≥ δ cheaply; only the other blocks are decomposed.
+            let mut shifted = m.clone();
+            for a in 0..shifted.nrows() {
+                shifted[(a, a)] -= min_curvature;
+            }
+            if shifted.cholesky().is_some() {
+                continue;
+            }
+            let eigen = SymmetricEigen::new(m.clone());
+            let clipped = eigen.eigenvalues.map(|l| l.max(min_curvature));
+            *m = &eigen.eigenvectors * DMatrix::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
+            // Exact symmetry for the QP (only the upper triangle is passed on, but keep B coherent).
+            let t = m.transpose();
+            *m = (&*m + t) * 0.5;
+            modified += 1;
+        }
+        modified
+    }
+
+    /// Resets B to the identity (the BFGS scaling of (6.20) to be redone at the next update).
+    pub(crate) fn reset(&mut self) {
+        for m in &mut self.matrices {
+            m.fill_with_identity();
+        }
+        self.scaled.fill(false);
+    }
+
+    /// The damped BFGS update of every block with the step `s` and the gradient change `y`.
+    pub(crate) fn bfgs_update(&mut self, s: &[f64], y: &[f64]) {
+        for (b, block) in self.blocks.iter().enumerate() {
+            self.work_s.clear();
+            self.work_y.clear();
+            self.work_s.extend(block.iter().map(|&j| s[j]));
+            self.work_y.extend(block.iter().map(|&j| y[j]));
+            let sb = DVector::from_column_slice(&self.work_s);
+            let yb = DVector::from_column_slice(&self.work_y);
+            let ss = sb.norm_squared();
+            if ss == 0.0 || !ss.is_finite() || yb.iter().any(|v| !v.is_finite()) {
+                continue;
+            }
+            let sy = sb.dot(&yb);
+            let m = &mut self.matrices[b];
+            if !self.scaled[b] && sy > 0.0 {
+                // Nocedal & Wright (6.20): B₀ = (yᵀy / sᵀy) I.
+                let scale = yb.norm_squared() / sy;
+                if scale.is_finite() && scale > 0.0 {
+                    m.fill_with_identity();
+                    *m *= scale;
+                }
+                self.scaled[b] = true;
+            }
+            let bs = &*m * &sb;
+            let sbs = sb.dot(&bs);
+            if sbs <= 0.0 || !sbs.is_finite() {
+                continue;
+            }
+            let theta = if sy >= 0.2 * sbs { 1.0 } else { 0.8 * sbs / (sbs - sy) };
+            let r = &yb * theta + &bs * (1.0 - theta);
+            let sr = sb.dot(&r);
+            if sr <= 0.0 || !sr.is_finite() {
+                continue;
+            }
+            *m -= &bs * bs.transpose() / sbs;
+            *m += &r * r.transpose() / sr;
+        }
+    }
+
+    /// Writes B + shift·I into the QP pattern.
+    pub(crate) fn write(&mut self, shift: f64) {
+        let values = self.pattern.values_mut();
+        for ((m, slots), block) in self.matrices.iter().zip(&self.slots).zip(&self.blocks) {
+            let k = block.len();
+            let mut s = 0;
+            for a in 0..k {
+                for b in a..k {
+                    values[slots[s]] = m[(a, b)] + if a == b { shift } else { 0.0 };
+                    s += 1;
+                }
+            }
+        }
+    }
+
+    /// pᵀ(B + shift I)p with the values last written.
+    pub(crate) fn quadratic_form(&self, p: &[f64], work: &mut [f64]) -> f64 {
+        work.fill(0.0);
+        self.pattern.symmetric_upper_mul_add(p, work);
+        p.iter().zip(work.iter()).map(|(a, b)| a * b).sum()
+    }
+}
+
+/// The connected components of the graph whose edges are the entries, each sorted, ordered by their
+/// smallest variable; variables in no entry are components of their own.
+fn components(n: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
+    let mut parent: Vec<usize> = (0..n).collect();
+    fn root(parent: &mut [usize], mut i: usize) -> usize {
+        while parent[i] != i {
+            parent[i] = parent[parent[i]];
+            i = parent[i];
+        }
+        i
+    }
+    for &(i, j) in entries {
+        let (a, b) = (root(&mut parent, i), root(&mut parent, j));
+        if a != b {
+            parent[a.max(b)] = a.min(b);
+        }
+    }
+    let mut index_of_root = vec![usize::MAX; n];
+    let mut out: Vec<Vec<usize>> = Vec::new();
+    for j in 0..n {
+        let r = root(&mut parent, j);
+        if index_of_root[r] == usize::MAX {
+            index_of_root[r] = out.len();
+            out.push(Vec::new());
+        }
+        out[index_of_root[r]].push(j);
+    }
+    out
+}

@@ -1,0 +1,538 @@
+//! The quadratic subproblem of the SQP method, solved by Clarabel with sparse matrices.
+//!
+//! **Regular form** (Nocedal & Wright, *Numerical Optimization*, 2nd ed., §18.1, eq. (18.11)):
+//!
+//! ```text
+//!   minimize    ½ pᵀHp + gᵀp
+//!   subject to  r_L ≤ J p ≤ r_U      (r = c_L − c(x), c_U − c(x): the linearized constraints)
+//!               p_L ≤ p ≤ p_U        (p = x_L − x, x_U − x: the bounds)
+//! ```
+//!
+//! **Elastic form**, for when the linearization is inconsistent (§18.3, "Handling inconsistent
+//! linearizations", the ℓ1 penalty problem (18.12); the elastic mode of SNOPT, Gill, Murray & Saunders,
+//! SIAM Review 47, 2005): one violation tᵢ ≥ 0 per constraint, priced by the penalty μ,
+//!
+//! ```text
+//!   minimize    ½ pᵀHp + gᵀp + μ Σᵢ tᵢ
+//!   subject to  J p − t ≤ r_U,   J p + t ≥ r_L,   t ≥ 0,   p_L ≤ p ≤ p_U
+//! ```
+//!
+//! which is always feasible (the bounds alone are, since the iterate lies inside them) and whose
+//! μ Σ tᵢ is μ times the ℓ1 violation of the linearized constraints.
+//!
+//! Clarabel's standard form is min ½xᵀPx + qᵀx s.t. Ax + s = b, s ∈ K. Equalities (r_L = r_U, and
+//! fixed variables) go to the zero cone, every finite one-sided bound to the nonnegative cone as a row
+//! of A (J_i or −J_i, eᵢ or −eᵢ); infinite bounds get no row. Which rows exist depends only on which
+//! bounds are finite or equal, fixed for a nonlinear program, so **the pattern of P and A is the same
+//! at every SQP iteration** and the Clarabel solver is built once and then refilled through its
+//! data-updating API (`update_P`, `update_A`, `update_q`, `update_b`), which keeps the symbolic
+//! factorization of its KKT matrix and all its memory. Clarabel's equilibration (its diagonal
+//! scaling of the data) is computed from the first data and kept for the updates; if the data change
+//! by orders of magnitude between iterations that scaling can become poor, which
+//! [`QpSettings::reuse_solver`] = false (rebuild at every solve) avoids at the cost of a fresh symbolic
+//! analysis. Clarabel's presolve (which drops rows with infinite bounds, and with it the update API)
+//! is off: this type never writes such rows.
+//!
+//! Clarabel's duals z satisfy Px + q + Aᵀz = 0; they are mapped back to the signed multipliers of
+//! [`crate::optim::Nlp`] (λᵢ = z(upper row) − z(lower row)), so that Hp + g + Jᵀλ + z_b = 0.
+
+use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as Clarabel, SupportedConeT};
+
+use super::sparse::SparseMatrix;
+use crate::error::{Error, Result, SolverStatus};
+
+/// Which bounds of a constraint row or variable are present.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum BoundKind {
+    /// Neither bound is finite.
+    Free,
+    /// Only the lower bound is finite.
+    Lower,
+    /// Only the upper bound is finite.
+    Upper,
+    /// Both bounds are finite and different.
+    Both,
+    /// Both bounds are finite and equal.
+    Equality,
+}
+
+impl BoundKind {
+    /// The kind of the bounds `lower ≤ · ≤ upper` (±∞ for none).
+    pub fn of(lower: f64, upper: f64) -> Self {
+        match (lower.is_finite(), upper.is_finite()) {
+            (true, true) if lower == upper => Self::Equality,
+            (true, true) => Self::Both,
+            (true, false) => Self::Lower,
+            (false, true) => Self::Upper,
+            (false, false) => Self::Free,
+        }
+    }
+
+    fn has_lower(self) -> bool {
+        matches!(self, Self::Lower | Self::Both | Self::Equality)
+    }
+
+    fn has_upper(self) -> bool {
+        matches!(self, Self::Upper | Self::Both | Self::Equality)
+    }
+}
+
+/// How a QP solve ended: Clarabel's status, one to one.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum QpStatus {
+    /// Solved to Clarabel's tolerances.
+    Solved,
+    /// Solved to Clarabel's reduced tolerances only.
+    AlmostSolved,
+    /// The constraints are inconsistent.
+    PrimalInfeasible,
+    /// The objective is unbounded below on the feasible set (H not positive definite there).
+    DualInfeasible,
+    /// Inconsistent to reduced accuracy.
+    AlmostPrimalInfeasible,
+    /// Unbounded to reduced accuracy.
+    AlmostDualInfeasible,
+    /// Clarabel's iteration limit.
+    MaxIterations,
+    /// Clarabel's time limit.
+    MaxTime,
+    /// A numerical error (e.g. in the KKT factorization).
+    NumericalError,
+    /// No sufficient progress.
+    InsufficientProgress,
+    /// Stopped by a callback.
+    CallbackTerminated,
+    /// The solver did not run.
+    Unsolved,
+}
+
+impl QpStatus {
+    fn from_clarabel(status: Clarabel) -> Self {
+        match status {
+            Clarabel::Solved => Self::Solved,
+            Clarabel::AlmostSolved => Self::AlmostSolved,
+            Clarabel::PrimalInfeasible => Self::PrimalInfeasible,
+            Clarabel::DualInfeasible => Self::DualInfeasible,
+            Clarabel::AlmostPrimalInfeasible => Self::AlmostPrimalInfeasible,
+            Clarabel::AlmostDualInfeasible => Self::AlmostDualInfeasible,
+            Clarabel::MaxIterations => Self::MaxIterations,
+            Clarabel::MaxTime => Self::MaxTime,
+            Clarabel::NumericalError => Self::NumericalError,
+            Clarabel::InsufficientProgress => Self::InsufficientProgress,
+            Clarabel::CallbackTerminated => Self::CallbackTerminated,
+            Clarabel::Unsolved => Self::Unsolved,
+        }
+    }
+
+    /// Whether the step can be used: [`QpStatus::Solved`] or [`QpStatus::AlmostSolved`] (an SQP step
+    /// need not be exact; the line search checks it).
+    pub fn is_usable(self) -> bool {
+        matches!(self, Self::Solved | Self::AlmostSolved)
+    }
+
+    /// Whether Clarabel found the constraints inconsistent (to full or reduced accuracy).
+    pub fn is_primal_infeasible(self) -> bool {
+        matches!(self, Self::PrimalInfeasible | Self::AlmostPrimalInfeasible)
+    }
+
+    /// The status of [`crate::Error::NotConverged`] for a solve that did not succeed (`None` for
+    /// [`QpStatus::Solved`]).
+    pub fn as_solver_status(self) -> Option<SolverStatus> {
+        Some(match self {
+            Self::Solved => return None,
+            Self::AlmostSolved => SolverStatus::AlmostSolved,
+            Self::PrimalInfeasible => SolverStatus::PrimalInfeasible,
+            Self::DualInfeasible => SolverStatus::DualInfeasible,
+            Self::AlmostPrimalInfeasible => SolverStatus::AlmostPrimalInfeasible,
+            Self::AlmostDualInfeasible => SolverStatus::AlmostDualInfeasible,
+            Self::MaxIterations => SolverStatus::MaxIterations,
+            Self::MaxTime => SolverStatus::MaxTime,
+            Self::NumericalError => SolverStatus::NumericalError,
+            Self::InsufficientProgress => SolverStatus::InsufficientProgress,
+            Self::CallbackTerminated => SolverStatus::CallbackTerminated,
+            Self::Unsolved => SolverStatus::Unsolved,
+        })
+    }
+}
+
+/// Settings of the QP subproblem's Clarabel solver.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct QpSettings {
+    /// Clarabel's `tol_feas`, `tol_gap_abs` and `tol_gap_rel`.
+    pub tolerance: f64,
+    /// Clarabel's iteration limit.
+    pub max_iterations: u32,
+    /// Refill one Clarabel solver through its update API (true) or build a new one at every solve.
+    pub reuse_solver: bool,
+}
+
+impl Default for QpSettings {
+    fn default() -> Self {
+        Self { tolerance: 1e-9, max_iterations: 200, reuse_solver: true }
+    }
+}
+
+/// Where an entry of Clarabel's A comes from.
+#[derive(Clone, Copy, Debug)]
+enum Source {
+    /// `sign` times stored nonzero `nz` of J.
+    Jacobian { nz: usize, sign: f64 },
+    /// A constant (identity rows of the bounds and the elastic violations).
+    Constant(f64),
+}
+
+/// The rows of Clarabel's A that belong to one constraint row or variable.
+#[derive(Clone, Copy, Debug, Default)]
+struct Rows {
+    /// Zero-cone row (equality).
+    equal: Option<usize>,
+    /// Nonnegative row of the upper bound (A row = +J_i or +eᵢ, b = upper).
+    upper: Option<usize>,
+    /// Nonnegative row of the lower bound (A row = −J_i or −eᵢ, b = −lower).
+    lower: Option<usize>,
+}
+
+/// The QP subproblem with a fixed pattern, and the Clarabel solver that is reused for it (see the
+/// [module documentation](self)).
+pub struct QpSubproblem {
+    n: usize,
+    m: usize,
+    jacobian_nnz: usize,
+    elastic: bool,
+    row_rows: Vec<Rows>,
+    var_rows: Vec<Rows>,
+    /// Nonnegative rows tᵢ ≥ 0 of the elastic form.
+    violation_rows: Vec<usize>,
+    a: SparseMatrix,
+    a_sources: Vec<Source>,
+    a_entry_values: Vec<f64>,
+    p: SparseMatrix,
+    q: Vec<f64>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+    settings: QpSettings,
+    solver: Option<DefaultSolver<f64>>,
+    step: Vec<f64>,
+    violations: Vec<f64>,
+    row_multipliers: Vec<f64>,
+    bound_multipliers: Vec<f64>,
+    iterations: u64,
+    solves: u64,
+}
+
+impl std::fmt::Debug for QpSubproblem {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("QpSubproblem")
+            .field("n", &self.n)
+            .field("m", &self.m)
+            .field("elastic", &self.elastic)
+            .field("rows", &self.b.len())
+            .field("settings", &self.settings)
+            .finish_non_exhaustive()
+    }
+}
+
+impl QpSubproblem {
+    /// The subproblem for a Hessian with the pattern of `hessian` (its upper triangle, n × n) and a
+    /// Jacobian with the pattern of `jacobian` (m × n), constraint rows whose bounds are of the kinds
+    /// `row_kinds` (length m) and variables whose bounds are of the kinds `var_kinds` (length n);
+    /// `elastic` chooses the elastic form. Only the patterns are read here; the values come with
+    /// every [`QpSubproblem::solve`].
+    pub fn new(
+        hessian: &SparseMatrix,
+        jacobian: &SparseMatrix,
+        row_kinds: &[BoundKind],
+        var_kinds: &[BoundKind],
+        elastic: bool,
+        settings: QpSettings,
+    ) -> Result<Self> {
+        let n = hessian.ncols();
+        let m = jacobian.nrows();
+        crate::error::ensure_count("QP Hessian rows", hessian.nrows(), n)?;
+        crate::error::ensure_count("QP Jacobian columns", jacobian.ncols(), n)?;
+        crate::error::ensure_count("QP constraint bound kinds", row_kinds.len(), m)?;
+        crate::error::ensure_count("QP variable bound kinds", var_kinds.len(), n)?;
+        let nvar = if elastic { n + m } else { n };
+
+        // Row numbering: the zero cone first, then the nonnegative cone.
+        let mut row_rows = vec![Rows::default(); m];
+        let mut var_rows = vec![Rows::default(); n];
+        let mut next = 0;
+        if !elastic {
+            for (i, kind) in row_kinds.iter().enumerate() {
+                if *kind == BoundKind::Equality {
+                    row_rows[i].equal = Some(next);
+                    next += 1;
+                }
+            }
+        }
+        for (j, kind) in var_kinds.iter().enumerate() {
+            if *kind == BoundKind::Equality {
+                var_rows[j].equal = Some(next);
+                next += 1;
+            }
+        }
+        let zero_rows = next;
+        for (i, kind) in row_kinds.iter().enumerate() {
+            if kind.has_upper() && row_rows[i].equal.is_none() {
+                row_rows[i].upper = Some(next);
+                next += 1;
+            }
+            if kind.has_lower() && row_rows[i].equal.is_none() {
+                row_rows[i].lower = Some(next);
+                next += 1;
+            }
+        }
+        let mut violation_rows = Vec::new();
+        if elastic {
+            for _ in 0..m {
+                violation_rows.push(next);
+                next += 1;
+            }
+        }
+        for (j, kind) in var_kinds.iter().enumerate() {
+            if *kind != BoundKind::Equality {
+                if kind.has_upper() {
+                    var_rows[j].upper = Some(next);
+                    next += 1;
+                }
+                if kind.has_lower() {
+                    var_rows[j].lower = Some(next);
+                    next += 1;
+                }
+            }
+        }
+        let rows = next;
+
+        // The entries of A and where their values come from.
+        let mut entries = Vec::new();
+        let mut a_sources = Vec::new();
+        for (r, c, nz) in jacobian.iter_nonzeros() {
+            let target = row_rows[r];
+            for (row, sign) in [(target.equal, 1.0), (target.upper, 1.0), (target.lower, -1.0)] {
+                if let Some(row) = row {
+                    entries.push((row, c));
+                    a_sources.push(Source::Jacobian { nz, sign });
+                }
+            }
+        }
+        if elastic {
+            for (i, target) in row_rows.iter().enumerate() {
+                for row in [target.upper, target.lower].into_iter().flatten() {
+                    entries.push((row, n + i));
+                    a_sources.push(Source::Constant(-1.0));
+                }
+                entries.push((violation_rows[i], n + i));
+                a_sources.push(Source::Constant(-1.0));
+            }
+        }
+        for (j, target) in var_rows.iter().enumerate() {
+            for (row, sign) in [(target.equal, 1.0), (target.upper, 1.0), (target.lower, -1.0)] {
+                if let Some(row) = row {
+                    entries.push((row, j));
+                    a_sources.push(Source::Constant(sign));
+                }
+            }
+        }
+        let a = SparseMatrix::from_entries("QP constraint matrix", rows, nvar, &entries)?;
+        let p_entries: Vec<(usize, usize)> = hessian.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
+        let p = SparseMatrix::symmetric_upper_from_entries("QP Hessian", nvar, &p_entries)?;
+        let mut cones = Vec::new();
+        if zero_rows > 0 {
+            cones.push(SupportedConeT::ZeroConeT(zero_rows));
+        }
+        if rows > zero_rows {
+            cones.push(SupportedConeT::NonnegativeConeT(rows - zero_rows));
+        }
+        Ok(Self {
+            n,
+            m,
+            jacobian_nnz: jacobian.nnz(),
+            elastic,
+            row_rows,
+            var_rows,
+            violation_rows,
+            a_entry_values: vec![0.0; a_sources.len()],
+            a,
+            a_sources,
+            p,
+            q: vec![0.0; nvar],
+            b: vec![0.0; rows],
+            cones,
+            settings,
+            solver: None,
+            step: vec![0.0; n],
+            violations: vec![0.0; if elastic { m } else { 0 }],
+            row_multipliers: vec![0.0; m],
+            bound_multipliers: vec![0.0; n],
+            iterations: 0,
+            solves: 0,
+        })
+    }
+
+    /// Whether this is the elastic form.
+    pub fn is_elastic(&self) -> bool {
+        self.elastic
+    }
+
+    /// Solves the subproblem with the values of `hessian` (same pattern as at [`QpSubproblem::new`];
+    /// only the upper triangle is read), gradient `g`, `jacobian` (same pattern), the bounds of J p
+    /// (`row_lower`, `row_upper`) and of p (`var_lower`, `var_upper`), and for the elastic form the
+    /// penalty `penalty` = μ (ignored by the regular form). Bounds of kinds other than those given at
+    /// construction are read as the constructed kinds (an infinite bound where a finite one was
+    /// declared is an error).
+    ///
+    /// Returns the status; the step and the multipliers are those of the last solve whose status
+    /// [is usable](QpStatus::is_usable). An [`Error`] only for data that do not fit the pattern, and
+    /// [`Error::Internal`] if Clarabel refuses data that do.
+    #[allow(clippy::too_many_arguments)]
+    pub fn solve(
+        &mut self,
+        hessian: &SparseMatrix,
+        g: &[f64],
+        jacobian: &SparseMatrix,
+        row_lower: &[f64],
+        row_upper: &[f64],
+        var_lower: &[f64],
+        var_upper: &[f64],
+        penalty: f64,
+    ) -> Result<QpStatus> {
+        let (n, m) = (self.n, self.m);
+        crate::error::ensure_count("QP Hessian nonzeros", hessian.nnz(), self.p.entries())?;
+        crate::error::ensure_len("QP gradient", g, n)?;
+        crate::error::ensure_count("QP Jacobian nonzeros", jacobian.nnz(), self.jacobian_nnz)?;
+        crate::error::ensure_len("QP constraint lower bounds", row_lower, m)?;
+        crate::error::ensure_len("QP constraint upper bounds", row_upper, m)?;
+        crate::error::ensure_len("QP variable lower bounds", var_lower, n)?;
+        crate::error::ensure_len("QP variable upper bounds", var_upper, n)?;
+
+        // P, q.
+        self.p.set_values(hessian.values())?;
+        self.q[..n].copy_from_slice(g);
+        self.q[n..].fill(penalty);
+        // A.
+        let jv = jacobian.values();
+        for (value, source) in self.a_entry_values.iter_mut().zip(&self.a_sources) {
+            *value = match *source {
+                Source::Jacobian { nz, sign } => sign * jv[nz],
+                Source::Constant(v) => v,
+            };
+        }
+        self.a.set_values(&self.a_entry_values)?;
+        // b.
+        let mut bad = None;
+        for (rows, (&lo, &up)) in
+            self.row_rows.iter().chain(&self.var_rows).zip(row_lower.iter().chain(var_lower).zip(row_upper.iter().chain(var_upper)))
+        {
+            if let Some(r) = rows.equal {
+                self.b[r] = up;
+            }
+            if let Some(r) = rows.upper {
+                self.b[r] = up;
+            }
+            if let Some(r) = rows.lower {
+                self.b[r] = -lo;
+            }
+            for r in [rows.equal, rows.upper, rows.lower].into_iter().flatten() {
+                if !self.b[r].is_finite() {
+                    bad = Some(self.b[r]);
+                }
+            }
+        }
+        for &r in &self.violation_rows {
+            self.b[r] = 0.0;
+        }
+        if let Some(value) = bad {
+            return Err(Error::NotFinite { what: "a QP bound declared finite".to_owned(), value });
+        }
+
+        let status = self.run_clarabel()?;
+        if status.is_usable() {
+            if let Some(solver) = &self.solver {
+                let x = &solver.solution.x;
+                let z = &solver.solution.z;
+                self.step.copy_from_slice(&x[..n]);
+                if self.elastic {
+                    self.violations.copy_from_slice(&x[n..n + m]);
+                }
+                let multiplier =
+                    |rows: &Rows| rows.equal.map_or(0.0, |r| z[r]) + rows.upper.map_or(0.0, |r| z[r]) - rows.lower.map_or(0.0, |r| z[r]);
+                for (lambda, rows) in self.row_multipliers.iter_mut().zip(&self.row_rows) {
+                    *lambda = multiplier(rows);
+                }
+                for (zb, rows) in self.bound_multipliers.iter_mut().zip(&self.var_rows) {
+                    *zb = multiplier(rows);
+                }
+            }
+        }
+        Ok(status)
+    }
+
+    fn run_clarabel(&mut self) -> Result<QpStatus> {
+        let internal = |what: &str, e: &dyn std::fmt::Display| Error::Internal { what: format!("{what}: {e}") };
+        let reuse = self.settings.reuse_solver && self.solver.as_ref().is_some_and(|s| s.is_data_update_allowed());
+        if reuse {
+            if let Some(solver) = self.solver.as_mut() {
+                let updated = solver
+                    .update_P(&self.p.csc().nzval)
+                    .and_then(|()| solver.update_A(&self.a.csc().nzval))
+                    .and_then(|()| solver.update_q(&self.q))
+                    .and_then(|()| solver.update_b(&self.b));
+                updated.map_err(|e| internal("Clarabel refused the QP data update", &e))?;
+            }
+        } else {
+            let tol = self.settings.tolerance;
+            let settings = DefaultSettingsBuilder::default()
+                .verbose(false)
+                .presolve_enable(false)
+                .input_sparse_dropzeros(false)
+                .tol_feas(tol)
+                .tol_gap_abs(tol)
+                .tol_gap_rel(tol)
+                .max_iter(self.settings.max_iterations)
+                .build()
+                .map_err(|e| internal("the Clarabel settings are invalid", &e))?;
+            let solver = DefaultSolver::new(self.p.csc(), &self.q, self.a.csc(), &self.b, &self.cones, settings)
+                .map_err(|e| internal("the QP subproblem is malformed", &e))?;
+            self.solver = Some(solver);
+        }
+        let Some(solver) = self.solver.as_mut() else {
+            return Err(Error::Internal { what: "the QP solver was not set up".to_owned() });
+        };
+        solver.solve();
+        self.iterations += u64::from(solver.solution.iterations);
+        self.solves += 1;
+        Ok(QpStatus::from_clarabel(solver.solution.status))
+    }
+
+    /// The step p of the last usable solve.
+    pub fn step(&self) -> &[f64] {
+        &self.step
+    }
+
+    /// The violations t of the last usable elastic solve (empty for the regular form).
+    pub fn violations(&self) -> &[f64] {
+        &self.violations
+    }
+
+    /// The constraint multipliers λ of the last usable solve (signs as in [`crate::optim::Nlp`]).
+    pub fn row_multipliers(&self) -> &[f64] {
+        &self.row_multipliers
+    }
+
+    /// The bound multipliers z of the last usable solve.
+    pub fn bound_multipliers(&self) -> &[f64] {
+        &self.bound_multipliers
+    }
+
+    /// Clarabel iterations summed over all solves.
+    pub fn clarabel_iterations(&self) -> u64 {
+        self.iterations
+    }
+
+    /// Solves so far.
+    pub fn solves(&self) -> u64 {
+        self.solves
+    }
+}

@@ -1,0 +1,99 @@
+//! The result of an SQP solve: its status, its statistics, and the point it stopped at.
+
+use super::status::SqpStatus;
+use crate::error::Result;
+
+/// The first-order optimality measures of a point and multiplier estimate (the convergence test of
+/// IPOPT, Wächter & Biegler, Math. Program. 106, 2006, eqs. (5)–(6)):
+///
+/// ```text
+///   stationarity    = ‖∇f + Jᵀλ + z‖∞ / s_d
+///   feasibility     = maxᵢ max(c_L,i − cᵢ, cᵢ − c_U,i, 0)       (bounds hold at every iterate)
+///   complementarity = maxᵢ |λᵢ⁺ (c_U,i − cᵢ)|, |λᵢ⁻ (cᵢ − c_L,i)| and the same for z with x / s_d
+///   s_d = max(s_max, (‖λ‖₁ + ‖z‖₁)/(m + n)) / s_max,   s_max = 100
+/// ```
+///
+/// where λ⁺ = max(λ, 0), λ⁻ = max(−λ, 0); a multiplier of the wrong sign for the bounds present
+/// (e.g. λᵢ > 0 with c_U,i = ∞) counts in full as complementarity.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct KktResiduals {
+    /// Scaled stationarity of the Lagrangian (dual residual).
+    pub stationarity: f64,
+    /// Largest constraint violation (primal residual).
+    pub feasibility: f64,
+    /// Scaled complementarity.
+    pub complementarity: f64,
+}
+
+/// Counts of the work an SQP solve did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct SqpCounts {
+    /// QP subproblems solved (all kinds: regular, regularized retries, elastic, corrections).
+    pub qp_solves: u64,
+    /// Clarabel interior-point iterations over all QP solves.
+    pub qp_iterations: u64,
+    /// Objective evaluations (constraints are evaluated as often).
+    pub function_evaluations: u64,
+    /// Gradient evaluations (Jacobians and Hessians as often).
+    pub derivative_evaluations: u64,
+    /// Iterations whose QP was solved in elastic mode.
+    pub elastic_iterations: u64,
+    /// Full steps accepted through a second-order correction.
+    pub second_order_corrections: u64,
+    /// Quasi-Newton resets (after a failed line search).
+    pub hessian_resets: u64,
+}
+
+/// A point of the solve: variables, multipliers, objective.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Point<'a> {
+    /// The variables x.
+    pub x: &'a [f64],
+    /// The constraint multipliers λ (signs as in [`crate::optim::Nlp`]).
+    pub constraint_multipliers: &'a [f64],
+    /// The bound multipliers z.
+    pub bound_multipliers: &'a [f64],
+    /// The objective f(x).
+    pub objective: f64,
+}
+
+/// The result of [`SqpSolver::solve`](crate::optim::SqpSolver::solve). The point is reachable only
+/// through [`SqpSolution::optimal`], which fails unless the solve converged, or through
+/// [`SqpSolution::last_iterate`], whose name says what it is.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SqpSolution {
+    /// How the solve ended.
+    pub status: SqpStatus,
+    /// SQP iterations (QP steps taken).
+    pub iterations: usize,
+    /// The objective at the last iterate.
+    pub objective: f64,
+    /// The KKT residuals at the last iterate.
+    pub residuals: KktResiduals,
+    /// The ℓ1 penalty parameter at the end.
+    pub penalty: f64,
+    /// Wall-clock seconds of the solve.
+    pub seconds: f64,
+    /// Work counts.
+    pub counts: SqpCounts,
+    pub(crate) x: Vec<f64>,
+    pub(crate) lambda: Vec<f64>,
+    pub(crate) z: Vec<f64>,
+}
+
+impl SqpSolution {
+    /// The KKT point, if the solve converged; otherwise the [`crate::Error::NotConverged`] of
+    /// [`SqpStatus::error`].
+    pub fn optimal(&self) -> Result<Point<'_>> {
+        match self.status.error(self.iterations) {
+            None => Ok(self.last_iterate()),
+            Some(error) => Err(error),
+        }
+    }
+
+    /// The point the solve stopped at, whatever its status: for diagnostics and for warm starts,
+    /// not an answer unless [`SqpSolution::status`] is [`SqpStatus::Converged`].
+    pub fn last_iterate(&self) -> Point<'_> {
+        Point { x: &self.x, constraint_multipliers: &self.lambda, bound_multipliers: &self.z, objective: self.objective }
+    }
+}

@@ -1,0 +1,737 @@
+//! The SQP method: a line-search sequential quadratic programming method for [`Nlp`]s.
+//!
+//! Each iteration (Nocedal & Wright, *Numerical Optimization*, 2nd ed., Algorithm 18.3, §18.4):
+//!
+//! 1. **Convergence test** on the KKT residuals at (xₖ, λₖ, zₖ) ([`KktResiduals`]).
+//! 2. **Quadratic model** B ≻ 0 of ∇²ₓₓL(xₖ, λₖ), block-diagonal: the problem's Hessian convexified
+//!    block by block, or damped BFGS (see the Hessian model's documentation in `hessian.rs`).
+//! 3. **QP subproblem** (§18.1, (18.11)) min ½pᵀBp + ∇fᵀp s.t. c_L ≤ c + Jp ≤ c_U, x_L ≤ x + p ≤ x_U,
+//!    solved by Clarabel ([`QpSubproblem`]); its solution gives the step p and the multiplier
+//!    estimates λ̂, ẑ. If Clarabel finds it unbounded or fails numerically, B + δI is tried with
+//!    δ = 10⁻⁴, 10⁻³, … up to 10 (the "add δI until the QP solve succeeds" safeguard); a persisting
+//!    failure ends the solve with [`SqpStatus::QpFailed`].
+//! 4. **Inconsistent linearization**: if the QP is infeasible, its elastic form (§18.3, (18.12)) is
+//!    solved instead, which minimizes ½pᵀBp + ∇fᵀp + μ·(ℓ1 violation of the linearized constraints).
+//!    The penalty is raised by factors of 10 until the step achieves at least a tenth of the
+//!    reduction of the linearized violation that the largest penalty achieves (a steering rule in
+//!    the spirit of Byrd, Nocedal & Waltz, *Steering exact penalty methods for nonlinear
+//!    programming*, Optim. Methods Softw. 23, 2008). If even the largest penalty reduces the
+//!    linearized violation by no more than the feasibility tolerance while the violation exceeds
+//!    it, xₖ is a stationary point of the violation: [`SqpStatus::LocallyInfeasible`].
+//! 5. **Line search on the ℓ1 merit function** φ(x; μ) = f(x) + μ‖viol(x)‖₁ (§15.4, §18.3;
+//!    exact for μ > ‖λ*‖∞, Theorem 17.3). The penalty is updated by (18.36),
+//!    μ ≥ (∇fᵀp + ½pᵀBp) / ((1 − ρ)‖viol(xₖ)‖₁), which makes p a descent direction with
+//!    D(φ; p) = ∇fᵀp + μ(‖viol_lin(p)‖₁ − ‖viol(xₖ)‖₁) ≤ −ρμ‖viol‖₁ (Theorem 18.2, (18.29));
+//!    backtracking α = 1, ½, … until φ(xₖ + αp) ≤ φ(xₖ) + ηαD (Armijo). A rejected full step is
+//!    retried once with a **second-order correction** (§18.3, "Second-order correction"; §15.6): the
+//!    QP again with c(xₖ) replaced by c(xₖ + p) − Jp, which removes the Maratos effect that makes a
+//!    nonsmooth merit function reject good steps near a solution. Trial points at which the problem
+//!    returns non-finite values are rejected like any other. No step length ≥ the minimum:
+//!    [`SqpStatus::LineSearchFailed`] (after one reset of a BFGS model to the identity).
+//! 6. **Update** xₖ₊₁ = xₖ + αp, λₖ₊₁ = λₖ + α(λ̂ − λₖ), zₖ₊₁ = zₖ + α(ẑ − zₖ); BFGS with
+//!    s = xₖ₊₁ − xₖ, y = ∇ₓL(xₖ₊₁, λₖ₊₁) − ∇ₓL(xₖ, λₖ₊₁).
+//!
+//! **Why a line search and not a trust region.** The QP with a positive definite block-diagonal B is
+//! a convex problem Clarabel solves reliably and sparsely; a trust region would add a constraint
+//! ‖p‖∞ ≤ Δ (more rows, and an infeasible QP whenever Δ is smaller than the distance to the
+//! linearized feasible set, which needs the Byrd–Omojokun splitting, §18.5) for a robustness that the
+//! positive definite B already provides to the line search. The ℓ1 merit function is the one that
+//! matches the elastic QP of step 4 (the same ℓ1 penalty), so both modes share one globalization.
+//!
+//! **Bounds hold at every iterate**: x₀ is projected onto [x_L, x_U], every QP step satisfies the
+//! bounds (it is clipped onto them to remove Clarabel's tolerance), and every trial point
+//! xₖ + αp, 0 < α ≤ 1, lies between two points of the box, so the problem is never evaluated
+//! outside its bounds (the trial point is clipped once more against rounding).
+//!
+//! **Reuse**: an [`SqpSolver`] keeps its workspace (buffers, Jacobian pattern, Hessian model,
+//! Clarabel solvers) between solves of problems with the same structure, as in a sweep over
+//! directions; one iteration allocates only in the eigendecomposition of modified exact Hessian
+//! blocks, the BFGS block temporaries, and inside Clarabel.
+
+use std::ops::Range;
+use std::time::Instant;
+
+use super::hessian::HessianModel;
+use super::problem::{Nlp, NlpDims};
+use super::qp::{BoundKind, QpStatus, QpSubproblem};
+use super::settings::{Globalization, HessianMode, SqpSettings};
+use super::solution::{KktResiduals, SqpCounts, SqpSolution};
+use super::sparse::SparseMatrix;
+use super::status::SqpStatus;
+use crate::error::{Error, Result};
+
+/// Iterates or values beyond this magnitude count as diverged.
+const DIVERGENCE: f64 = 1e20;
+/// The scaling threshold s_max of the KKT residuals (IPOPT's default).
+const S_MAX: f64 = 100.0;
+
+/// The SQP solver. Build it once with its settings and call [`SqpSolver::solve`] for each problem;
+/// the workspace is kept for the next problem of the same structure.
+#[derive(Debug)]
+pub struct SqpSolver {
+    settings: SqpSettings,
+    workspace: Option<Workspace>,
+}
+
+/// What identifies a problem's structure.
+#[derive(Clone, Debug, PartialEq)]
+struct Structure {
+    dims: NlpDims,
+    jacobian: Vec<(usize, usize)>,
+    hessian: Option<Vec<(usize, usize)>>,
+    blocks: Option<Vec<Range<usize>>>,
+    exact: bool,
+    row_kinds: Vec<BoundKind>,
+    var_kinds: Vec<BoundKind>,
+}
+
+#[derive(Debug)]
+struct Workspace {
+    structure: Structure,
+    jac: SparseMatrix,
+    jac_prev: SparseMatrix,
+    jac_entries: Vec<f64>,
+    hess_entries: Vec<f64>,
+    model: HessianModel,
+    qp: QpSubproblem,
+    elastic: Option<QpSubproblem>,
+    x: Vec<f64>,
+    trial: Vec<f64>,
+    g: Vec<f64>,
+    g_prev: Vec<f64>,
+    c: Vec<f64>,
+    c_trial: Vec<f64>,
+    lambda: Vec<f64>,
+    z: Vec<f64>,
+    xl: Vec<f64>,
+    xu: Vec<f64>,
+    cl: Vec<f64>,
+    cu: Vec<f64>,
+    row_lo: Vec<f64>,
+    row_up: Vec<f64>,
+    var_lo: Vec<f64>,
+    var_up: Vec<f64>,
+    p: Vec<f64>,
+    lambda_qp: Vec<f64>,
+    z_qp: Vec<f64>,
+    jp: Vec<f64>,
+    work_m: Vec<f64>,
+    work_n: Vec<f64>,
+    s: Vec<f64>,
+    y: Vec<f64>,
+}
+
+/// The step of one iteration and how it was found.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Mode {
+    Regular,
+    Elastic,
+}
+
+impl SqpSolver {
+    /// A solver with these settings.
+    pub fn new(settings: SqpSettings) -> Self {
+        Self { settings, workspace: None }
+    }
+
+    /// The settings.
+    pub fn settings(&self) -> &SqpSettings {
+        &self.settings
+    }
+
+    /// Solves `problem` from `x0` (projected onto the bounds), with zero initial multipliers.
+    ///
+    /// Returns the [`SqpSolution`] whatever the status — look at it, or call
+    /// [`SqpSolution::optimal`]. An [`Error`] only for a problem that is not well formed: sizes that
+    /// disagree with [`Nlp::dims`], non-finite `x0`, NaN bounds or a lower bound above an upper one,
+    /// a Jacobian or Hessian entry outside the matrix, bad Hessian blocks, [`HessianMode::Exact`] for
+    /// a problem without a Hessian, non-finite values at `x0` ([`Error::NotFinite`]).
+    pub fn solve<P: Nlp + ?Sized>(&mut self, problem: &mut P, x0: &[f64]) -> Result<SqpSolution> {
+        self.solve_warm(problem, x0, None)
+    }
+
+    /// [`SqpSolver::solve`] from initial multipliers (λ₀, z₀), e.g. those of a neighbouring problem's
+    /// solution ([`SqpSolution::last_iterate`]).
+    pub fn solve_warm<P: Nlp + ?Sized>(
+        &mut self,
+        problem: &mut P,
+        x0: &[f64],
+        multipliers: Option<(&[f64], &[f64])>,
+    ) -> Result<SqpSolution> {
+        let start = Instant::now();
+        let dims = problem.dims();
+        let (n, m) = (dims.variables, dims.constraints);
+        crate::error::ensure_len("initial point x0", x0, n)?;
+        crate::error::ensure_finite("initial point x0", x0)?;
+        let (mut xl, mut xu, mut cl, mut cu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+        problem.variable_bounds(&mut xl, &mut xu);
+        problem.constraint_bounds(&mut cl, &mut cu);
+        check_bounds("variable", &xl, &xu)?;
+        check_bounds("constraint", &cl, &cu)?;
+        if let Some((lambda0, z0)) = multipliers {
+            crate::error::ensure_len("initial constraint multipliers", lambda0, m)?;
+            crate::error::ensure_len("initial bound multipliers", z0, n)?;
+            crate::error::ensure_finite("initial constraint multipliers", lambda0)?;
+            crate::error::ensure_finite("initial bound multipliers", z0)?;
+        }
+        let hessian = problem.hessian_structure();
+        let exact = match self.settings.hessian {
+            HessianMode::Auto => hessian.is_some(),
+            HessianMode::Exact if hessian.is_none() => {
+                return Err(Error::OutOfRange {
+                    what: "SQP Hessian mode".to_owned(),
+                    requirement: "Auto or DampedBfgs for a problem without a Hessian structure".to_owned(),
+                    value: 0.0,
+                })
+            }
+            HessianMode::Exact => true,
+            HessianMode::DampedBfgs => false,
+        };
+        let structure = Structure {
+            dims,
+            jacobian: problem.jacobian_structure(),
+            hessian,
+            blocks: problem.hessian_blocks(),
+            exact,
+            row_kinds: cl.iter().zip(&cu).map(|(&l, &u)| BoundKind::of(l, u)).collect(),
+            var_kinds: xl.iter().zip(&xu).map(|(&l, &u)| BoundKind::of(l, u)).collect(),
+        };
+        let reuse = self.workspace.as_ref().is_some_and(|w| w.structure == structure);
+        if !reuse {
+            self.workspace = None;
+            self.workspace = Some(Workspace::new(structure, &self.settings)?);
+        }
+        let Some(w) = self.workspace.as_mut() else {
+            return Err(Error::Internal { what: "the SQP workspace was not set up".to_owned() });
+        };
+        w.model.reset();
+        w.xl = xl;
+        w.xu = xu;
+        w.cl = cl;
+        w.cu = cu;
+        for (j, xj) in w.x.iter_mut().enumerate() {
+            *xj = x0[j].clamp(w.xl[j], w.xu[j]);
+        }
+        match multipliers {
+            Some((lambda0, z0)) => {
+                w.lambda.copy_from_slice(lambda0);
+                w.z.copy_from_slice(z0);
+            }
+            None => {
+                w.lambda.fill(0.0);
+                w.z.fill(0.0);
+            }
+        }
+        run(&self.settings, w, problem, start)
+    }
+}
+
+fn check_bounds(what: &str, lower: &[f64], upper: &[f64]) -> Result<()> {
+    for (i, (&l, &u)) in lower.iter().zip(upper).enumerate() {
+        if l.is_nan() || u.is_nan() {
+            return Err(Error::NotFinite { what: format!("{what} bound {i}"), value: f64::NAN });
+        }
+        if l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
+            return Err(Error::OutOfRange {
+                what: format!("lower {what} bound {i}"),
+                requirement: format!("at most the upper bound {u} and below +∞"),
+                value: l,
+            });
+        }
+    }
+    Ok(())
+}
+
+impl Workspace {
+    fn new(structure: Structure, settings: &SqpSettings) -> Result<Self> {
+        let NlpDims { variables: n, constraints: m } = structure.dims;
+        let jac = SparseMatrix::from_entries("Jacobian", m, n, &structure.jacobian)?;
+        let model = HessianModel::new(n, structure.hessian.as_deref(), structure.blocks.as_deref(), structure.exact)?;
+        let qp = QpSubproblem::new(model.matrix(), &jac, &structure.row_kinds, &structure.var_kinds, false, settings.qp)?;
+        let hess_len = structure.hessian.as_ref().map_or(0, Vec::len);
+        Ok(Self {
+            jac_prev: jac.clone(),
+            jac_entries: vec![0.0; structure.jacobian.len()],
+            hess_entries: vec![0.0; hess_len],
+            jac,
+            model,
+            qp,
+            elastic: None,
+            x: vec![0.0; n],
+            trial: vec![0.0; n],
+            g: vec![0.0; n],
+            g_prev: vec![0.0; n],
+            c: vec![0.0; m],
+            c_trial: vec![0.0; m],
+            lambda: vec![0.0; m],
+            z: vec![0.0; n],
+            xl: vec![0.0; n],
+            xu: vec![0.0; n],
+            cl: vec![0.0; m],
+            cu: vec![0.0; m],
+            row_lo: vec![0.0; m],
+            row_up: vec![0.0; m],
+            var_lo: vec![0.0; n],
+            var_up: vec![0.0; n],
+            p: vec![0.0; n],
+            lambda_qp: vec![0.0; m],
+            z_qp: vec![0.0; n],
+            jp: vec![0.0; m],
+            work_m: vec![0.0; m],
+            work_n: vec![0.0; n],
+            s: vec![0.0; n],
+            y: vec![0.0; n],
+            structure,
+        })
+    }
+}
+
+/// ‖viol(c)‖₁ = Σᵢ max(c_L,i − cᵢ, 0) + max(cᵢ − c_U,i, 0).
+fn violation(c: &[f64], cl: &[f64], cu: &[f64]) -> f64 {
+    c.iter().zip(cl.iter().zip(cu)).map(|(&ci, (&l, &u))| (l - ci).max(0.0) + (ci - u).max(0.0)).sum()
+}
+
+/// maxᵢ of the violation.
+fn max_violation(c: &[f64], cl: &[f64], cu: &[f64]) -> f64 {
+    c.iter().zip(cl.iter().zip(cu)).map(|(&ci, (&l, &u))| (l - ci).max(ci - u).max(0.0)).fold(0.0, f64::max)
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |a, b| a.max(b.abs()))
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// The complementarity of signed multipliers `mult` of values `v` with bounds `[lo, up]`.
+fn complementarity(v: &[f64], mult: &[f64], lo: &[f64], up: &[f64]) -> f64 {
+    let mut worst: f64 = 0.0;
+    for ((&vi, &mi), (&l, &u)) in v.iter().zip(mult).zip(lo.iter().zip(up)) {
+        if l == u {
+            continue;
+        }
+        let plus = mi.max(0.0);
+        let minus = (-mi).max(0.0);
+        let upper = if u.is_finite() { plus * (u - vi).abs() } else { plus };
+        let lower = if l.is_finite() { minus * (vi - l).abs() } else { minus };
+        worst = worst.max(upper).max(lower);
+    }
+    worst
+}
+
+fn kkt(w: &mut Workspace) -> KktResiduals {
+    let (n, m) = (w.x.len(), w.c.len());
+    w.work_n.copy_from_slice(&w.g);
+    w.jac.mul_transpose_add(&w.lambda, &mut w.work_n);
+    for (r, zj) in w.work_n.iter_mut().zip(&w.z) {
+        *r += zj;
+    }
+    let l1: f64 = w.lambda.iter().chain(&w.z).map(|v| v.abs()).sum();
+    let s_d = if n + m > 0 { (l1 / (n + m) as f64).max(S_MAX) / S_MAX } else { 1.0 };
+    KktResiduals {
+        stationarity: inf_norm(&w.work_n) / s_d,
+        feasibility: max_violation(&w.c, &w.cl, &w.cu),
+        complementarity: complementarity(&w.c, &w.lambda, &w.cl, &w.cu).max(complementarity(&w.x, &w.z, &w.xl, &w.xu)) / s_d,
+    }
+}
+
+fn all_finite(v: &[f64]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+/// The SQP iteration (see the module documentation).
+fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut P, start: Instant) -> Result<SqpSolution> {
+    let mut counts = SqpCounts::default();
+    let qp_before = (w.qp.solves(), w.qp.clarabel_iterations());
+    let elastic_before = w.elastic.as_ref().map_or((0, 0), |e| (e.solves(), e.clarabel_iterations()));
+    let line_search = settings.globalization == Globalization::LineSearch;
+
+    // Values at x₀.
+    let mut f = problem.objective(&w.x);
+    problem.constraints(&w.x, &mut w.c);
+    counts.function_evaluations += 1;
+    if !f.is_finite() {
+        return Err(Error::NotFinite { what: "objective at the initial point".to_owned(), value: f });
+    }
+    if let Some(&value) = w.c.iter().find(|v| !v.is_finite()) {
+        return Err(Error::NotFinite { what: "constraints at the initial point".to_owned(), value });
+    }
+    evaluate_derivatives(w, problem, &mut counts);
+    if let Some(&value) = w.g.iter().chain(&w.jac_entries).find(|v| !v.is_finite()) {
+        return Err(Error::NotFinite { what: "derivatives at the initial point".to_owned(), value });
+    }
+
+    let mut penalty = settings.initial_penalty;
+    let mut iterations = 0;
+    let mut residuals;
+    let mut reset_done = false;
+    if settings.verbose {
+        eprintln!("{:>4} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} mode", "iter", "objective", "feas", "stat", "compl", "penalty", "alpha");
+    }
+    let status = loop {
+        residuals = kkt(w);
+        if residuals.stationarity <= settings.tol_stationarity
+            && residuals.feasibility <= settings.tol_feasibility
+            && residuals.complementarity <= settings.tol_complementarity
+        {
+            break SqpStatus::Converged;
+        }
+        if iterations >= settings.max_iterations {
+            break SqpStatus::IterationLimit;
+        }
+        if start.elapsed().as_secs_f64() > settings.time_limit {
+            break SqpStatus::TimeLimit;
+        }
+
+        // 2. The quadratic model.
+        if w.model.is_exact() {
+            problem.hessian_values(&w.x, &w.lambda, &mut w.hess_entries);
+            w.model.set_exact(&w.hess_entries, settings.min_curvature);
+        }
+        w.model.write(0.0);
+
+        // 3. The regular QP, with regularization retries.
+        for i in 0..w.c.len() {
+            w.row_lo[i] = w.cl[i] - w.c[i];
+            w.row_up[i] = w.cu[i] - w.c[i];
+        }
+        for j in 0..w.x.len() {
+            w.var_lo[j] = w.xl[j] - w.x[j];
+            w.var_up[j] = w.xu[j] - w.x[j];
+        }
+        let mut shift = 0.0;
+        let mut outcome = None;
+        loop {
+            let status = w.qp.solve(w.model.matrix(), &w.g, &w.jac, &w.row_lo, &w.row_up, &w.var_lo, &w.var_up, 0.0)?;
+            if status.is_usable() {
+                outcome = Some(Mode::Regular);
+                break;
+            }
+            if status.is_primal_infeasible() {
+                break;
+            }
+            if shift >= 10.0 {
+                return finish(
+                    settings,
+                    w,
+                    SqpStatus::QpFailed(status),
+                    iterations,
+                    f,
+                    residuals,
+                    penalty,
+                    counts,
+                    start,
+                    qp_before,
+                    elastic_before,
+                );
+            }
+            shift = if shift == 0.0 { 1e-4 } else { shift * 10.0 };
+            w.model.write(shift);
+        }
+        let theta = violation(&w.c, &w.cl, &w.cu);
+        let mode = match outcome {
+            Some(mode) => {
+                w.p.copy_from_slice(w.qp.step());
+                w.lambda_qp.copy_from_slice(w.qp.row_multipliers());
+                w.z_qp.copy_from_slice(w.qp.bound_multipliers());
+                mode
+            }
+            None => {
+                // 4. Elastic mode.
+                counts.elastic_iterations += 1;
+                match elastic_step(settings, w, theta, &mut penalty)? {
+                    Ok(()) => Mode::Elastic,
+                    Err(status) => {
+                        return finish(settings, w, status, iterations, f, residuals, penalty, counts, start, qp_before, elastic_before);
+                    }
+                }
+            }
+        };
+        for j in 0..w.p.len() {
+            w.p[j] = w.p[j].clamp(w.var_lo[j], w.var_up[j]);
+        }
+
+        // 5. Merit function and line search.
+        w.jp.fill(0.0);
+        w.jac.mul_add(&w.p, &mut w.jp);
+        for i in 0..w.c.len() {
+            w.work_m[i] = w.c[i] + w.jp[i];
+        }
+        let theta_lin = violation(&w.work_m, &w.cl, &w.cu);
+        let php = w.model.quadratic_form(&w.p, &mut w.work_n).max(0.0);
+        let gp = dot(&w.g, &w.p);
+        if mode == Mode::Regular && theta > 0.0 {
+            let trial = (gp + 0.5 * php) / ((1.0 - settings.penalty_margin) * theta);
+            if trial > penalty {
+                penalty = trial.min(settings.max_penalty);
+            }
+        }
+        let mut derivative = gp + penalty * (theta_lin - theta);
+        if derivative >= 0.0 {
+            // An inexact QP solution; ask for a decrease of the model's curvature term at least.
+            derivative = -0.5 * php;
+        }
+        let phi0 = f + penalty * theta;
+        let mut alpha = 1.0;
+        let mut corrected = false;
+        let accepted = loop {
+            for j in 0..w.x.len() {
+                w.trial[j] = (w.x[j] + alpha * w.p[j]).clamp(w.xl[j], w.xu[j]);
+            }
+            let ft = problem.objective(&w.trial);
+            problem.constraints(&w.trial, &mut w.c_trial);
+            counts.function_evaluations += 1;
+            let finite = ft.is_finite() && all_finite(&w.c_trial) && inf_norm(&w.trial) < DIVERGENCE;
+            if !line_search {
+                if !finite {
+                    return finish(
+                        settings,
+                        w,
+                        SqpStatus::Diverged,
+                        iterations,
+                        f,
+                        residuals,
+                        penalty,
+                        counts,
+                        start,
+                        qp_before,
+                        elastic_before,
+                    );
+                }
+                break Some(ft);
+            }
+            let phi = ft + penalty * violation(&w.c_trial, &w.cl, &w.cu);
+            if finite && phi <= phi0 + settings.armijo * alpha * derivative {
+                break Some(ft);
+            }
+            if alpha == 1.0 && settings.second_order_correction && mode == Mode::Regular && finite && !w.c.is_empty() {
+                if let Some(ft) = second_order_correction(settings, w, problem, &mut counts, phi0, derivative, penalty)? {
+                    corrected = true;
+                    break Some(ft);
+                }
+            }
+            alpha *= settings.backtrack;
+            if alpha < settings.min_step {
+                break None;
+            }
+        };
+        let Some(ft) = accepted else {
+            if !w.model.is_exact() && !reset_done {
+                w.model.reset();
+                counts.hessian_resets += 1;
+                reset_done = true;
+                continue;
+            }
+            return finish(
+                settings,
+                w,
+                SqpStatus::LineSearchFailed,
+                iterations,
+                f,
+                residuals,
+                penalty,
+                counts,
+                start,
+                qp_before,
+                elastic_before,
+            );
+        };
+        reset_done = false;
+        if corrected {
+            counts.second_order_corrections += 1;
+        }
+
+        // 6. Update.
+        for j in 0..w.x.len() {
+            w.s[j] = w.trial[j] - w.x[j];
+        }
+        std::mem::swap(&mut w.x, &mut w.trial);
+        std::mem::swap(&mut w.c, &mut w.c_trial);
+        f = ft;
+        let step = if corrected { 1.0 } else { alpha };
+        for (l, lq) in w.lambda.iter_mut().zip(&w.lambda_qp) {
+            *l += step * (lq - *l);
+        }
+        for (z, zq) in w.z.iter_mut().zip(&w.z_qp) {
+            *z += step * (zq - *z);
+        }
+        w.g_prev.copy_from_slice(&w.g);
+        w.jac_prev.values_mut().copy_from_slice(w.jac.values());
+        evaluate_derivatives(w, problem, &mut counts);
+        iterations += 1;
+        if !all_finite(&w.g) || !all_finite(w.jac.values()) {
+            residuals = KktResiduals { stationarity: f64::INFINITY, ..kkt(w) };
+            return finish(settings, w, SqpStatus::Diverged, iterations, f, residuals, penalty, counts, start, qp_before, elastic_before);
+        }
+        if !w.model.is_exact() {
+            // y = ∇f(xₖ₊₁) − ∇f(xₖ) + (Jₖ₊₁ − Jₖ)ᵀλₖ₊₁.
+            for j in 0..w.y.len() {
+                w.y[j] = w.g[j] - w.g_prev[j];
+            }
+            w.jac.mul_transpose_add(&w.lambda, &mut w.y);
+            w.work_m.iter_mut().zip(&w.lambda).for_each(|(a, &l)| *a = -l);
+            w.jac_prev.mul_transpose_add(&w.work_m, &mut w.y);
+            w.model.bfgs_update(&w.s, &w.y);
+        }
+        if settings.verbose {
+            let tag = match (mode, corrected) {
+                (Mode::Regular, false) => "qp",
+                (Mode::Regular, true) => "qp+soc",
+                (Mode::Elastic, _) => "elastic",
+            };
+            eprintln!(
+                "{:>4} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {tag}",
+                iterations, f, residuals.feasibility, residuals.stationarity, residuals.complementarity, penalty, step
+            );
+        }
+    };
+    finish(settings, w, status, iterations, f, residuals, penalty, counts, start, qp_before, elastic_before)
+}
+
+fn evaluate_derivatives<P: Nlp + ?Sized>(w: &mut Workspace, problem: &mut P, counts: &mut SqpCounts) {
+    problem.gradient(&w.x, &mut w.g);
+    problem.jacobian_values(&w.x, &mut w.jac_entries);
+    // Lengths match by construction.
+    let _ = w.jac.set_values(&w.jac_entries);
+    counts.derivative_evaluations += 1;
+}
+
+/// Step 4: the elastic QP with the steering rule. `Ok(Ok(()))` leaves the step and multipliers in
+/// the workspace; `Ok(Err(status))` ends the solve.
+fn elastic_step(settings: &SqpSettings, w: &mut Workspace, theta: f64, penalty: &mut f64) -> Result<std::result::Result<(), SqpStatus>> {
+    if w.elastic.is_none() {
+        w.elastic = Some(QpSubproblem::new(w.model.matrix(), &w.jac, &w.structure.row_kinds, &w.structure.var_kinds, true, settings.qp)?);
+    }
+    let Some(qp) = w.elastic.as_mut() else {
+        return Err(Error::Internal { what: "the elastic QP was not set up".to_owned() });
+    };
+    let mut solve = |mu: f64, w_model: &HessianModel| -> Result<std::result::Result<f64, QpStatus>> {
+        let status = qp.solve(w_model.matrix(), &w.g, &w.jac, &w.row_lo, &w.row_up, &w.var_lo, &w.var_up, mu)?;
+        if !status.is_usable() {
+            return Ok(Err(status));
+        }
+        // The linearized violation Σ t.
+        Ok(Ok(qp.violations().iter().map(|t| t.max(0.0)).sum()))
+    };
+    let mut mu = penalty.max(1.0).min(settings.max_penalty);
+    let lin = match solve(mu, &w.model)? {
+        Ok(v) => v,
+        Err(status) => return Ok(Err(SqpStatus::QpFailed(status))),
+    };
+    if lin > settings.tol_feasibility && mu < settings.max_penalty {
+        // What the largest penalty achieves.
+        let lin_max = match solve(settings.max_penalty, &w.model)? {
+            Ok(v) => v,
+            Err(status) => return Ok(Err(SqpStatus::QpFailed(status))),
+        };
+        let reduction_max = theta - lin_max;
+        if reduction_max <= settings.tol_feasibility && theta > settings.tol_feasibility {
+            return Ok(Err(SqpStatus::LocallyInfeasible));
+        }
+        // Raise μ until the step achieves a tenth of that reduction.
+        let mut lin = lin;
+        loop {
+            if theta - lin >= 0.1 * reduction_max {
+                break;
+            }
+            mu *= 10.0;
+            if mu >= settings.max_penalty {
+                mu = settings.max_penalty;
+            }
+            lin = match solve(mu, &w.model)? {
+                Ok(v) => v,
+                Err(status) => return Ok(Err(SqpStatus::QpFailed(status))),
+            };
+            if mu >= settings.max_penalty {
+                break;
+            }
+        }
+    } else if lin > settings.tol_feasibility && theta - lin <= settings.tol_feasibility && theta > settings.tol_feasibility {
+        return Ok(Err(SqpStatus::LocallyInfeasible));
+    }
+    *penalty = penalty.max(mu);
+    w.p.copy_from_slice(qp.step());
+    w.lambda_qp.copy_from_slice(qp.row_multipliers());
+    w.z_qp.copy_from_slice(qp.bound_multipliers());
+    Ok(Ok(()))
+}
+
+/// The second-order correction of a rejected full step (see the module documentation): returns the
+/// objective at the corrected point if it is accepted (the point then in `w.trial`, its constraints
+/// in `w.c_trial`).
+#[allow(clippy::too_many_arguments)]
+fn second_order_correction<P: Nlp + ?Sized>(
+    settings: &SqpSettings,
+    w: &mut Workspace,
+    problem: &mut P,
+    counts: &mut SqpCounts,
+    phi0: f64,
+    derivative: f64,
+    penalty: f64,
+) -> Result<Option<f64>> {
+    // cl ≤ c(x + p) + J(d − p) ≤ cu.
+    for i in 0..w.c.len() {
+        let shifted = w.c_trial[i] - w.jp[i];
+        w.work_m[i] = w.cl[i] - shifted;
+        w.row_up[i] = w.cu[i] - shifted;
+    }
+    let status = w.qp.solve(w.model.matrix(), &w.g, &w.jac, &w.work_m, &w.row_up, &w.var_lo, &w.var_up, 0.0)?;
+    // Restore the QP bounds of this iteration (used by nothing after this, but keep them coherent).
+    for i in 0..w.c.len() {
+        w.row_up[i] = w.cu[i] - w.c[i];
+    }
+    if !status.is_usable() {
+        return Ok(None);
+    }
+    let d = w.qp.step();
+    for j in 0..w.x.len() {
+        w.work_n[j] = (w.x[j] + d[j].clamp(w.var_lo[j], w.var_up[j])).clamp(w.xl[j], w.xu[j]);
+    }
+    let fs = problem.objective(&w.work_n);
+    problem.constraints(&w.work_n, &mut w.work_m);
+    counts.function_evaluations += 1;
+    let finite = fs.is_finite() && all_finite(&w.work_m);
+    let phi = fs + penalty * violation(&w.work_m, &w.cl, &w.cu);
+    if finite && phi <= phi0 + settings.armijo * derivative {
+        w.trial.copy_from_slice(&w.work_n);
+        w.c_trial.copy_from_slice(&w.work_m);
+        Ok(Some(fs))
+    } else {
+        Ok(None)
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    settings: &SqpSettings,
+    w: &Workspace,
+    status: SqpStatus,
+    iterations: usize,
+    objective: f64,
+    residuals: KktResiduals,
+    penalty: f64,
+    mut counts: SqpCounts,
+    start: Instant,
+    qp_before: (u64, u64),
+    elastic_before: (u64, u64),
+) -> Result<SqpSolution> {
+    let elastic = w.elastic.as_ref().map_or((0, 0), |e| (e.solves(), e.clarabel_iterations()));
+    counts.qp_solves = w.qp.solves() - qp_before.0 + elastic.0 - elastic_before.0;
+    counts.qp_iterations = w.qp.clarabel_iterations() - qp_before.1 + elastic.1 - elastic_before.1;
+    if settings.verbose {
+        eprintln!("SQP: {status} after {iterations} iterations, objective {objective:.9e}");
+    }
+    Ok(SqpSolution {
+        status,
+        iterations,
+        objective,
+        residuals,
+        penalty,
+        seconds: start.elapsed().as_secs_f64(),
+        counts,
+        x: w.x.clone(),
+        lambda: w.lambda.clone(),
+        z: w.z.clone(),
+    })
+}

@@ -1,0 +1,67 @@
+//! How an SQP solve ended.
+
+use std::fmt;
+
+use super::qp::QpStatus;
+use crate::error::{Error, NumericalMethod, SolverStatus};
+
+/// How [`SqpSolver::solve`](crate::optim::SqpSolver::solve) ended. Only [`SqpStatus::Converged`]
+/// comes with an answer ([`SqpSolution::optimal`](crate::optim::SqpSolution::optimal)).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum SqpStatus {
+    /// The KKT residuals are below the tolerances: a first-order (KKT) point, local minimum if the
+    /// second-order conditions hold there (which the method does not check).
+    Converged,
+    /// The iteration limit was reached first.
+    IterationLimit,
+    /// The wall-clock limit was reached first.
+    TimeLimit,
+    /// The constraint violation is not zero and no step reduces it to first order: a stationary
+    /// point of the ℓ1 violation, so the nonlinear program is (at least locally) infeasible.
+    LocallyInfeasible,
+    /// No step length gave sufficient decrease of the merit function.
+    LineSearchFailed,
+    /// A QP subproblem failed with this status even after regularization.
+    QpFailed(QpStatus),
+    /// An iterate or its function values became non-finite (or larger than 1e20): the iteration
+    /// diverged (seen with [`Globalization::FullStep`](crate::optim::Globalization::FullStep)).
+    Diverged,
+}
+
+impl SqpStatus {
+    /// Whether the solve converged.
+    pub fn is_converged(self) -> bool {
+        self == Self::Converged
+    }
+
+    /// The error of a solve that ended this way after `iterations` iterations (`None` if it
+    /// converged): [`Error::NotConverged`] with [`NumericalMethod::Sqp`], or with
+    /// [`NumericalMethod::SqpSubproblem`] and Clarabel's status if a QP failed.
+    pub fn error(self, iterations: usize) -> Option<Error> {
+        let (method, status) = match self {
+            Self::Converged => return None,
+            Self::IterationLimit => (NumericalMethod::Sqp, SolverStatus::IterationLimit { iterations }),
+            Self::TimeLimit => (NumericalMethod::Sqp, SolverStatus::TimeLimit),
+            Self::LocallyInfeasible => (NumericalMethod::Sqp, SolverStatus::LocallyInfeasible),
+            Self::LineSearchFailed => (NumericalMethod::Sqp, SolverStatus::LineSearchFailed),
+            Self::Diverged => (NumericalMethod::Sqp, SolverStatus::Diverged),
+            Self::QpFailed(qp) => (NumericalMethod::SqpSubproblem, qp.as_solver_status().unwrap_or(SolverStatus::Unsolved)),
+        };
+        Some(Error::NotConverged { method, status })
+    }
+}
+
+impl fmt::Display for SqpStatus {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Self::Converged => f.write_str("converged"),
+            Self::IterationLimit => f.write_str("iteration limit"),
+            Self::TimeLimit => f.write_str("time limit"),
+            Self::LocallyInfeasible => f.write_str("locally infeasible"),
+            Self::LineSearchFailed => f.write_str("line search failed"),
+            Self::QpFailed(qp) => write!(f, "QP subproblem failed ({qp:?})"),
+            Self::Diverged => f.write_str("diverged"),
+        }
+    }
+}
