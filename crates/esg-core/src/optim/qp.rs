@@ -379,7 +379,7 @@ impl QpSubproblem {
     /// Solves the subproblem with the values of `hessian` (same pattern as at [`QpSubproblem::new`];
     /// only the upper triangle is read), gradient `g`, `jacobian` (same pattern), the bounds of J p
     /// (`row_lower`, `row_upper`) and of p (`var_lower`, `var_upper`), and for the elastic form the
-    /// penalty `penalty` = μ (ignored by the regular form). Bounds of kinds other than those given at
+    /// penalty `penalty` = μ > 0 (ignored by the regular form). Bounds of kinds other than those given at
     /// construction are read as the constructed kinds (an infinite bound where a finite one was
     /// declared is an error).
     ///
@@ -407,10 +407,18 @@ impl QpSubproblem {
         crate::error::ensure_len("QP variable lower bounds", var_lower, n)?;
         crate::error::ensure_len("QP variable upper bounds", var_upper, n)?;
 
-        // P, q.
+        // P, q. The elastic form is solved as (½pᵀHp + gᵀp)/μ + Σ t, the same minimizer with data
+        // of moderate size for any μ (Clarabel's equilibration, computed once, stays adequate), and
+        // its duals are scaled back by μ.
+        let scale = if self.elastic && penalty.is_finite() && penalty > 0.0 { 1.0 / penalty } else { 1.0 };
         self.p.set_values(hessian.values())?;
-        self.q[..n].copy_from_slice(g);
-        self.q[n..].fill(penalty);
+        if scale != 1.0 {
+            self.p.values_mut().iter_mut().for_each(|v| *v *= scale);
+        }
+        for (q, &gj) in self.q.iter_mut().zip(g) {
+            *q = scale * gj;
+        }
+        self.q[n..].fill(1.0);
         // A.
         let jv = jacobian.values();
         for (value, source) in self.a_entry_values.iter_mut().zip(&self.a_sources) {
@@ -456,8 +464,9 @@ impl QpSubproblem {
                 if self.elastic {
                     self.violations.copy_from_slice(&x[n..n + m]);
                 }
-                let multiplier =
-                    |rows: &Rows| rows.equal.map_or(0.0, |r| z[r]) + rows.upper.map_or(0.0, |r| z[r]) - rows.lower.map_or(0.0, |r| z[r]);
+                let multiplier = |rows: &Rows| {
+                    (rows.equal.map_or(0.0, |r| z[r]) + rows.upper.map_or(0.0, |r| z[r]) - rows.lower.map_or(0.0, |r| z[r])) / scale
+                };
                 for (lambda, rows) in self.row_multipliers.iter_mut().zip(&self.row_rows) {
                     *lambda = multiplier(rows);
                 }

@@ -28,8 +28,11 @@
 //!    nonsmooth merit function reject good steps near a solution. Trial points at which the problem
 //!    returns non-finite values are rejected like any other. No step length ≥ the minimum:
 //!    [`SqpStatus::LineSearchFailed`] (after one reset of a BFGS model to the identity).
-//! 6. **Update** xₖ₊₁ = xₖ + αp, λₖ₊₁ = λₖ + α(λ̂ − λₖ), zₖ₊₁ = zₖ + α(ẑ − zₖ); BFGS with
-//!    s = xₖ₊₁ − xₖ, y = ∇ₓL(xₖ₊₁, λₖ₊₁) − ∇ₓL(xₖ, λₖ₊₁).
+//! 6. **Update** xₖ₊₁ = xₖ + αp and the multipliers in full, λₖ₊₁ = λ̂, zₖ₊₁ = ẑ, whatever α (as
+//!    SNOPT does, Gill, Murray & Saunders, SIAM Review 47, 2005; Algorithm 18.3 damps them by α too,
+//!    which after a short step leaves an exact Hessian without the curvature of the constraints for
+//!    many iterations — seen on a linear objective with a nonlinear equality, 27 iterations instead
+//!    of 7); BFGS with s = xₖ₊₁ − xₖ, y = ∇ₓL(xₖ₊₁, λₖ₊₁) − ∇ₓL(xₖ, λₖ₊₁).
 //!
 //! **Why a line search and not a trust region.** The QP with a positive definite block-diagonal B is
 //! a convex problem Clarabel solves reliably and sparsely; a trust region would add a constraint
@@ -550,12 +553,8 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         std::mem::swap(&mut w.c, &mut w.c_trial);
         f = ft;
         let step = if corrected { 1.0 } else { alpha };
-        for (l, lq) in w.lambda.iter_mut().zip(&w.lambda_qp) {
-            *l += step * (lq - *l);
-        }
-        for (z, zq) in w.z.iter_mut().zip(&w.z_qp) {
-            *z += step * (zq - *z);
-        }
+        w.lambda.copy_from_slice(&w.lambda_qp);
+        w.z.copy_from_slice(&w.z_qp);
         w.g_prev.copy_from_slice(&w.g);
         w.jac_prev.values_mut().copy_from_slice(w.jac.values());
         evaluate_derivatives(w, problem, &mut counts);
