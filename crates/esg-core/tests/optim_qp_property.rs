@@ -219,8 +219,8 @@ fn assess(qp: &RandomQp, x: &[f64]) -> (f64, f64) {
     for i in 0..ax.len() {
         worst = worst.max(qp.lower[i] - ax[i]).max(ax[i] - qp.upper[i]);
     }
-    for j in 0..x.len() {
-        worst = worst.max(qp.xl[j] - x[j]).max(x[j] - qp.xu[j]);
+    for (j, &xj) in x.iter().enumerate() {
+        worst = worst.max(qp.xl[j] - xj).max(xj - qp.xu[j]);
     }
     (f, worst)
 }

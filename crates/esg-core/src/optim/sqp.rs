@@ -683,9 +683,8 @@ fn second_order_correction<P: Nlp + ?Sized>(
     if !status.is_usable() {
         return Ok(None);
     }
-    let d = w.qp.step();
-    for j in 0..w.x.len() {
-        w.work_n[j] = (w.x[j] + d[j].clamp(w.var_lo[j], w.var_up[j])).clamp(w.xl[j], w.xu[j]);
+    for (j, &dj) in w.qp.step().iter().enumerate() {
+        w.work_n[j] = (w.x[j] + dj.clamp(w.var_lo[j], w.var_up[j])).clamp(w.xl[j], w.xu[j]);
     }
     let fs = problem.objective(&w.work_n);
     problem.constraints(&w.work_n, &mut w.work_m);
