@@ -34,6 +34,7 @@ pub mod dynamics;
 pub mod elastic;
 pub mod error;
 pub mod geometry;
+pub mod joint;
 pub mod kinematics;
 pub mod optim;
 mod parallel;
@@ -45,6 +46,7 @@ pub mod workspace;
 pub use dynamics::derivatives::{forward_dynamics_derivatives, jacobian_derivatives, mass_matrix_derivatives, ForwardDynamicsDerivatives};
 pub use elastic::ElasticJoints;
 pub use error::{Error, Result};
+pub use joint::{BrakingCase, DesignRegion, JointDamping, OptimalTrajectory, ReachingCase, ViscoElasticJoint};
 /// The linear algebra crate of esg's API (`DMatrix`, `DVector`, `RealField`): name the same types.
 pub use nalgebra;
 pub use robot::{ChainOptions, Joint, JointKind, Robot};

@@ -1,0 +1,462 @@
+//! Time-optimal control: the feedback laws that bring a reachable state from rest and a brakable state to
+//! rest in minimum time (paper 001 Sec. III), the minimum times, and the simulator that runs a law with
+//! the exact flow between switches.
+//!
+//! # The synthesis
+//!
+//! Both problems are solved by one state feedback run in a "synthesis time": braking forward in time
+//! towards the origin, reaching backward in time from the target towards the origin (the reached
+//! trajectory is that run reversed). With σ = +1 (braking) or −1 (reaching) and unit coordinates
+//! (spiral.rs), at a state x:
+//!
+//! 1. the bang-bang input v = ±1 of the unconstrained synthesis, from the side of S_b or S_r
+//!    (switching.rs; paper 001 Figs. 2, 7);
+//! 2. the deflection constraint this input drives towards is φ = σ v e (e = φmax). On it (and driving
+//!    outward), the boundary control u_b = q̇ of (18) is applied — the quasi-singular arc of r3/b2 —
+//!    which keeps φ constant; it is left where the unconstrained synthesis turns the input around, i.e. on
+//!    S (its switching function vanishes there). Boundary control needs |q̇| ≤ u_max;
+//! 3. if the arc of v would meet that constraint beyond the corner [−v, σ v e] (where boundary control is
+//!    impossible), the input −v is applied instead until the state reaches the arc of v through the
+//!    corner; that arc is followed into the corner (this is how the boundary of B runs into
+//!    x_ch⁻ = [u_max, −φmax], and of R out of x_ch = [u_max, φmax]).
+//!
+//! Step 1 alone is the time-optimal bang-bang control of paper 001 (cases r1, r2, b1 away from the
+//! constraint). Steps 2 and 3 are esg's reading of the paper's "quasi-singular" subcases r3,2, r3,3,
+//! b2,2, b2,3 (bang-singular-bang, bang-bang-singular-bang), which the paper describes only in words and
+//! pictures; the tests compare the resulting minimum times with an independent linear-programming
+//! computation of the minimum time in every case.
+//!
+//! # The simulator
+//!
+//! Between events the input is constant (or the boundary control, under which q̇ changes linearly and φ
+//! stays put), and the state follows the exact flow. The first event of an arc is found by bracketing the
+//! change of the law's decision on a grid of t_s/32 and bisecting to machine precision. After a switch on S
+//! the rest is known exactly (switching.rs): the chain lands on the next piece after exactly t_s, and the
+//! last arc ends at the origin after δ/ω_d; arcs into the corner likewise. The simulator therefore never
+//! steps through a switching instant.
+
+use super::spiral::{Arc, Unit};
+use super::switching::{bang_input, Chain, SwitchingCurve};
+use super::ViscoElasticJoint;
+use std::f64::consts::PI;
+
+/// What a piece of an optimal trajectory does.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ArcKind {
+    /// u = ±u_max.
+    Bang,
+    /// The boundary control u_b = q̇ on |φ| = φmax (a quasi-singular arc of paper 001).
+    Boundary,
+}
+
+/// One piece of an optimal trajectory, in physical units.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Segment {
+    /// Bang or boundary arc.
+    pub kind: ArcKind,
+    /// The input: ±u_max on a bang arc; on a boundary arc the input at its start (u = q̇(t) throughout).
+    pub input: f64,
+    /// The state [q̇, φ] at the start.
+    pub start: [f64; 2],
+    /// Duration [s].
+    pub duration: f64,
+}
+
+/// A time-optimal trajectory: consecutive segments forward in time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct OptimalTrajectory {
+    /// The segments in time order.
+    pub segments: Vec<Segment>,
+    /// The total time [s] (the minimum time).
+    pub time: f64,
+    /// The final state (the origin for braking, the target for reaching), by the exact flow.
+    pub end: [f64; 2],
+}
+
+/// What the law does at a state (unit coordinates).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Action {
+    /// Input ±1.
+    Bang(f64),
+    /// Boundary control on φ = side · e.
+    Ride(f64),
+    /// At the origin.
+    Rest,
+}
+
+/// The feedback synthesis of one problem (see the module documentation).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Synthesis {
+    unit: Unit,
+    which: SwitchingCurve,
+    chain: Chain,
+    sigma: f64,
+    tol: f64,
+}
+
+/// Known remaining time of an arc started on a switching curve or on a corner arc.
+#[derive(Clone, Copy, Debug)]
+enum Mode {
+    Generic,
+    /// On piece `piece` of S at travelled angle `delta`; the next input is `v`.
+    Chain {
+        piece: usize,
+        delta: f64,
+        v: f64,
+    },
+    /// On the corner arc of input `v`, `time` before the corner.
+    Corner {
+        v: f64,
+        time: f64,
+    },
+}
+
+/// Most segments of one simulation (near the limit cycle of case r1 the number of switches grows as
+/// log(distance)/log F₂).
+const MAX_SEGMENTS: usize = 20_000;
+
+impl Synthesis {
+    pub fn new(unit: Unit, which: SwitchingCurve) -> Self {
+        let sigma = match which {
+            SwitchingCurve::Braking => 1.0,
+            SwitchingCurve::Reaching => -1.0,
+        };
+        Self { unit, which, chain: Chain::new(&unit, which), sigma, tol: 1e-10 * (1.0 + unit.e) }
+    }
+
+    /// The corner arc of input w: the trajectory of w that touches the constraint tangentially at the
+    /// corner [w, −σ w e] (φ' = σ(w − q̇) = 0 there), traced back from the corner to φ = 0 — a curved part of
+    /// the boundary of B (σ = +1, the arc into x_ch⁻) or of R (σ = −1, the arc out of x_ch). Only for
+    /// w = +1; w = −1 is its mirror image.
+    fn corner_arc(&self) -> Arc {
+        Arc::new(&self.unit, 1.0, [1.0, -self.sigma * self.unit.e], -self.sigma, PI / 2.0 - self.sigma * self.unit.k.atan())
+    }
+
+    /// (ln ρ/ρ_arc, travelled angle) of x relative to the corner arc of input w, if x is in its sector.
+    fn corner_excess(&self, w: f64, x: [f64; 2]) -> Option<(f64, f64)> {
+        let y = if w > 0.0 { x } else { [-x[0], -x[1]] };
+        self.corner_arc().excess(&self.unit, y)
+    }
+
+    /// The law's decision at x.
+    pub fn action(&self, x: [f64; 2]) -> Action {
+        let e = self.unit.e;
+        if x[0].abs() <= self.tol && x[1].abs() <= self.tol {
+            return Action::Rest;
+        }
+        let (v, _) = bang_input(&self.unit, &self.chain, self.which, x);
+        if v == 0.0 {
+            return Action::Rest;
+        }
+        let side = self.sigma * v;
+        // Driving outward (synthesis-time φ' = σ(v − q̇) has the sign of `side`) while on the constraint.
+        if side * x[1] >= e - self.tol && v * x[0] < 1.0 {
+            return Action::Ride(side);
+        }
+        // On the corner arc of −v (the boundary of the set): the arc of v would cross the constraint where
+        // boundary control is impossible; follow the corner arc into the corner instead.
+        if self.corner_excess(-v, x).is_some_and(|(ex, _)| ex >= -1e-9) && self.corner_allowed() {
+            return Action::Bang(-v);
+        }
+        Action::Bang(v)
+    }
+
+    /// Whether the set has corners: always for B; for R only in cases r2, r3 (in r1 R stays off the
+    /// constraint).
+    fn corner_allowed(&self) -> bool {
+        self.sigma > 0.0 || self.unit.e <= super::sqrt_esl_r12(self.unit.d)
+    }
+
+    /// The input of an action at x (unit coordinates).
+    pub fn input(action: Action, x: [f64; 2]) -> f64 {
+        match action {
+            Action::Bang(v) => v,
+            Action::Ride(_) => x[0].clamp(-1.0, 1.0),
+            Action::Rest => 0.0,
+        }
+    }
+
+    fn flow(&self, x: [f64; 2], v: f64, tau: f64) -> [f64; 2] {
+        self.unit.flow(x, v, self.sigma * tau)
+    }
+
+    /// The first τ in (lo, t_max] at which the law's decision along `path` differs from `act`: grid of
+    /// `steps` intervals, then bisection; returns the first τ with the new decision.
+    fn first_change(&self, path: impl Fn(f64) -> [f64; 2], act: Action, lo: f64, t_max: f64, steps: usize) -> Option<f64> {
+        let mut a = lo;
+        for i in 1..=steps {
+            let b = lo + (t_max - lo) * i as f64 / steps as f64;
+            if self.action(path(b)) != act {
+                let (mut l, mut h) = (a, b);
+                for _ in 0..100 {
+                    let m = 0.5 * (l + h);
+                    if m <= l || m >= h {
+                        break;
+                    }
+                    if self.action(path(m)) == act {
+                        l = m;
+                    } else {
+                        h = m;
+                    }
+                }
+                return Some(h);
+            }
+            a = b;
+        }
+        None
+    }
+
+    /// The mode after arriving at x with the next action `next`: on a switching curve (the rest of the
+    /// chain is known), on a corner arc (the time to the corner is known), or generic.
+    fn classify(&self, x: [f64; 2], next: Action) -> Mode {
+        if let Action::Bang(v) = next {
+            let (bv, side) = bang_input(&self.unit, &self.chain, self.which, x);
+            if let Some(s) = side {
+                if s.excess.abs() < 1e-7 {
+                    // On the curve the input is the one of its outer side.
+                    let on = if s.excess < 0.0 { -bv } else { bv };
+                    return Mode::Chain { piece: s.piece, delta: s.delta, v: on };
+                }
+            }
+            if self.corner_allowed() {
+                if let Some((ex, delta)) = self.corner_excess(v, x) {
+                    if ex.abs() < 1e-7 {
+                        return Mode::Corner { v, time: delta / self.unit.wd };
+                    }
+                }
+            }
+        }
+        Mode::Generic
+    }
+
+    /// Runs the law from x0 (unit coordinates) in synthesis time until the origin: the segments
+    /// (action, start, duration in unit time), or `None` if the law leaves the admissible set (x0 not in
+    /// the set) or needs more than [`MAX_SEGMENTS`] segments.
+    pub fn run(&self, x0: [f64; 2]) -> Option<Vec<(Action, [f64; 2], f64)>> {
+        let (unit, e, ts) = (&self.unit, self.unit.e, self.unit.ts);
+        let mut x = x0;
+        let mut mode = self.classify(x, self.action(x));
+        let mut out = Vec::new();
+        while out.len() < MAX_SEGMENTS {
+            let act = match mode {
+                Mode::Chain { v, .. } | Mode::Corner { v, .. } => Action::Bang(v),
+                Mode::Generic => self.action(x),
+            };
+            match act {
+                Action::Rest => return Some(out),
+                Action::Ride(side) => {
+                    if x[0].abs() > 1.0 + 1e-9 {
+                        return None;
+                    }
+                    x[1] = side * e;
+                    // On the constraint q̇ changes at the rate σ · side · e (q̈ = ω² φ); riding ends where the
+                    // law leaves the constraint, at the latest at |q̇| = 1.
+                    let rate = self.sigma * side * e;
+                    let t_end = ((rate.signum() - x[0]) / rate).max(0.0);
+                    let start = x;
+                    let path = |t: f64| [start[0] + rate * t, start[1]];
+                    let t = self.first_change(path, act, 0.0, t_end, 64).unwrap_or(t_end);
+                    out.push((act, start, t));
+                    x = path(t);
+                    x[1] = side * e;
+                    let next = self.action(x);
+                    mode = self.classify(x, next);
+                }
+                Action::Bang(v) => {
+                    let start = x;
+                    let path = |t: f64| self.flow(start, v, t);
+                    let known = match mode {
+                        Mode::Chain { piece, delta, .. } => Some(if piece <= 1 { delta / unit.wd } else { ts }),
+                        Mode::Corner { time, .. } => Some(time),
+                        Mode::Generic => None,
+                    };
+                    match known {
+                        Some(t_known) => {
+                            // Interrupted only by the constraint (the chain's higher pieces may exceed φmax).
+                            let probe = |t: f64| {
+                                let y = path(t);
+                                y[1].abs() >= e - self.tol
+                            };
+                            let hit = (1..=64).map(|i| t_known * i as f64 / 64.0).find(|&t| t < t_known * (1.0 - 1e-9) && probe(t));
+                            if let Some(tb) = hit {
+                                let (mut l, mut h) = (tb - t_known / 64.0, tb);
+                                for _ in 0..100 {
+                                    let m = 0.5 * (l + h);
+                                    if m <= l || m >= h {
+                                        break;
+                                    }
+                                    if probe(m) {
+                                        h = m;
+                                    } else {
+                                        l = m;
+                                    }
+                                }
+                                out.push((act, start, h));
+                                x = path(h);
+                                mode = Mode::Generic;
+                                continue;
+                            }
+                            out.push((act, start, t_known));
+                            x = path(t_known);
+                            mode = match mode {
+                                Mode::Chain { piece, delta, v } if piece > 1 => Mode::Chain { piece: piece - 1, delta, v: -v },
+                                Mode::Chain { .. } => {
+                                    x = [0.0, 0.0];
+                                    Mode::Generic
+                                }
+                                _ => {
+                                    x = [v, -self.sigma * v * e];
+                                    Mode::Generic
+                                }
+                            };
+                        }
+                        None => {
+                            let t = self.first_change(path, act, 0.0, 4.0 * ts, 128)?;
+                            out.push((act, start, t));
+                            x = path(t);
+                            let next = self.action(x);
+                            mode = self.classify(x, next);
+                        }
+                    }
+                }
+            }
+        }
+        None
+    }
+}
+
+impl ViscoElasticJoint {
+    fn brake_synthesis(&self) -> Synthesis {
+        Synthesis::new(self.unit, SwitchingCurve::Braking)
+    }
+    fn reach_synthesis(&self) -> Synthesis {
+        Synthesis::new(self.unit, SwitchingCurve::Reaching)
+    }
+
+    /// The time-optimal braking input u at the state x = [q̇, φ] (see the module documentation): ±u_max by
+    /// S_b, or the boundary control u_b = q̇ on |φ| = φmax, or 0 at rest. Allocation-free; a few
+    /// microseconds at most. For a state outside B the value is still within [−u_max, u_max] but no
+    /// input brakes it without violating |φ| ≤ φmax (check [`ViscoElasticJoint::is_brakable`]).
+    pub fn braking_control(&self, x: [f64; 2]) -> f64 {
+        let xu = self.to_unit(x);
+        if !xu.iter().all(|v| v.is_finite()) {
+            return 0.0;
+        }
+        Synthesis::input(self.brake_synthesis().action(xu), xu) * self.u_max()
+    }
+
+    /// The input with which the time-optimal trajectory from rest enters the state x (the reaching law
+    /// evaluated backward in time from the target): ±u_max by S_r, or the boundary control on |φ| = φmax.
+    pub fn reaching_control(&self, x: [f64; 2]) -> f64 {
+        let xu = self.to_unit(x);
+        if !xu.iter().all(|v| v.is_finite()) {
+            return 0.0;
+        }
+        Synthesis::input(self.reach_synthesis().action(xu), xu) * self.u_max()
+    }
+
+    fn trajectory_from(&self, segs: &[(Action, [f64; 2], f64)], reverse: bool) -> OptimalTrajectory {
+        let mut segments = Vec::with_capacity(segs.len());
+        let w = self.omega();
+        let mut x = if reverse { [0.0, 0.0] } else { segs.first().map_or([0.0, 0.0], |s| s.1) };
+        let order: Box<dyn Iterator<Item = &(Action, [f64; 2], f64)>> =
+            if reverse { Box::new(segs.iter().rev()) } else { Box::new(segs.iter()) };
+        let mut time = 0.0;
+        for &(act, _, tau) in order {
+            let start = x;
+            let (kind, input) = match act {
+                Action::Bang(v) => (ArcKind::Bang, v),
+                _ => (ArcKind::Boundary, start[0].clamp(-1.0, 1.0)),
+            };
+            x = match act {
+                Action::Ride(side) => [start[0] + side * self.unit.e * tau, start[1]],
+                _ => self.unit.flow(start, input, tau),
+            };
+            segments.push(Segment { kind, input: input * self.u_max(), start: self.from_unit(start), duration: tau / w });
+            time += tau / w;
+        }
+        OptimalTrajectory { segments, time, end: self.from_unit(x) }
+    }
+
+    /// Runs the braking law from x0 with the exact flow (see the module documentation): the time-optimal
+    /// trajectory to rest, or `None` if x0 is not brakable.
+    pub fn simulate_braking(&self, x0: [f64; 2]) -> Option<OptimalTrajectory> {
+        if !self.is_brakable(x0) {
+            return None;
+        }
+        let segs = self.brake_synthesis().run(self.to_unit(x0))?;
+        Some(self.trajectory_from(&segs, false))
+    }
+
+    /// The minimum time to brake x0 to rest [s], `None` if x0 is not brakable.
+    pub fn min_time_to_brake(&self, x0: [f64; 2]) -> Option<f64> {
+        self.simulate_braking(x0).map(|t| t.time)
+    }
+
+    /// The time-optimal trajectory from rest to x_d (the reaching law run backward from x_d, then
+    /// reversed and re-integrated forward from the origin with the exact flow), or `None` if x_d is not
+    /// reachable (or, in case r1, so close to the limit cycle that more than 20000 switches are needed).
+    pub fn simulate_reaching(&self, x_d: [f64; 2]) -> Option<OptimalTrajectory> {
+        if !self.is_reachable(x_d) {
+            return None;
+        }
+        let segs = self.reach_synthesis().run(self.to_unit(x_d))?;
+        Some(self.trajectory_from(&segs, true))
+    }
+
+    /// The minimum time to reach x_d from rest [s], `None` if x_d is not reachable.
+    pub fn min_time_to_reach(&self, x_d: [f64; 2]) -> Option<f64> {
+        self.simulate_reaching(x_d).map(|t| t.time)
+    }
+}
+
+impl OptimalTrajectory {
+    /// The structure in the paper's words, e.g. "bang-singular-bang" (a boundary arc is "singular").
+    pub fn structure(&self) -> String {
+        let mut words: Vec<&str> = Vec::new();
+        for s in &self.segments {
+            let w = match s.kind {
+                ArcKind::Bang => "bang",
+                ArcKind::Boundary => "singular",
+            };
+            // Consecutive boundary arcs (split where the law was re-evaluated) are one arc.
+            if words.last() == Some(&w) && w == "singular" {
+                continue;
+            }
+            words.push(w);
+        }
+        words.join("-")
+    }
+
+    /// The state and input at `n` equally spaced instants from 0 to the total time, by the exact flow of
+    /// each segment: (t, [q̇, φ], u).
+    pub fn sample(&self, joint: &ViscoElasticJoint, n: usize) -> Vec<(f64, [f64; 2], f64)> {
+        let n = n.max(2);
+        let flow = joint.flow();
+        let mut out = Vec::with_capacity(n);
+        let mut seg = 0;
+        let mut t0 = 0.0;
+        for i in 0..n {
+            let t = self.time * i as f64 / (n - 1) as f64;
+            while seg + 1 < self.segments.len() && t > t0 + self.segments[seg].duration {
+                t0 += self.segments[seg].duration;
+                seg += 1;
+            }
+            match self.segments.get(seg) {
+                None => out.push((t, self.end, 0.0)),
+                Some(s) => {
+                    let dt = (t - t0).clamp(0.0, s.duration);
+                    match s.kind {
+                        ArcKind::Bang => out.push((t, flow.state_at(s.start, s.input, dt), s.input)),
+                        ArcKind::Boundary => {
+                            let w2 = joint.omega() * joint.omega();
+                            let qd = s.start[0] + w2 * s.start[1] * dt;
+                            out.push((t, [qd, s.start[1]], qd));
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+}
