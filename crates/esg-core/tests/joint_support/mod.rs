@@ -132,3 +132,45 @@ impl MinTimeLp {
         hi
     }
 }
+
+/// Classic fourth-order Runge–Kutta for ẋ = A x + b u with a constant input (an integration independent
+/// of the library's closed-form flow), `steps` steps over `t` (physical units: ω, D).
+pub fn rk4(omega: f64, d: f64, x: [f64; 2], u: f64, t: f64, steps: usize) -> [f64; 2] {
+    let f = |x: [f64; 2]| [2.0 * d * omega * (u - x[0]) + omega * omega * x[1], u - x[0]];
+    let h = t / steps as f64;
+    let mut x = x;
+    for _ in 0..steps {
+        let k1 = f(x);
+        let k2 = f([x[0] + 0.5 * h * k1[0], x[1] + 0.5 * h * k1[1]]);
+        let k3 = f([x[0] + 0.5 * h * k2[0], x[1] + 0.5 * h * k2[1]]);
+        let k4 = f([x[0] + h * k3[0], x[1] + h * k3[1]]);
+        x = [x[0] + h / 6.0 * (k1[0] + 2.0 * k2[0] + 2.0 * k3[0] + k4[0]), x[1] + h / 6.0 * (k1[1] + 2.0 * k2[1] + 2.0 * k3[1] + k4[1])];
+    }
+    x
+}
+
+/// Like [`rk4`], calling `visit` with every intermediate state.
+pub fn rk4_visit(omega: f64, d: f64, x: [f64; 2], u: f64, t: f64, steps: usize, mut visit: impl FnMut([f64; 2])) -> [f64; 2] {
+    let h = t / steps as f64;
+    let mut x = x;
+    for _ in 0..steps {
+        x = rk4(omega, d, x, u, h, 1);
+        visit(x);
+    }
+    x
+}
+
+/// The largest of `f` over a unimodal neighbourhood: golden-section refinement of a sampled maximum.
+pub fn refine_max(f: impl Fn(f64) -> f64, mut a: f64, mut b: f64) -> f64 {
+    let g = 0.5 * (5f64.sqrt() - 1.0);
+    for _ in 0..100 {
+        let c = b - g * (b - a);
+        let d = a + g * (b - a);
+        if f(c) > f(d) {
+            b = d;
+        } else {
+            a = c;
+        }
+    }
+    f(0.5 * (a + b))
+}
