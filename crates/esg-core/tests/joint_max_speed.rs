@@ -65,7 +65,9 @@ fn limit_cycle_peak(j: &ViscoElasticJoint) -> (f64, f64) {
 /// in the exponent (design §4); its largest deflection is 2 u_max F₃ / (ω(1 − F₂)).
 #[test]
 fn limit_cycle_peak_matches_19() {
-    for &(m, k, d, u) in &[(1.0, 1.0, 0.05, 1.0), (0.3, 50.0, 0.2, 2.5), (2.0, 800.0, 0.5, 0.7), (1.0, 10.0, 0.8, 1.0), (0.05, 3.0, 0.95, 4.0)] {
+    for &(m, k, d, u) in
+        &[(1.0, 1.0, 0.05, 1.0), (0.3, 50.0, 0.2, 2.5), (2.0, 800.0, 0.5, 0.7), (1.0, 10.0, 0.8, 1.0), (0.05, 3.0, 0.95, 4.0)]
+    {
         let j = joint(m, k, d, 1e3, u); // φmax far above the limit cycle: case r1
         let (peak, phi) = limit_cycle_peak(&j);
         let formula = j.max_speed_limit_cycle().expect("D > 0");
@@ -75,7 +77,10 @@ fn limit_cycle_peak_matches_19() {
         let phi_lc = j.limit_cycle_max_deflection().expect("D > 0");
         assert!((phi - phi_lc).abs() / phi_lc < 1e-6, "D = {d}: limit-cycle deflection {phi} vs {phi_lc}");
         // The literal reading of (20) (exponential times the bracket) is far off.
-        let literal = u * (1.0 + 2.0 * (-d / (1.0 - d * d).sqrt()).exp() * (PI - (2.0 * d * (1.0 - d * d).sqrt()).atan2(1.0 - 2.0 * d * d)) / (1.0 - f2(d)));
+        let literal = u
+            * (1.0
+                + 2.0 * (-d / (1.0 - d * d).sqrt()).exp() * (PI - (2.0 * d * (1.0 - d * d).sqrt()).atan2(1.0 - 2.0 * d * d))
+                    / (1.0 - f2(d)));
         assert!((literal - peak).abs() / peak > 1e-3, "D = {d}: the literal reading of (20) would also match");
     }
 }
@@ -84,7 +89,9 @@ fn limit_cycle_peak_matches_19() {
 /// u = u_max; the RK4 peak equals u_max (1 + √e_SL F₃(D)) and occurs at the deflection (24).
 #[test]
 fn deflection_bounded_peak_matches_22_and_24() {
-    for &(m, k, d, phi, u) in &[(1.0, 100.0, 0.1, 0.05, 1.0), (0.5, 20.0, 0.3, 0.4, 2.0), (2.0, 500.0, 0.0, 0.02, 0.8), (1.0, 1.0, 0.6, 0.2, 1.0)] {
+    for &(m, k, d, phi, u) in
+        &[(1.0, 100.0, 0.1, 0.05, 1.0), (0.5, 20.0, 0.3, 0.4, 2.0), (2.0, 500.0, 0.0, 0.02, 0.8), (1.0, 1.0, 0.6, 0.2, 1.0)]
+    {
         let j = joint(m, k, d, phi, u);
         assert_ne!(j.reaching_case(), ReachingCase::R1);
         assert_eq!(j.max_speed().bound, MaxSpeedBound::Deflection);
@@ -100,7 +107,12 @@ fn deflection_bounded_peak_matches_22_and_24() {
         let rel = (peak - formula).abs() / formula;
         println!("D = {d}, sqrt(e_SL) = {:.3}: simulated {peak:.12}, (22) {formula:.12}, relative error {rel:.2e}", j.sqrt_esl());
         assert!(rel < 1e-9, "simulated {peak}, (22) {formula}");
-        assert!((at[1] - j.deflection_at_max_speed()).abs() <= 1e-4 * phi, "deflection at the peak {} vs (24) {}", at[1], j.deflection_at_max_speed());
+        assert!(
+            (at[1] - j.deflection_at_max_speed()).abs() <= 1e-4 * phi,
+            "deflection at the peak {} vs (24) {}",
+            at[1],
+            j.deflection_at_max_speed()
+        );
         assert!((j.max_speed().speed - formula).abs() == 0.0);
     }
 }
@@ -142,7 +154,11 @@ fn closed_forms_are_consistent() {
         assert!((lc - r12).abs() < 1e-8 * r12);
         for j in [below, above, joint(1.0, 1.0, d, 0.3, 1.0)] {
             let sup = j.reachable_boundary(400).iter().map(|p| p[0]).fold(f64::NEG_INFINITY, f64::max);
-            assert!((sup - j.max_speed().speed).abs() < 1e-5 * j.max_speed().speed, "D = {d}: polyline max {sup} vs {}", j.max_speed().speed);
+            assert!(
+                (sup - j.max_speed().speed).abs() < 1e-5 * j.max_speed().speed,
+                "D = {d}: polyline max {sup} vs {}",
+                j.max_speed().speed
+            );
         }
     }
 }

@@ -362,8 +362,13 @@ impl ViscoElasticJoint {
         let order: Box<dyn Iterator<Item = &(Action, [f64; 2], f64)>> =
             if reverse { Box::new(segs.iter().rev()) } else { Box::new(segs.iter()) };
         let mut time = 0.0;
-        for &(act, _, tau) in order {
-            let start = x;
+        for &(act, synthesis_start, tau) in order {
+            // Braking runs forward: its segment starts (snapped onto the constraint, the corner, the
+            // origin) are the states. Reaching is re-integrated forward from the origin.
+            let mut start = if reverse { x } else { synthesis_start };
+            if let Action::Ride(side) = act {
+                start[1] = side * self.unit.e;
+            }
             let (kind, input) = match act {
                 Action::Bang(v) => (ArcKind::Bang, v),
                 _ => (ArcKind::Boundary, start[0].clamp(-1.0, 1.0)),

@@ -1,0 +1,162 @@
+//! Time-optimal reaching and braking of the 1-DOF visco-elastic joint (paper 001 Sec. III): the minimum
+//! times of the library's feedback laws against an independent computation, and the laws' constraints.
+//!
+//! Reference: the minimum time of a linear program (joint_support: exact zero-order-hold discretization
+//! on a grid of N steps, |u| ≤ u_max, |φ| ≤ φmax at the grid points, terminal error minimized by
+//! Clarabel). The law's time T is confirmed when the program is infeasible at T − 2h and feasible at
+//! T + 2h, h = T/N the grid step; `ESG_JOINT_LONG=1` also bisects the program's minimum time to h/8 and
+//! prints it next to the law's.
+
+mod joint_support;
+
+use esg_core::joint::{ArcKind, JointDamping};
+use esg_core::ViscoElasticJoint;
+use joint_support::MinTimeLp;
+
+const STEPS: usize = 120;
+const FEASIBLE: f64 = 1e-6;
+
+fn joint(d: f64, e: f64) -> ViscoElasticJoint {
+    // ω = 4, u_max = 2: unit coordinates are q̇/2, 2φ; √e_SL = e.
+    ViscoElasticJoint::new(0.5, 8.0, JointDamping::Ratio(d), e * 2.0 / 4.0, 2.0).expect("valid joint")
+}
+
+fn long() -> bool {
+    std::env::var_os("ESG_JOINT_LONG").is_some()
+}
+
+/// Checks the law's time t_law (seconds) against the program: infeasible at t − 2h, feasible at t + 2h.
+fn check_against_lp(j: &ViscoElasticJoint, lp: &MinTimeLp, t_law: f64, what: &str) {
+    let t = t_law * j.omega(); // unit time
+    let h = t / STEPS as f64;
+    let below = lp.terminal_error(t - 2.0 * h).expect("Clarabel solves the program");
+    let above = lp.terminal_error(t + 2.0 * h).expect("Clarabel solves the program");
+    if long() {
+        let t_lp = lp.min_time(t - 6.0 * h, t + 6.0 * h, h / 8.0, FEASIBLE);
+        println!("{what}: law {t:.5}, LP {t_lp:.5} (h = {h:.5}), difference {:+.5}", t_lp - t);
+    }
+    assert!(below > FEASIBLE, "{what}: the program reaches the target in t − 2h (law t = {t}, h = {h}, error {below:e})");
+    assert!(above <= FEASIBLE, "{what}: the program cannot reach the target in t + 2h (law t = {t}, h = {h}, error {above:e})");
+}
+
+/// Checks a law's trajectory: |u| ≤ u_max, |φ| ≤ φmax (1e-9 relative) at 2000 instants, each boundary arc
+/// on |φ| = φmax with |q̇| ≤ u_max, and the end state.
+fn check_trajectory(j: &ViscoElasticJoint, traj: &esg_core::OptimalTrajectory, end: [f64; 2]) {
+    let (u, phi) = (j.u_max(), j.phi_max());
+    for (_, x, input) in traj.sample(j, 2000) {
+        assert!(input.abs() <= u * (1.0 + 1e-12), "input {input}");
+        assert!(x[1].abs() <= phi * (1.0 + 1e-9), "deflection {} > {phi}", x[1]);
+    }
+    for s in &traj.segments {
+        assert!(s.duration >= 0.0);
+        if s.kind == ArcKind::Boundary {
+            assert!(
+                (s.start[1].abs() - phi).abs() <= 1e-9 * phi && s.start[0].abs() <= u * (1.0 + 1e-9),
+                "boundary arc from {:?}",
+                s.start
+            );
+        }
+    }
+    let scale = [u, phi];
+    for i in 0..2 {
+        assert!((traj.end[i] - end[i]).abs() <= 1e-7 * scale[i], "end {:?}, expected {end:?}", traj.end);
+    }
+}
+
+/// Unit-coordinate states (q̇/u_max, φ/φmax) mapped to physical ones.
+fn state(j: &ViscoElasticJoint, qd: f64, phi_frac: f64) -> [f64; 2] {
+    [qd * j.u_max(), phi_frac * j.phi_max()]
+}
+
+#[test]
+fn braking_times_match_the_linear_program() {
+    // b1 (D = 0.1, √e_SL = 3 and D = 0, √e_SL = 2) and b2 (D = 0.1, √e_SL = 0.7; D = 0.5, √e_SL = 0.5),
+    // states with bang-bang, bang-singular-bang and bang-bang-singular-bang (corner) solutions.
+    let cases: &[(f64, f64, &[(f64, f64)])] = &[
+        (0.1, 3.0, &[(1.0, 0.0), (0.0, 0.9), (3.7, 0.0)]),
+        (0.0, 2.0, &[(0.5, -0.5), (0.9, -1.0)]),
+        (0.1, 0.7, &[(1.0, 0.0), (-1.5, 0.3), (1.63, 0.0)]),
+        (0.5, 0.5, &[(0.5, -0.5), (1.45, 0.0)]),
+    ];
+    let mut structures = std::collections::BTreeSet::new();
+    for &(d, e, states) in cases {
+        let j = joint(d, e);
+        for &(qd, pf) in states {
+            let x = state(&j, qd, pf);
+            assert!(j.is_brakable(x), "D = {d}, e = {e}: {x:?} should be brakable");
+            let traj = j.simulate_braking(x).expect("brakable");
+            check_trajectory(&j, &traj, [0.0, 0.0]);
+            assert_eq!(j.min_time_to_brake(x), Some(traj.time));
+            assert!(
+                (j.braking_control(x) - traj.segments[0].input).abs() <= 1e-12 * j.u_max() || traj.segments[0].kind == ArcKind::Boundary
+            );
+            structures.insert(format!("{:?} {}", j.braking_case(), traj.structure()));
+            check_against_lp(
+                &j,
+                &MinTimeLp::braking(&j, x, STEPS),
+                traj.time,
+                &format!("brake D = {d}, e = {e}, x = {x:?} ({})", traj.structure()),
+            );
+        }
+    }
+    println!("{structures:?}");
+    for s in ["B1 bang-bang", "B2 bang-singular-bang", "B2 bang-bang-singular-bang"] {
+        assert!(structures.contains(s), "no {s} solution among {structures:?}");
+    }
+}
+
+#[test]
+fn reaching_times_match_the_linear_program() {
+    // r1 (D = 0.3, √e_SL = 3), r2 (D = 0.1, √e_SL = 3), r3 (D = 0.1, √e_SL = 0.5; D = 0, √e_SL = 0.6).
+    let cases: &[(f64, f64, &[(f64, f64)])] = &[
+        (0.3, 3.0, &[(1.2, 0.0), (0.3, 0.5), (-1.7, 0.0)]),
+        (0.1, 3.0, &[(1.8, 0.0), (1.0, 1.0), (0.2, -0.95)]),
+        (0.1, 0.5, &[(0.7, 0.0), (1.29, 0.1), (-0.5, -0.8)]),
+        (0.0, 0.6, &[(1.0, 1.0), (1.58, 0.0)]),
+    ];
+    let mut structures = std::collections::BTreeSet::new();
+    for &(d, e, states) in cases {
+        let j = joint(d, e);
+        for &(qd, pf) in states {
+            let x = state(&j, qd, pf);
+            assert!(j.is_reachable(x), "D = {d}, e = {e}: {x:?} should be reachable");
+            let traj = j.simulate_reaching(x).expect("reachable");
+            check_trajectory(&j, &traj, x);
+            structures.insert(format!("{:?} {}", j.reaching_case(), traj.structure()));
+            check_against_lp(
+                &j,
+                &MinTimeLp::reaching(&j, x, STEPS),
+                traj.time,
+                &format!("reach D = {d}, e = {e}, x = {x:?} ({})", traj.structure()),
+            );
+        }
+    }
+    println!("{structures:?}");
+    for s in ["R1 bang-bang", "R3 bang-singular-bang", "R3 bang-singular-bang-bang"] {
+        assert!(structures.contains(s), "no {s} solution among {structures:?}");
+    }
+    assert!(structures.iter().any(|s| s.starts_with("R2")));
+}
+
+/// States outside the sets: no trajectory, no time; the braking input stays within the motor limit.
+#[test]
+fn states_outside_the_sets() {
+    for &(d, e) in &[(0.1, 0.7), (0.3, 3.0), (0.0, 2.0)] {
+        let j = joint(d, e);
+        let (u, phi) = (j.u_max(), j.phi_max());
+        let q = j.max_speed().speed;
+        for x in [[1.01 * q, 0.0], [0.0, 1.01 * phi], [-1.01 * q, 0.0]] {
+            if !j.is_brakable(x) {
+                assert!(j.simulate_braking(x).is_none() && j.min_time_to_brake(x).is_none());
+            }
+            assert!(!j.is_reachable(x), "D = {d}, e = {e}: {x:?} reachable?");
+            assert!(j.simulate_reaching(x).is_none() && j.min_time_to_reach(x).is_none());
+            assert!(j.braking_control(x).abs() <= u);
+        }
+        // Just right of the corner x_ch⁻ = [u_max, −φmax] nothing brakes: φ must decrease there.
+        assert!(!j.is_brakable([u * 1.001, -phi]));
+        assert!(j.simulate_braking([u * 1.001, -phi]).is_none());
+        assert!(j.is_brakable([u * 0.999, -phi]));
+        assert_eq!(j.braking_control([f64::NAN, 0.0]), 0.0);
+    }
+}
