@@ -83,7 +83,8 @@ fn malformed_problems_are_errors() {
     assert!(matches!(solve(&mut Knobs { nan_bound: true, ..Knobs::default() }, &[0.0, 0.0]), Err(Error::NotFinite { .. })));
     assert!(matches!(solve(&mut Knobs { jacobian_out_of_range: true, ..Knobs::default() }, &[0.0, 0.0]), Err(Error::OutOfRange { .. })));
     // Blocks with a gap, blocks past n.
-    for blocks in [vec![0..1], vec![0..1, 1..3], vec![1..2, 0..1]] {
+    let one_short: Vec<std::ops::Range<usize>> = std::iter::once(0..1).collect();
+    for blocks in [one_short, vec![0..1, 1..3], vec![1..2, 0..1]] {
         let mut p = Knobs { blocks: Some(blocks.clone()), ..Knobs::default() };
         assert!(matches!(solve(&mut p, &[0.0, 0.0]), Err(Error::OutOfRange { .. })), "{blocks:?}");
     }
@@ -138,7 +139,9 @@ fn reused_solver_gives_the_same_answer() {
     assert_eq!(a.iterations, b.iterations);
     // A fresh Clarabel solver at every QP gives the same point to the QP tolerance.
     let qp = esg_core::optim::QpSettings { reuse_solver: false, ..esg_core::optim::QpSettings::default() };
-    let c = SqpSolver::new(SqpSettings::builder().qp(qp).build().unwrap()).solve(&mut Knobs { with_hessian: true, ..Knobs::default() }, &[-3.0, 4.0]).unwrap();
+    let c = SqpSolver::new(SqpSettings::builder().qp(qp).build().unwrap())
+        .solve(&mut Knobs { with_hessian: true, ..Knobs::default() }, &[-3.0, 4.0])
+        .unwrap();
     for (x, y) in a.optimal().unwrap().x.iter().zip(c.optimal().unwrap().x) {
         assert!((x - y).abs() < 1e-8);
     }

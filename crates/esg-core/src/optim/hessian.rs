@@ -26,10 +26,34 @@
 
 use std::ops::Range;
 
+use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 
 use super::sparse::SparseMatrix;
 use crate::error::{Error, Result};
+
+/// The term ρ J_Eᵀ J_E (upper triangle) over the equality rows E of the Jacobian, and the sparse
+/// LDLᵀ factorization (Clarabel's QDLDL) that tests whether a candidate P is positive definite.
+struct Augmentation {
+    /// For each product J_a J_b (stored nonzeros a, b of one equality row, column of a ≤ column of
+    /// b): the stored nonzero of P it adds to.
+    products: Vec<(usize, usize, usize)>,
+    /// The factorization of P (its symbolic analysis kept), made at the first test.
+    ldl: Option<QDLDLFactorisation<f64>>,
+    all: Vec<usize>,
+}
+
+impl Clone for Augmentation {
+    fn clone(&self) -> Self {
+        Self { products: self.products.clone(), ldl: None, all: self.all.clone() }
+    }
+}
+
+impl std::fmt::Debug for Augmentation {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Augmentation").field("products", &self.products.len()).finish_non_exhaustive()
+    }
+}
 
 /// A block-diagonal positive definite Hessian model and its QP pattern.
 #[derive(Clone, Debug)]
@@ -44,6 +68,12 @@ pub(crate) struct HessianModel {
     slots: Vec<Vec<usize>>,
     /// The problem's exact Hessian entries, if it has them: the entry and its place (block, a, b).
     exact: Option<Vec<(usize, usize, usize)>>,
+    /// The problem's Hessian blocks as given (before convexification).
+    raw: Vec<DMatrix<f64>>,
+    /// The augmented-Lagrangian term ρ J_Eᵀ J_E of the exact mode, if there are equality rows.
+    augmentation: Option<Augmentation>,
+    /// The ρ of the values last written (0 without the term).
+    rho: f64,
     work_s: Vec<f64>,
     work_y: Vec<f64>,
 }
@@ -52,7 +82,15 @@ impl HessianModel {
     /// The model for n variables with the problem's Hessian entries `structure` (if the exact
     /// Hessian is to be used, `exact`), and the blocks `blocks` (else the connected components of
     /// `structure`, else one block).
-    pub(crate) fn new(n: usize, structure: Option<&[(usize, usize)]>, blocks: Option<&[Range<usize>]>, exact: bool) -> Result<Self> {
+    /// With `augment` = (J's pattern, which rows are equalities), the exact mode may add ρ J_Eᵀ J_E
+    /// (see [`Self::set_exact`]); the pattern then holds J_Eᵀ J_E too.
+    pub(crate) fn new(
+        n: usize,
+        structure: Option<&[(usize, usize)]>,
+        blocks: Option<&[Range<usize>]>,
+        exact: bool,
+        augment: Option<(&SparseMatrix, &[bool])>,
+    ) -> Result<Self> {
         if let Some(&(i, j)) = structure.and_then(|s| s.iter().find(|&&(i, j)| i >= n || j >= n)) {
             return Err(Error::OutOfRange {
                 what: format!("Hessian entry ({i}, {j})"),
@@ -120,7 +158,37 @@ impl HessianModel {
                 }
             }
         }
+        let block_entries = entries.len();
+        // J_Eᵀ J_E: every pair of stored nonzeros of one equality row.
+        let mut pairs = Vec::new();
+        if let (Some(_), Some((jac, equality))) = (&exact, augment) {
+            let mut rows: Vec<Vec<(usize, usize)>> = vec![Vec::new(); jac.nrows()];
+            for (r, c, k) in jac.iter_nonzeros() {
+                if equality.get(r).copied().unwrap_or(false) {
+                    rows[r].push((c, k));
+                }
+            }
+            for row in &rows {
+                for &(ca, a) in row {
+                    for &(cb, b) in row {
+                        if ca <= cb {
+                            entries.push((ca, cb));
+                            pairs.push((a, b));
+                        }
+                    }
+                }
+            }
+        }
         let pattern = SparseMatrix::symmetric_upper_from_entries("Hessian model", n, &entries)?;
+        let augmentation = (!pairs.is_empty()).then(|| Augmentation {
+            products: pairs
+                .iter()
+                .enumerate()
+                .map(|(i, &(a, b))| (pattern.nonzero_of_entry(block_entries + i).unwrap_or(0), a, b))
+                .collect(),
+            ldl: None,
+            all: (0..pattern.nnz()).collect(),
+        });
         let mut slots = Vec::with_capacity(blocks.len());
         let mut k = 0;
         for block in &blocks {
@@ -131,19 +199,22 @@ impl HessianModel {
             }
             slots.push(s);
         }
-        let matrices = blocks.iter().map(|b| DMatrix::identity(b.len(), b.len())).collect();
+        let matrices: Vec<DMatrix<f64>> = blocks.iter().map(|b| DMatrix::identity(b.len(), b.len())).collect();
         let largest = blocks.iter().map(Vec::len).max().unwrap_or(0);
         let mut model = Self {
             scaled: vec![false; blocks.len()],
             blocks,
+            raw: matrices.clone(),
             matrices,
             pattern,
             slots,
             exact,
+            augmentation,
+            rho: 0.0,
             work_s: Vec::with_capacity(largest),
             work_y: Vec::with_capacity(largest),
         };
-        model.write(0.0);
+        model.write(0.0, None);
         Ok(model)
     }
 
@@ -157,32 +228,104 @@ impl HessianModel {
         &self.pattern
     }
 
-    /// Sets B from the problem's Hessian `values` (in the order of its structure), each block's
-    /// eigenvalues raised to at least `min_curvature`. Returns how many blocks were modified.
-    pub(crate) fn set_exact(&mut self, values: &[f64], min_curvature: f64) -> usize {
-        let Some(places) = &self.exact else { return 0 };
-        for m in &mut self.matrices {
+    /// Sets the QP's quadratic term from the problem's Hessian `values` (in the order of its
+    /// structure) at a point where the Jacobian is `jac`; returns the ρ used (see below), by which
+    /// the equality multipliers of the QP must be corrected.
+    ///
+    /// In order, the first candidate that is positive definite (tested by a sparse LDLᵀ
+    /// factorization, Clarabel's QDLDL without regularization, whose pivots give the inertia):
+    ///
+    /// 1. H, the exact Hessian itself.
+    /// 2. H + ρ J_Eᵀ J_E for ρ = s·10⁻², s, s·10², s·10⁴ (s = max|H| / max|J_E|², J_E the
+    ///    rows of the equality constraints). On the equality-feasible set J_E p = r the added term is
+    ///    the constant ½ρ‖r‖², so **the QP's solution is that of the exact Hessian**, and for ρ large
+    ///    enough the matrix is positive definite exactly when H is positive definite on the null
+    ///    space of J_E (Finsler's lemma; the augmented Lagrangian, Nocedal & Wright §17.3, Theorem
+    ///    17.5). This keeps the exact reduced Hessian — Newton's local quadratic convergence — where
+    ///    direct multiple shooting needs it: the Lagrangian's curvature in the states can be
+    ///    negative while the reduced Hessian over the controls is positive definite. The QP's
+    ///    equality multipliers are λ' = λ̂ − ρ (J p)_E, corrected by the caller.
+    /// 3. Otherwise each block's eigenvalues below δ = `min_curvature` are raised to δ (eigenvalue
+    ///    modification, §3.4),
+    ///    which is always positive definite but changes the reduced Hessian (linear convergence).
+    ///
+    /// Without equality rows only 1 and 3 are tried, block by block.
+    pub(crate) fn set_exact(&mut self, values: &[f64], jac: &SparseMatrix, min_curvature: f64) -> f64 {
+        let Some(places) = &self.exact else { return 0.0 };
+        for m in &mut self.raw {
             m.fill(0.0);
         }
         for (&(b, i, j), &v) in places.iter().zip(values) {
-            let m = &mut self.matrices[b];
+            let m = &mut self.raw[b];
             m[(i, j)] += v;
             if i != j {
                 m[(j, i)] += v;
             }
         }
-        let mut modified = 0;
-        for m in &mut self.matrices {
+        for (m, raw) in self.matrices.iter_mut().zip(&self.raw) {
+            m.copy_from(raw);
+        }
+        let finite = self.raw.iter().all(|m| m.iter().all(|v| v.is_finite()));
+        if finite && self.augmentation.is_some() {
+            let h_max = self.raw.iter().flat_map(|m| m.iter()).fold(0.0f64, |a, v| a.max(v.abs()));
+            let j_max = self.augmentation.as_ref().map_or(0.0, |aug| {
+                aug.products.iter().filter(|(_, a, b)| a == b).fold(0.0f64, |acc, &(_, a, _)| acc.max(jac.values()[a].powi(2)))
+            });
+            let s = if j_max > 0.0 { h_max.max(min_curvature) / j_max } else { 0.0 };
+            for rho in [0.0, 1e-2 * s, s, 1e2 * s, 1e4 * s] {
+                if rho == 0.0 && self.rho_tried_zero(jac) {
+                    return 0.0;
+                }
+                if rho > 0.0 && rho.is_finite() {
+                    self.rho = rho;
+                    self.write(0.0, Some(jac));
+                    if self.is_positive_definite() {
+                        return rho;
+                    }
+                }
+            }
+        }
+        self.rho = 0.0;
+        self.clip(min_curvature);
+        self.write(0.0, None);
+        0.0
+    }
+
+    /// Candidate 1 of [`Self::set_exact`]: writes H and tests it.
+    fn rho_tried_zero(&mut self, jac: &SparseMatrix) -> bool {
+        self.rho = 0.0;
+        self.write(0.0, Some(jac));
+        self.is_positive_definite()
+    }
+
+    /// Whether the values last written are positive definite (an LDLᵀ factorization without
+    /// regularization, all pivots positive).
+    fn is_positive_definite(&mut self) -> bool {
+        let n = self.pattern.nrows();
+        let Some(aug) = self.augmentation.as_mut() else { return false };
+        if aug.ldl.is_none() {
+            let settings = QDLDLSettingsBuilder::default().regularize_enable(false).build().ok();
+            match QDLDLFactorisation::new(self.pattern.csc(), settings) {
+                Ok(ldl) => aug.ldl = Some(ldl),
+                Err(_) => return false,
+            }
+            return aug.ldl.as_ref().is_some_and(|l| l.positive_inertia() == n && l.D.iter().all(|d| *d > 0.0));
+        }
+        let Some(ldl) = aug.ldl.as_mut() else { return false };
+        ldl.update_values(&aug.all, self.pattern.values());
+        ldl.refactor().is_ok() && ldl.positive_inertia() == n
+    }
+
+    /// The blocks made positive definite by eigenvalue modification (from the raw blocks).
+    fn clip(&mut self, min_curvature: f64) {
+        for (m, raw) in self.matrices.iter_mut().zip(&self.raw) {
+            m.copy_from(raw);
             if m.iter().any(|v| !v.is_finite()) {
                 m.fill_with_identity();
-                modified += 1;
                 continue;
             }
             if m.nrows() == 1 {
-                if m[(0, 0)] < min_curvature {
-                    m[(0, 0)] = min_curvature;
-                    modified += 1;
-                }
+                m[(0, 0)] = m[(0, 0)].max(min_curvature);
                 continue;
             }
             // A Cholesky factorization that succeeds with the diagonal lowered by δ proves
@@ -200,9 +343,17 @@ impl HessianModel {
             // Exact symmetry for the QP (only the upper triangle is passed on, but keep B coherent).
             let t = m.transpose();
             *m = (&*m + t) * 0.5;
-            modified += 1;
         }
-        modified
+    }
+
+    /// Drops the augmented-Lagrangian term and makes B positive definite by itself (for the
+    /// elastic QP, where J_E p = r does not hold and the term would change the solution).
+    pub(crate) fn without_augmentation(&mut self, min_curvature: f64) {
+        if self.rho != 0.0 {
+            self.rho = 0.0;
+            self.clip(min_curvature);
+            self.write(0.0, None);
+        }
     }
 
     /// Resets B to the identity (the BFGS scaling of (6.20) to be redone at the next update).
@@ -253,9 +404,10 @@ impl HessianModel {
         }
     }
 
-    /// Writes B + shift·I into the QP pattern.
-    pub(crate) fn write(&mut self, shift: f64) {
+    /// Writes B + shift·I (+ ρ J_Eᵀ J_E with the values of `jac`, if ρ > 0) into the QP pattern.
+    pub(crate) fn write(&mut self, shift: f64, jac: Option<&SparseMatrix>) {
         let values = self.pattern.values_mut();
+        values.fill(0.0);
         for ((m, slots), block) in self.matrices.iter().zip(&self.slots).zip(&self.blocks) {
             let k = block.len();
             let mut s = 0;
@@ -264,6 +416,12 @@ impl HessianModel {
                     values[slots[s]] = m[(a, b)] + if a == b { shift } else { 0.0 };
                     s += 1;
                 }
+            }
+        }
+        if let (Some(aug), Some(jac), true) = (&self.augmentation, jac, self.rho > 0.0) {
+            let jv = jac.values();
+            for &(k, a, b) in &aug.products {
+                values[k] += self.rho * jv[a] * jv[b];
             }
         }
     }

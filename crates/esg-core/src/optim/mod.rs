@@ -28,6 +28,7 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
+mod filter;
 mod hessian;
 mod problem;
 mod qp;

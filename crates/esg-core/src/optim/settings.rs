@@ -33,8 +33,12 @@ pub enum HessianMode {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
 #[non_exhaustive]
 pub enum Globalization {
-    /// Backtracking on the ℓ1 merit function with a second-order correction (the SQP method's default).
+    /// Backtracking line search with a filter (Wächter & Biegler 2005, as in IPOPT) and a
+    /// second-order correction; where no step is acceptable to the filter, the ℓ1 merit function
+    /// along the same step decides. The default.
     #[default]
+    Filter,
+    /// Backtracking on the ℓ1 merit function with a second-order correction.
     LineSearch,
     /// Every QP step taken in full: the local SQP method (Nocedal & Wright, Algorithm 18.1), for
     /// comparison and tests; it converges only from close enough to a solution.
@@ -169,7 +173,7 @@ impl SqpSettingsBuilder {
                 time_limit: f64::INFINITY,
                 hessian: HessianMode::Auto,
                 min_curvature: 1e-8,
-                globalization: Globalization::LineSearch,
+                globalization: Globalization::Filter,
                 armijo: 1e-4,
                 backtrack: 0.5,
                 min_step: 1e-10,
@@ -257,7 +261,7 @@ impl SqpSettingsBuilder {
         self
     }
 
-    /// The margin ρ of the penalty update, in (0, 1) (see [`crate::optim::SqpSolver`]).
+    /// The margin ρ of the penalty update μ ≥ (1 + ρ)‖λ̂‖∞, in (0, 1) (see [`crate::optim::SqpSolver`]).
     pub fn penalty_margin(mut self, rho: f64) -> Self {
         self.settings.penalty_margin = rho;
         self

@@ -7,10 +7,12 @@
 //!    block by block, or damped BFGS (see the Hessian model's documentation in `hessian.rs`).
 //! 3. **QP subproblem** (§18.1, (18.11)) min ½pᵀBp + ∇fᵀp s.t. c_L ≤ c + Jp ≤ c_U, x_L ≤ x + p ≤ x_U,
 //!    solved by Clarabel ([`QpSubproblem`]); its solution gives the step p and the multiplier
-//!    estimates λ̂, ẑ. If Clarabel finds it unbounded or fails numerically, B + δI is tried with
-//!    δ = 10⁻⁴, 10⁻³, … up to 10 (the "add δI until the QP solve succeeds" safeguard); a persisting
-//!    failure ends the solve with [`SqpStatus::QpFailed`].
-//! 4. **Inconsistent linearization**: if the QP is infeasible, its elastic form (§18.3, (18.12)) is
+//!    estimates λ̂, ẑ. If Clarabel finds it unbounded, B + δI is tried with δ = 10⁻⁴, 10⁻³, … up
+//!    to 10 (the "add δI until the QP solve succeeds" safeguard); a persisting failure ends the
+//!    solve with [`SqpStatus::QpFailed`].
+//! 4. **Inconsistent linearization**: if the QP is infeasible — or Clarabel fails on it otherwise
+//!    (insufficient progress, numerical error, its iteration limit), which is how it ends on
+//!    nearly inconsistent constraints — its elastic form (§18.3, (18.12)) is
 //!    solved instead, which minimizes ½pᵀBp + ∇fᵀp + μ·(ℓ1 violation of the linearized constraints).
 //!    The penalty is raised by factors of 10 until the step achieves at least a tenth of the
 //!    reduction of the linearized violation that the largest penalty achieves (a steering rule in
@@ -19,10 +21,15 @@
 //!    linearized violation by no more than the feasibility tolerance while the violation exceeds
 //!    it, xₖ is a stationary point of the violation: [`SqpStatus::LocallyInfeasible`].
 //! 5. **Line search on the ℓ1 merit function** φ(x; μ) = f(x) + μ‖viol(x)‖₁ (§15.4, §18.3;
-//!    exact for μ > ‖λ*‖∞, Theorem 17.3). The penalty is updated by (18.36),
-//!    μ ≥ (∇fᵀp + ½pᵀBp) / ((1 − ρ)‖viol(xₖ)‖₁), which makes p a descent direction with
-//!    D(φ; p) = ∇fᵀp + μ(‖viol_lin(p)‖₁ − ‖viol(xₖ)‖₁) ≤ −ρμ‖viol‖₁ (Theorem 18.2, (18.29));
-//!    backtracking α = 1, ½, … until φ(xₖ + αp) ≤ φ(xₖ) + ηαD (Armijo). A rejected full step is
+//!    exact for μ > ‖λ*‖∞, Theorem 17.3). The penalty is raised to μ ≥ (1 + ρ)‖λ̂‖∞ (Han 1977;
+//!    Powell 1978), which with B ≻ 0 makes p a descent direction,
+//!    D(φ; p) = ∇fᵀp + μ(‖viol_lin(p)‖₁ − ‖viol(xₖ)‖₁) ≤ −pᵀBp − (μ − ‖λ̂‖∞)‖viol‖₁ (Theorem 18.2).
+//!    The rule (18.36), μ ≥ (∇fᵀp + ½pᵀBp) / ((1 − ρ)‖viol‖₁), was tried first: it drives μ up
+//!    whenever the violation is small and the step raises f (on a pendulum swing-up to 3·10³ at
+//!    a violation of 5·10⁻⁴), after which the merit function is dominated by second-order
+//!    violations and the steps stall at α ≈ 2·10⁻³;
+//!    backtracking α = 1, ½, … until φ(xₖ + αp) ≤ φ(xₖ) + ηαD + 10ε_mach|φ(xₖ)| (Armijo, relaxed by
+//!    the rounding error of φ as in IPOPT, Wächter & Biegler 2006, §3.9). A rejected full step is
 //!    retried once with a **second-order correction** (§18.3, "Second-order correction"; §15.6): the
 //!    QP again with c(xₖ) replaced by c(xₖ + p) − Jp, which removes the Maratos effect that makes a
 //!    nonsmooth merit function reject good steps near a solution. Trial points at which the problem
@@ -54,6 +61,7 @@
 use std::ops::Range;
 use std::time::Instant;
 
+use super::filter::{self, Filter};
 use super::hessian::HessianModel;
 use super::problem::{Nlp, NlpDims};
 use super::qp::{BoundKind, QpStatus, QpSubproblem};
@@ -249,7 +257,9 @@ impl Workspace {
     fn new(structure: Structure, settings: &SqpSettings) -> Result<Self> {
         let NlpDims { variables: n, constraints: m } = structure.dims;
         let jac = SparseMatrix::from_entries("Jacobian", m, n, &structure.jacobian)?;
-        let model = HessianModel::new(n, structure.hessian.as_deref(), structure.blocks.as_deref(), structure.exact)?;
+        let equality: Vec<bool> = structure.row_kinds.iter().map(|k| *k == BoundKind::Equality).collect();
+        let model =
+            HessianModel::new(n, structure.hessian.as_deref(), structure.blocks.as_deref(), structure.exact, Some((&jac, &equality)))?;
         let qp = QpSubproblem::new(model.matrix(), &jac, &structure.row_kinds, &structure.var_kinds, false, settings.qp)?;
         let hess_len = structure.hessian.as_ref().map_or(0, Vec::len);
         Ok(Self {
@@ -348,7 +358,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
     let mut counts = SqpCounts::default();
     let qp_before = (w.qp.solves(), w.qp.clarabel_iterations());
     let elastic_before = w.elastic.as_ref().map_or((0, 0), |e| (e.solves(), e.clarabel_iterations()));
-    let line_search = settings.globalization == Globalization::LineSearch;
+    let line_search = settings.globalization != Globalization::FullStep;
 
     // Values at x₀.
     let mut f = problem.objective(&w.x);
@@ -366,6 +376,8 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
     }
 
     let mut penalty = settings.initial_penalty;
+    let mut filter = Filter::default();
+    filter.reset(violation(&w.c, &w.cl, &w.cu));
     let mut iterations = 0;
     let mut residuals;
     let mut reset_done = false;
@@ -388,11 +400,13 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         }
 
         // 2. The quadratic model.
-        if w.model.is_exact() {
+        let rho = if w.model.is_exact() {
             problem.hessian_values(&w.x, &w.lambda, &mut w.hess_entries);
-            w.model.set_exact(&w.hess_entries, settings.min_curvature);
-        }
-        w.model.write(0.0);
+            w.model.set_exact(&w.hess_entries, &w.jac, settings.min_curvature)
+        } else {
+            w.model.write(0.0, None);
+            0.0
+        };
 
         // 3. The regular QP, with regularization retries.
         for i in 0..w.c.len() {
@@ -411,7 +425,10 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
                 outcome = Some(Mode::Regular);
                 break;
             }
-            if status.is_primal_infeasible() {
+            if !matches!(status, QpStatus::DualInfeasible | QpStatus::AlmostDualInfeasible) {
+                // Infeasible, or a failure (insufficient progress, numerical error, iteration
+                // limit), which is how Clarabel ends on nearly inconsistent linearizations: the
+                // elastic form is always feasible.
                 break;
             }
             if shift >= 10.0 {
@@ -430,7 +447,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
                 );
             }
             shift = if shift == 0.0 { 1e-4 } else { shift * 10.0 };
-            w.model.write(shift);
+            w.model.write(shift, Some(&w.jac));
         }
         let theta = violation(&w.c, &w.cl, &w.cu);
         let mode = match outcome {
@@ -443,6 +460,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
             None => {
                 // 4. Elastic mode.
                 counts.elastic_iterations += 1;
+                w.model.without_augmentation(settings.min_curvature);
                 match elastic_step(settings, w, theta, &mut penalty)? {
                     Ok(()) => Mode::Elastic,
                     Err(status) => {
@@ -464,10 +482,21 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         let theta_lin = violation(&w.work_m, &w.cl, &w.cu);
         let php = w.model.quadratic_form(&w.p, &mut w.work_n).max(0.0);
         let gp = dot(&w.g, &w.p);
-        if mode == Mode::Regular && theta > 0.0 {
-            let trial = (gp + 0.5 * php) / ((1.0 - settings.penalty_margin) * theta);
+        if mode == Mode::Regular {
+            // μ ≥ (1 + ρ)‖λ'‖∞ (Han 1977, Powell 1978) with the multipliers λ' of the QP as solved:
+            // with its P ≻ 0 it makes p a descent direction, D ≤ −pᵀPp − (μ − ‖λ'‖∞)‖viol‖₁
+            // (Nocedal & Wright, Theorem 18.2).
+            let trial = (1.0 + settings.penalty_margin) * inf_norm(&w.lambda_qp);
             if trial > penalty {
                 penalty = trial.min(settings.max_penalty);
+            }
+            // The multipliers of the exact Hessian's QP, λ̂ = λ' + ρ (J p)_E (see the Hessian model).
+            if rho > 0.0 {
+                for (i, kind) in w.structure.row_kinds.iter().enumerate() {
+                    if *kind == BoundKind::Equality {
+                        w.lambda_qp[i] += rho * w.jp[i];
+                    }
+                }
             }
         }
         let mut derivative = gp + penalty * (theta_lin - theta);
@@ -476,8 +505,28 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
             derivative = -0.5 * php;
         }
         let phi0 = f + penalty * theta;
+        // Armijo's tests are relaxed by the rounding error of the function they test (IPOPT's
+        // relaxation, Wächter & Biegler 2006, §3.9: 10 ε_mach |φ|), else steps whose predicted
+        // decrease is below the rounding, as near a solution, are rejected at random.
+        let noise = |v: f64| 10.0 * f64::EPSILON * v.abs();
+        // The filter's switching condition (Wächter & Biegler 2005, (19)–(20) with IPOPT's
+        // s_f = 2.3, s_θ = 1.1, δ = 1): f-type when nearly feasible and p is a strong enough
+        // descent direction for f.
+        let f_type = |alpha: f64| theta <= filter.theta_min() && gp < 0.0 && alpha * (-gp).powf(2.3) > theta.powf(1.1);
+        let merit_test =
+            |alpha: f64, ft: f64, theta_t: f64| ft + penalty * theta_t <= phi0 + settings.armijo * alpha * derivative + noise(phi0);
+        let filter_test = |alpha: f64, ft: f64, theta_t: f64| {
+            filter.acceptable(theta_t, ft)
+                && if f_type(alpha) {
+                    ft <= f + settings.armijo * alpha * gp + noise(f)
+                } else {
+                    theta_t <= (1.0 - filter::GAMMA_THETA) * theta || ft <= f - filter::GAMMA_F * theta + noise(f)
+                }
+        };
+        let mut use_filter = settings.globalization == Globalization::Filter;
         let mut alpha = 1.0;
         let mut corrected = false;
+        let mut fell_back = false;
         let accepted = loop {
             for j in 0..w.x.len() {
                 w.trial[j] = (w.x[j] + alpha * w.p[j]).clamp(w.xl[j], w.xu[j]);
@@ -504,18 +553,37 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
                 }
                 break Some(ft);
             }
-            let phi = ft + penalty * violation(&w.c_trial, &w.cl, &w.cu);
-            if finite && phi <= phi0 + settings.armijo * alpha * derivative {
+            let theta_t = violation(&w.c_trial, &w.cl, &w.cu);
+            let test = |a: f64, ft: f64, th: f64| if use_filter { filter_test(a, ft, th) } else { merit_test(a, ft, th) };
+            if finite && test(alpha, ft, theta_t) {
                 break Some(ft);
             }
-            if alpha == 1.0 && settings.second_order_correction && mode == Mode::Regular && finite && !w.c.is_empty() {
-                if let Some(ft) = second_order_correction(settings, w, problem, &mut counts, phi0, derivative, penalty)? {
-                    corrected = true;
-                    break Some(ft);
+            if alpha == 1.0
+                && settings.second_order_correction
+                && mode == Mode::Regular
+                && finite
+                && !w.c.is_empty()
+                && theta_t >= 0.1 * theta
+            {
+                if let Some((fs, theta_s)) = second_order_correction(w, problem, &mut counts)? {
+                    if test(1.0, fs, theta_s) {
+                        w.trial.copy_from_slice(&w.work_n);
+                        w.c_trial.copy_from_slice(&w.work_m);
+                        corrected = true;
+                        break Some(fs);
+                    }
                 }
             }
             alpha *= settings.backtrack;
             if alpha < settings.min_step {
+                if use_filter {
+                    // No step acceptable to the filter: the ℓ1 merit function along the same p
+                    // takes the place of a feasibility restoration phase for this iteration.
+                    use_filter = false;
+                    fell_back = true;
+                    alpha = 1.0;
+                    continue;
+                }
                 break None;
             }
         };
@@ -543,6 +611,9 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         reset_done = false;
         if corrected {
             counts.second_order_corrections += 1;
+        }
+        if settings.globalization == Globalization::Filter && (fell_back || !f_type(if corrected { 1.0 } else { alpha })) {
+            filter.add(theta, f);
         }
 
         // 6. Update.
@@ -656,19 +727,10 @@ fn elastic_step(settings: &SqpSettings, w: &mut Workspace, theta: f64, penalty: 
     Ok(Ok(()))
 }
 
-/// The second-order correction of a rejected full step (see the module documentation): returns the
-/// objective at the corrected point if it is accepted (the point then in `w.trial`, its constraints
-/// in `w.c_trial`).
-#[allow(clippy::too_many_arguments)]
-fn second_order_correction<P: Nlp + ?Sized>(
-    settings: &SqpSettings,
-    w: &mut Workspace,
-    problem: &mut P,
-    counts: &mut SqpCounts,
-    phi0: f64,
-    derivative: f64,
-    penalty: f64,
-) -> Result<Option<f64>> {
+/// The second-order correction of a rejected full step (see the module documentation): the
+/// corrected point in `w.work_n`, its constraints in `w.work_m`, and its (objective, violation), or
+/// `None` if the correction QP fails or the values there are not finite.
+fn second_order_correction<P: Nlp + ?Sized>(w: &mut Workspace, problem: &mut P, counts: &mut SqpCounts) -> Result<Option<(f64, f64)>> {
     // cl ≤ c(x + p) + J(d − p) ≤ cu.
     for i in 0..w.c.len() {
         let shifted = w.c_trial[i] - w.jp[i];
@@ -676,7 +738,7 @@ fn second_order_correction<P: Nlp + ?Sized>(
         w.row_up[i] = w.cu[i] - shifted;
     }
     let status = w.qp.solve(w.model.matrix(), &w.g, &w.jac, &w.work_m, &w.row_up, &w.var_lo, &w.var_up, 0.0)?;
-    // Restore the QP bounds of this iteration (used by nothing after this, but keep them coherent).
+    // Restore the QP bounds of this iteration.
     for i in 0..w.c.len() {
         w.row_up[i] = w.cu[i] - w.c[i];
     }
@@ -689,12 +751,8 @@ fn second_order_correction<P: Nlp + ?Sized>(
     let fs = problem.objective(&w.work_n);
     problem.constraints(&w.work_n, &mut w.work_m);
     counts.function_evaluations += 1;
-    let finite = fs.is_finite() && all_finite(&w.work_m);
-    let phi = fs + penalty * violation(&w.work_m, &w.cl, &w.cu);
-    if finite && phi <= phi0 + settings.armijo * derivative {
-        w.trial.copy_from_slice(&w.work_n);
-        w.c_trial.copy_from_slice(&w.work_m);
-        Ok(Some(fs))
+    if fs.is_finite() && all_finite(&w.work_m) {
+        Ok(Some((fs, violation(&w.work_m, &w.cl, &w.cu))))
     } else {
         Ok(None)
     }

@@ -1,0 +1,296 @@
+//! Multiple-shooting-shaped problems, the structure `esg verify` will hand the SQP method: variables
+//! ordered node by node (x₀, u₀, x₁, u₁, …, x_N), continuity constraints x_{k+1} − F(x_k, u_k) = 0
+//! (a block-banded Jacobian), an initial condition, bounds on the controls, and a Hessian that is
+//! block-diagonal with one block per node ([`Nlp::hessian_blocks`]).
+//!
+//! 1. Linear–quadratic (double integrator, N = 50): min Σ ½(x_kᵀQx_k + r u_k²) + ½x_NᵀQ_f x_N with
+//!    x₀ fixed. Reference: the backward Riccati recursion (Anderson & Moore, *Optimal Control: Linear
+//!    Quadratic Methods*, 1990, §2.4; Bertsekas, *Dynamic Programming and Optimal Control*, Vol. I,
+//!    §4.1): P_N = Q_f, K_k = (r + BᵀP_{k+1}B)⁻¹BᵀP_{k+1}A, P_k = Q + AᵀP_{k+1}(A − BK_k), optimal
+//!    u_k = −K_k x_k and cost ½x₀ᵀP₀x₀ — a computation that shares nothing with the SQP's.
+//! 2. Pendulum swing-up (explicit Euler, N = 100, 302 variables): min Σ ½u_k² dt s.t. θ̇ = ω,
+//!    ω̇ = −sin θ + u, |u| ≤ 0.5 (less than gravity: it must pump, and the bound is active), from rest
+//!    at θ = 0 to rest at θ = π, from states on a straight line and zero controls. No closed form;
+//!    checked with the exact Hessian (whose state blocks are indefinite, −λ dt sin θ, so the
+//!    convexification by ρJ_EᵀJ_E is what keeps Newton's convergence): it converges within 40
+//!    iterations, the end conditions hold, the controls stay within their bounds and saturate.
+//!    (Partitioned damped BFGS does not converge on this problem — see the report in the commit
+//!    history; it is not asserted here.)
+
+use esg_core::optim::{Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver, SqpStatus};
+use std::ops::Range;
+
+const NX: usize = 2;
+const NU: usize = 1;
+const NW: usize = NX + NU;
+
+/// A two-state, one-control shooting problem: linear (double integrator, quadratic state cost) or
+/// the pendulum.
+struct Shooting {
+    n: usize,
+    dt: f64,
+    pendulum: bool,
+    x0: [f64; 2],
+    u_max: f64,
+}
+
+impl Shooting {
+    fn x(&self, k: usize) -> usize {
+        k * NW
+    }
+    fn u(&self, k: usize) -> usize {
+        k * NW + NX
+    }
+    /// F(x, u) and its Jacobian rows ∂F/∂(θ, ω, u).
+    fn step(&self, x: &[f64], u: f64) -> ([f64; 2], [[f64; 3]; 2]) {
+        let dt = self.dt;
+        if self.pendulum {
+            ([x[0] + dt * x[1], x[1] + dt * (-x[0].sin() + u)], [[1.0, dt, 0.0], [-dt * x[0].cos(), 1.0, dt]])
+        } else {
+            ([x[0] + dt * x[1] + 0.5 * dt * dt * u, x[1] + dt * u], [[1.0, dt, 0.5 * dt * dt], [0.0, 1.0, dt]])
+        }
+    }
+    /// Stage cost weights (Q diagonal, r) and terminal Q_f diagonal of the linear case.
+    const Q: [f64; 2] = [1.0, 0.1];
+    const R: f64 = 0.5;
+    const QF: [f64; 2] = [10.0, 10.0];
+}
+
+impl Nlp for Shooting {
+    fn dims(&self) -> NlpDims {
+        let terminal = if self.pendulum { NX } else { 0 };
+        NlpDims { variables: self.n * NW + NX, constraints: NX + self.n * NX + terminal }
+    }
+    fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(f64::NEG_INFINITY);
+        upper.fill(f64::INFINITY);
+        for k in 0..self.n {
+            lower[self.u(k)] = -self.u_max;
+            upper[self.u(k)] = self.u_max;
+        }
+    }
+    fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
+        lower.fill(0.0);
+        lower[..NX].copy_from_slice(&self.x0);
+        if self.pendulum {
+            let t = lower.len() - NX;
+            lower[t] = std::f64::consts::PI;
+        }
+        upper.copy_from_slice(lower);
+    }
+    fn objective(&mut self, w: &[f64]) -> f64 {
+        let mut f = 0.0;
+        for k in 0..self.n {
+            let (x, u) = (&w[self.x(k)..self.x(k) + NX], w[self.u(k)]);
+            f += if self.pendulum {
+                0.5 * u * u * self.dt
+            } else {
+                0.5 * (Self::Q[0] * x[0] * x[0] + Self::Q[1] * x[1] * x[1] + Self::R * u * u)
+            };
+        }
+        if !self.pendulum {
+            let x = &w[self.x(self.n)..];
+            f += 0.5 * (Self::QF[0] * x[0] * x[0] + Self::QF[1] * x[1] * x[1]);
+        }
+        f
+    }
+    fn gradient(&mut self, w: &[f64], g: &mut [f64]) {
+        g.fill(0.0);
+        for k in 0..self.n {
+            let (i, j) = (self.x(k), self.u(k));
+            if self.pendulum {
+                g[j] = w[j] * self.dt;
+            } else {
+                g[i] = Self::Q[0] * w[i];
+                g[i + 1] = Self::Q[1] * w[i + 1];
+                g[j] = Self::R * w[j];
+            }
+        }
+        if !self.pendulum {
+            let i = self.x(self.n);
+            g[i] = Self::QF[0] * w[i];
+            g[i + 1] = Self::QF[1] * w[i + 1];
+        }
+    }
+    fn constraints(&mut self, w: &[f64], c: &mut [f64]) {
+        c[..NX].copy_from_slice(&w[..NX]);
+        for k in 0..self.n {
+            let (next, _) = self.step(&w[self.x(k)..self.x(k) + NX], w[self.u(k)]);
+            for a in 0..NX {
+                c[NX + k * NX + a] = w[self.x(k + 1) + a] - next[a];
+            }
+        }
+        if self.pendulum {
+            let t = c.len() - NX;
+            c[t..].copy_from_slice(&w[self.x(self.n)..]);
+        }
+    }
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        let mut e: Vec<(usize, usize)> = (0..NX).map(|a| (a, a)).collect();
+        for k in 0..self.n {
+            for a in 0..NX {
+                let row = NX + k * NX + a;
+                e.push((row, self.x(k + 1) + a));
+                for b in 0..NW {
+                    e.push((row, self.x(k) + b));
+                }
+            }
+        }
+        if self.pendulum {
+            let t = NX + self.n * NX;
+            e.extend((0..NX).map(|a| (t + a, self.x(self.n) + a)));
+        }
+        e
+    }
+    fn jacobian_values(&mut self, w: &[f64], v: &mut [f64]) {
+        let mut p = 0;
+        for _ in 0..NX {
+            v[p] = 1.0;
+            p += 1;
+        }
+        for k in 0..self.n {
+            let (_, jac) = self.step(&w[self.x(k)..self.x(k) + NX], w[self.u(k)]);
+            for row in jac {
+                v[p] = 1.0;
+                p += 1;
+                for d in row {
+                    v[p] = -d;
+                    p += 1;
+                }
+            }
+        }
+        for value in &mut v[p..] {
+            *value = 1.0;
+        }
+    }
+    fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
+        // One dense upper triangle per node block (the last block is x_N alone).
+        Some(
+            self.hessian_blocks()?
+                .into_iter()
+                .flat_map(|r| {
+                    let r2 = r.clone();
+                    r.flat_map(move |i| r2.clone().filter(move |&j| j >= i).map(move |j| (i, j)))
+                })
+                .collect(),
+        )
+    }
+    fn hessian_values(&mut self, w: &[f64], lambda: &[f64], v: &mut [f64]) {
+        v.fill(0.0);
+        // Within a node block of size 3 the upper-triangle order is (0,0) (0,1) (0,2) (1,1) (1,2) (2,2).
+        for k in 0..self.n {
+            let b = 6 * k;
+            if self.pendulum {
+                // c = ω_{k+1} − ω_k − dt(−sin θ_k + u_k): ∂²c/∂θ² = −dt sin θ_k.
+                let l = lambda[NX + k * NX + 1];
+                v[b] = l * (-self.dt * w[self.x(k)].sin());
+                v[b + 5] = self.dt;
+            } else {
+                v[b] = Self::Q[0];
+                v[b + 3] = Self::Q[1];
+                v[b + 5] = Self::R;
+            }
+        }
+        let b = 6 * self.n;
+        if !self.pendulum {
+            v[b] = Self::QF[0];
+            v[b + 2] = Self::QF[1];
+        }
+    }
+    fn hessian_blocks(&self) -> Option<Vec<Range<usize>>> {
+        let mut blocks: Vec<Range<usize>> = (0..self.n).map(|k| k * NW..(k + 1) * NW).collect();
+        blocks.push(self.n * NW..self.n * NW + NX);
+        Some(blocks)
+    }
+}
+
+/// The Riccati solution of the linear case: controls and optimal cost.
+fn riccati(p: &Shooting) -> (Vec<f64>, f64) {
+    use esg_core::nalgebra::{Matrix2, Vector2};
+    let dt = p.dt;
+    let a = Matrix2::new(1.0, dt, 0.0, 1.0);
+    let b = Vector2::new(0.5 * dt * dt, dt);
+    let q = Matrix2::from_diagonal(&Vector2::from(Shooting::Q));
+    let mut pk = Matrix2::from_diagonal(&Vector2::from(Shooting::QF));
+    let mut gains = vec![Vector2::zeros().transpose(); p.n];
+    for k in (0..p.n).rev() {
+        let k_gain = (b.transpose() * pk * a) / (Shooting::R + (b.transpose() * pk * b)[0]);
+        pk = q + a.transpose() * pk * (a - b * k_gain);
+        gains[k] = k_gain;
+    }
+    let x0 = Vector2::from(p.x0);
+    let cost = 0.5 * (x0.transpose() * pk * x0)[0];
+    let mut x = x0;
+    let mut u = Vec::with_capacity(p.n);
+    for gain in gains.iter() {
+        let uk = -(gain * x)[0];
+        u.push(uk);
+        x = a * x + b * uk;
+    }
+    (u, cost)
+}
+
+#[test]
+fn linear_quadratic_matches_riccati() {
+    let mut p = Shooting { n: 50, dt: 0.1, pendulum: false, x0: [1.0, -0.5], u_max: f64::INFINITY };
+    let (u_ref, cost_ref) = riccati(&p);
+    for mode in [HessianMode::Exact, HessianMode::DampedBfgs] {
+        let settings = SqpSettings::builder().hessian(mode).tolerance(1e-9).verbose(std::env::var("ESG_VERBOSE").is_ok()).build().unwrap();
+        let w0 = vec![0.0; p.dims().variables];
+        let solution = SqpSolver::new(settings).solve(&mut p, &w0).unwrap();
+        assert_eq!(solution.status, SqpStatus::Converged, "{mode:?}: {:?}", solution.status);
+        let o = solution.optimal().unwrap();
+        assert!((o.objective - cost_ref).abs() < 1e-8 * cost_ref, "{mode:?}: {} vs Riccati {cost_ref}", o.objective);
+        for (k, u) in u_ref.iter().enumerate() {
+            assert!((o.x[p.u(k)] - u).abs() < 1e-6, "{mode:?}: u[{k}] = {} vs Riccati {u}", o.x[p.u(k)]);
+        }
+        if mode == HessianMode::Exact {
+            assert_eq!(solution.iterations, 1, "an LQ problem is a QP");
+        }
+        println!("LQ {mode:?}: {} iterations, {:.2} ms, residuals {:?}", solution.iterations, 1e3 * solution.seconds, solution.residuals);
+    }
+}
+
+#[test]
+fn pendulum_swing_up_with_bounded_controls() {
+    let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
+    let nvar = p.dims().variables;
+    // Initial guess: states on the straight line from (0, 0) to (π, 0), zero controls.
+    let mut w0 = vec![0.0; nvar];
+    for k in 0..=p.n {
+        w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
+    }
+    let solve = |p: &mut Shooting, globalization: Globalization| {
+        let settings = SqpSettings::builder()
+            .hessian(HessianMode::Exact)
+            .globalization(globalization)
+            .tolerance(1e-7)
+            .max_iterations(400)
+            .verbose(std::env::var("ESG_VERBOSE").is_ok())
+            .build()
+            .unwrap();
+        let solution = SqpSolver::new(settings).solve(p, &w0).unwrap();
+        println!(
+            "pendulum, exact Hessian, {globalization:?}: {:?}, {} iterations, {:.1} ms ({:.2} ms/iteration), objective {:.9}, residuals {:?}, counts {:?}",
+            solution.status,
+            solution.iterations,
+            1e3 * solution.seconds,
+            1e3 * solution.seconds / solution.iterations.max(1) as f64,
+            solution.objective,
+            solution.residuals,
+            solution.counts
+        );
+        solution
+    };
+    let solution = solve(&mut p, Globalization::Filter);
+    assert_eq!(solution.status, SqpStatus::Converged);
+    assert!(solution.iterations <= 40, "the exact reduced Hessian should give fast local convergence: {}", solution.iterations);
+    let o = solution.optimal().unwrap();
+    let end = &o.x[p.x(p.n)..];
+    assert!((end[0] - std::f64::consts::PI).abs() < 1e-7 && end[1].abs() < 1e-7, "end {end:?}");
+    assert!((0..p.n).all(|k| o.x[p.u(k)].abs() <= p.u_max), "a control outside its bounds");
+    let saturated = (0..p.n).filter(|&k| o.x[p.u(k)].abs() > p.u_max - 1e-6).count();
+    assert!(saturated > 0, "the control bound should be active somewhere");
+    // (The ℓ1-merit line search, Globalization::LineSearch, had not converged after 400 iterations
+    // on this problem, stationarity 4e-3: the filter is why this converges.)
+}
