@@ -14,6 +14,9 @@ use esg_core::ViscoElasticJoint;
 use joint_support::MinTimeLp;
 
 const STEPS: usize = 120;
+
+/// A joint (D, √e_SL) and states (q̇/u_max, φ/φmax).
+type Case = (f64, f64, &'static [(f64, f64)]);
 const FEASIBLE: f64 = 1e-6;
 
 fn joint(d: f64, e: f64) -> ViscoElasticJoint {
@@ -72,7 +75,7 @@ fn state(j: &ViscoElasticJoint, qd: f64, phi_frac: f64) -> [f64; 2] {
 fn braking_times_match_the_linear_program() {
     // b1 (D = 0.1, √e_SL = 3 and D = 0, √e_SL = 2) and b2 (D = 0.1, √e_SL = 0.7; D = 0.5, √e_SL = 0.5),
     // states with bang-bang, bang-singular-bang and bang-bang-singular-bang (corner) solutions.
-    let cases: &[(f64, f64, &[(f64, f64)])] = &[
+    let cases: &[Case] = &[
         (0.1, 3.0, &[(1.0, 0.0), (0.0, 0.9), (3.7, 0.0)]),
         (0.0, 2.0, &[(0.5, -0.5), (0.9, -1.0)]),
         (0.1, 0.7, &[(1.0, 0.0), (-1.5, 0.3), (1.63, 0.0)]),
@@ -108,7 +111,7 @@ fn braking_times_match_the_linear_program() {
 #[test]
 fn reaching_times_match_the_linear_program() {
     // r1 (D = 0.3, √e_SL = 3), r2 (D = 0.1, √e_SL = 3), r3 (D = 0.1, √e_SL = 0.5; D = 0, √e_SL = 0.6).
-    let cases: &[(f64, f64, &[(f64, f64)])] = &[
+    let cases: &[Case] = &[
         (0.3, 3.0, &[(1.2, 0.0), (0.3, 0.5), (-1.7, 0.0)]),
         (0.1, 3.0, &[(1.8, 0.0), (1.0, 1.0), (0.2, -0.95)]),
         (0.1, 0.5, &[(0.7, 0.0), (1.29, 0.1), (-0.5, -0.8)]),

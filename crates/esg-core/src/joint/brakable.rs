@@ -7,7 +7,7 @@
 //! φ = φmax at Q; then the edge φ = φmax from Q to −x_ch⁻ = [−u_max, φmax] and the mirror images. The
 //! construction is the same in cases b1 and b2.
 
-use super::reachable::MEMBERSHIP_TOL;
+use super::reachable::{close_symmetric, MEMBERSHIP_TOL};
 use super::spiral::{first_level_crossing, Arc, Unit};
 use super::ViscoElasticJoint;
 use std::f64::consts::PI;
@@ -40,13 +40,10 @@ pub(crate) fn brake_polyline(unit: &Unit, n: usize) -> Vec<[f64; 2]> {
     let (b1, b2) = unit.brake_boundary();
     let mut half = Vec::new();
     b1.sample(unit, n, &mut half);
+    // The second arc starts where the first ends: one point for the junction.
+    half.pop();
     b2.sample(unit, n, &mut half);
-    let mut all = half.clone();
-    all.extend(half.iter().map(|p| [-p[0], -p[1]]));
-    if let Some(&first) = all.first() {
-        all.push(first);
-    }
-    all
+    close_symmetric(half)
 }
 
 impl ViscoElasticJoint {

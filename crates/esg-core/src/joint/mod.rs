@@ -41,4 +41,4 @@ pub use exact_flow::ExactFlow;
 pub use max_speed::{f1, f2, f3, MaxSpeed, MaxSpeedBound};
 pub use model::{JointDamping, ViscoElasticJoint};
 pub use switching::SwitchingCurve;
-pub use time_optimal::{ArcKind, OptimalTrajectory, Segment};
+pub use time_optimal::{ArcKind, OptimalTrajectory, Segment, Subregion};

@@ -66,12 +66,30 @@ pub(crate) fn reach_polyline(unit: &Unit, case: ReachingCase, n: usize) -> Vec<[
         ReachBoundary::LimitCycle(upper) => upper.sample(unit, n, &mut half),
         ReachBoundary::Deflection(a1, a2) => {
             a1.sample(unit, n, &mut half);
+            // The second arc starts where the first ends: one point for the junction.
+            half.pop();
             a2.sample(unit, n, &mut half);
         }
     }
-    let mut all = half.clone();
-    all.extend(half.iter().map(|p| [-p[0], -p[1]]));
-    if let Some(&first) = all.first() {
+    close_symmetric(half)
+}
+
+/// The closed polyline of a point-symmetric boundary from its first half: the half, its mirror image, the
+/// first point again; points that coincide with their predecessor (the junctions of the limit cycle's
+/// arcs) are dropped.
+pub(crate) fn close_symmetric(half: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
+    let scale = half.iter().fold(0.0f64, |m, p| m.max(p[0].abs()).max(p[1].abs()));
+    let mut all: Vec<[f64; 2]> = Vec::with_capacity(2 * half.len() + 1);
+    let mirror: Vec<[f64; 2]> = half.iter().map(|p| [-p[0], -p[1]]).collect();
+    for p in half.into_iter().chain(mirror) {
+        if all.last().is_none_or(|q| (p[0] - q[0]).hypot(p[1] - q[1]) > 1e-12 * scale) {
+            all.push(p);
+        }
+    }
+    if let (Some(&first), Some(&last)) = (all.first(), all.last()) {
+        if (first[0] - last[0]).hypot(first[1] - last[1]) <= 1e-12 * scale {
+            all.pop();
+        }
         all.push(first);
     }
     all

@@ -99,11 +99,13 @@ impl Chain {
     }
 
     /// The side of x relative to this branch, for x in the branch's half plane (S_b: φ < 0, S_r: φ > 0);
-    /// the nearest of the candidate pieces around x₁'s interval.
+    /// the nearest of the candidate pieces: the two around x₁'s interval on the axis and their neighbours,
+    /// and the first three (a piece reaches slightly beyond its interval near its ends, and for strong
+    /// damping the first piece of S_r reaches beyond the accumulation point of the tiny later ones).
     pub fn side(&self, unit: &Unit, x: [f64; 2]) -> Option<ChainSide> {
-        let m0 = self.index(x[0])?;
+        let near = self.index(x[0]).map(|m0| m0.saturating_sub(2)..=(m0 + 2).min(MAX_PIECES));
         let mut best: Option<ChainSide> = None;
-        for m in m0.saturating_sub(1)..=(m0 + 1).min(MAX_PIECES) {
+        for m in (0..3).chain(near.into_iter().flatten()) {
             let (start, scale) = self.offset(m);
             let xb = [(x[0] - start) / scale, x[1] / scale];
             if let Some((excess, delta)) = self.base.excess(unit, xb) {

@@ -415,6 +415,57 @@ impl ViscoElasticJoint {
     }
 }
 
+/// The subregion of a state in the quasi-singular cases (paper 001 Figs. 5 and 8), by the structure of
+/// its time-optimal trajectory.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Subregion {
+    /// r3,1 / b2,1: bang-bang.
+    First,
+    /// r3,2: bang-singular-bang; b2,2: bang-singular-bang (a boundary arc with at most one bang arc after
+    /// it when reaching, before it when braking).
+    Second,
+    /// r3,3: bang-singular-bang-bang; b2,3: bang-bang-singular-bang.
+    Third,
+}
+
+impl Subregion {
+    /// From the segments: `after` counts the bang arcs after the boundary arc (reaching), otherwise
+    /// those before it (braking).
+    fn of(segments: &[Segment], after: bool) -> Self {
+        let Some(first) = segments.iter().position(|s| s.kind == ArcKind::Boundary) else {
+            return Self::First;
+        };
+        let last = segments.iter().rposition(|s| s.kind == ArcKind::Boundary).unwrap_or(first);
+        let bangs = |s: &[Segment]| s.iter().filter(|s| s.kind == ArcKind::Bang && s.duration > 0.0).count();
+        let n = if after { bangs(&segments[last + 1..]) } else { bangs(&segments[..first]) };
+        if n <= 1 {
+            Self::Second
+        } else {
+            Self::Third
+        }
+    }
+}
+
+impl ViscoElasticJoint {
+    /// In case r3, the subregion r3,1, r3,2 or r3,3 of a reachable state (paper 001 Fig. 5); `None` in the
+    /// other cases or for a state that is not reachable.
+    pub fn reaching_subregion(&self, x_d: [f64; 2]) -> Option<Subregion> {
+        if self.reaching_case() != super::ReachingCase::R3 {
+            return None;
+        }
+        self.simulate_reaching(x_d).map(|t| Subregion::of(&t.segments, true))
+    }
+
+    /// In case b2, the subregion b2,1, b2,2 or b2,3 of a brakable state (paper 001 Fig. 8); `None` in case
+    /// b1 or for a state that is not brakable.
+    pub fn braking_subregion(&self, x0: [f64; 2]) -> Option<Subregion> {
+        if self.braking_case() != super::BrakingCase::B2 {
+            return None;
+        }
+        self.simulate_braking(x0).map(|t| Subregion::of(&t.segments, false))
+    }
+}
+
 impl OptimalTrajectory {
     /// The structure in the paper's words, e.g. "bang-singular-bang" (a boundary arc is "singular").
     pub fn structure(&self) -> String {

@@ -110,7 +110,12 @@ impl MinTimeLp {
         use clarabel::solver::SolverStatus as S;
         match solver.solution.status {
             S::Solved | S::AlmostSolved => Some((solver.solution.x[n].max(0.0), solver.solution.x[..n].to_vec())),
-            _ => None,
+            // No admissible input at all (e.g. |φ| > φmax after the first step): no terminal error is reached.
+            S::PrimalInfeasible => Some((f64::INFINITY, vec![])),
+            status => {
+                eprintln!("Clarabel: {status:?} at t = {t}");
+                None
+            }
         }
     }
 
