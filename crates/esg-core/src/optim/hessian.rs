@@ -2,19 +2,25 @@
 //! Hessian of the Lagrangian.
 //!
 //! The variables are partitioned into blocks (one per shooting node in direct multiple shooting);
-//! B is dense within a block and zero between blocks, and it is positive definite, so that the QP is
+//! B is dense within a block and zero between blocks (plus, in the exact mode, the sparse term
+//! ρJ_EᵀJ_E, block-banded for shooting), and it is positive definite, so that the QP is
 //! strictly convex on the whole space — more than the SQP theory needs (positive definiteness on the
 //! null space of the active constraints, Nocedal & Wright, 2nd ed., §18.1, (18.8)), but the only
 //! condition that can be enforced without knowing the active set in advance, and the one Clarabel
 //! requires (P ⪰ 0). Two sources:
 //!
-//! - **Exact** (or Gauss–Newton) Hessian from the problem, each block made positive definite by
+//! - **Exact** (or Gauss–Newton) Hessian H from the problem: used as it is if positive definite;
+//!   else H + ρJ_EᵀJ_E with ρ large enough (J_E the Jacobian's equality rows), which has the same QP
+//!   solution and is positive definite exactly when H is on the null space of J_E — keeping the
+//!   exact reduced Hessian, so Newton's local convergence, on multiple-shooting problems whose
+//!   Lagrangian has negative curvature in the states; else each block made positive definite by
 //!   raising its eigenvalues below δ to δ (eigenvalue modification, Nocedal & Wright §3.4, the
-//!   discussion after (3.41)): B = Q max(Λ, δ) Qᵀ. It keeps the exact curvature wherever that is
-//!   positive — so the local convergence stays quadratic at a minimizer where the Hessian is
-//!   positive definite — and costs one symmetric eigendecomposition per block per iteration, cheap
-//!   for blocks of tens of variables. Inertia correction on the full KKT matrix (IPOPT's) would
-//!   modify less but needs the inertia of an LDLᵀ factorization that Clarabel does not report.
+//!   discussion after (3.41)), B = Q max(Λ, δ) Qᵀ, one symmetric eigendecomposition per modified
+//!   block — cheap for blocks of tens of variables, but it changes the reduced Hessian (a linear rate:
+//!   on the pendulum swing-up of the tests 110 iterations where the ρ term gives 22). See
+//!   `HessianModel::set_exact`. Inertia correction on the full KKT matrix (IPOPT's) would modify
+//!   less in the inequality-active case but needs the inertia of a KKT factorization Clarabel does
+//!   not report; here the inertia of P itself is read from QDLDL's pivots.
 //! - **Damped BFGS** (Powell 1978; Nocedal & Wright, Procedure 18.2), block by block (partitioned
 //!   quasi-Newton, Griewank & Toint 1982): with s and y the block's parts of the step and of the
 //!   change of the Lagrangian's gradient,

@@ -4,7 +4,10 @@
 //!
 //! The caller states the problem by implementing [`Nlp`] and solves it with [`SqpSolver`]; the result
 //! is an [`SqpSolution`] whose answer is behind [`SqpSolution::optimal`], which fails unless the
-//! status is [`SqpStatus::Converged`].
+//! status is [`SqpStatus::Converged`]. The algorithm, with its choices and their references, is
+//! described in [`sqp`] (the iteration), [`qp`] (the subproblem and Clarabel), [`hessian`] (the
+//! quadratic model) and [`filter`] (the filter), the form of the problem and the signs of the
+//! multipliers in [`problem`].
 //!
 //! ```
 //! use esg_core::optim::{Nlp, NlpDims, SqpSettings, SqpSolver};
@@ -28,15 +31,15 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
-mod filter;
-mod hessian;
-mod problem;
-mod qp;
-mod settings;
-mod solution;
-mod sparse;
-mod sqp;
-mod status;
+pub mod filter;
+pub mod hessian;
+pub mod problem;
+pub mod qp;
+pub mod settings;
+pub mod solution;
+pub mod sparse;
+pub mod sqp;
+pub mod status;
 
 pub use problem::{Nlp, NlpDims};
 pub use qp::{BoundKind, QpSettings, QpStatus, QpSubproblem};

@@ -20,9 +20,10 @@ pub enum HessianMode {
     /// [`hessian_structure`](crate::optim::Nlp::hessian_structure), else damped BFGS.
     #[default]
     Auto,
-    /// The problem's Hessian (exact or Gauss–Newton), made positive definite block by block: the
-    /// eigenvalues of each diagonal block below the minimum curvature are raised to it (Nocedal &
-    /// Wright, 2nd ed., §3.4, eigenvalue modification). A problem without a Hessian is an error.
+    /// The problem's Hessian H (exact or Gauss–Newton), made positive definite for the QP: H itself
+    /// if it is, else H + ρJ_EᵀJ_E (same QP solution; positive definite when H is on the null space
+    /// of the equality constraints), else with each block's eigenvalues below the minimum curvature
+    /// raised to it (Nocedal & Wright, 2nd ed., §3.4). A problem without a Hessian is an error.
     Exact,
     /// Damped BFGS updates (Powell 1978; Nocedal & Wright, Procedure 18.2), block by block over
     /// [`Nlp::hessian_blocks`](crate::optim::Nlp::hessian_blocks).

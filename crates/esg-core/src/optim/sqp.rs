@@ -3,8 +3,12 @@
 //! Each iteration (Nocedal & Wright, *Numerical Optimization*, 2nd ed., Algorithm 18.3, §18.4):
 //!
 //! 1. **Convergence test** on the KKT residuals at (xₖ, λₖ, zₖ) ([`KktResiduals`]).
-//! 2. **Quadratic model** B ≻ 0 of ∇²ₓₓL(xₖ, λₖ), block-diagonal: the problem's Hessian convexified
-//!    block by block, or damped BFGS (see the Hessian model's documentation in `hessian.rs`).
+//! 2. **Quadratic model** P ≻ 0 of ∇²ₓₓL(xₖ, λₖ), block-diagonal plus, in the exact mode, an
+//!    augmented-Lagrangian term: the problem's Hessian H if it is positive definite, else
+//!    H + ρJ_EᵀJ_E (J_E the equality rows), which leaves the QP's solution that of H and is positive
+//!    definite when H is on the null space of J_E — the exact reduced Hessian of multiple shooting,
+//!    whose state blocks are often indefinite — else H with each block's eigenvalues raised to δ;
+//!    or damped BFGS block by block (see [`super::hessian`]).
 //! 3. **QP subproblem** (§18.1, (18.11)) min ½pᵀBp + ∇fᵀp s.t. c_L ≤ c + Jp ≤ c_U, x_L ≤ x + p ≤ x_U,
 //!    solved by Clarabel ([`QpSubproblem`]); its solution gives the step p and the multiplier
 //!    estimates λ̂, ẑ. If Clarabel finds it unbounded, B + δI is tried with δ = 10⁻⁴, 10⁻³, … up
@@ -20,33 +24,43 @@
 //!    programming*, Optim. Methods Softw. 23, 2008). If even the largest penalty reduces the
 //!    linearized violation by no more than the feasibility tolerance while the violation exceeds
 //!    it, xₖ is a stationary point of the violation: [`SqpStatus::LocallyInfeasible`].
-//! 5. **Line search on the ℓ1 merit function** φ(x; μ) = f(x) + μ‖viol(x)‖₁ (§15.4, §18.3;
-//!    exact for μ > ‖λ*‖∞, Theorem 17.3). The penalty is raised to μ ≥ (1 + ρ)‖λ̂‖∞ (Han 1977;
-//!    Powell 1978), which with B ≻ 0 makes p a descent direction,
-//!    D(φ; p) = ∇fᵀp + μ(‖viol_lin(p)‖₁ − ‖viol(xₖ)‖₁) ≤ −pᵀBp − (μ − ‖λ̂‖∞)‖viol‖₁ (Theorem 18.2).
-//!    The rule (18.36), μ ≥ (∇fᵀp + ½pᵀBp) / ((1 − ρ)‖viol‖₁), was tried first: it drives μ up
-//!    whenever the violation is small and the step raises f (on a pendulum swing-up to 3·10³ at
-//!    a violation of 5·10⁻⁴), after which the merit function is dominated by second-order
-//!    violations and the steps stall at α ≈ 2·10⁻³;
-//!    backtracking α = 1, ½, … until φ(xₖ + αp) ≤ φ(xₖ) + ηαD + 10ε_mach|φ(xₖ)| (Armijo, relaxed by
-//!    the rounding error of φ as in IPOPT, Wächter & Biegler 2006, §3.9). A rejected full step is
-//!    retried once with a **second-order correction** (§18.3, "Second-order correction"; §15.6): the
-//!    QP again with c(xₖ) replaced by c(xₖ + p) − Jp, which removes the Maratos effect that makes a
-//!    nonsmooth merit function reject good steps near a solution. Trial points at which the problem
-//!    returns non-finite values are rejected like any other. No step length ≥ the minimum:
-//!    [`SqpStatus::LineSearchFailed`] (after one reset of a BFGS model to the identity).
+//! 5. **Filter line search** (the default, [`Globalization::Filter`]; Wächter & Biegler, *Line search
+//!    filter methods for nonlinear programming: motivation and global convergence*, SIAM J. Optim.
+//!    16, 2005, as in IPOPT; Nocedal & Wright §15.4): backtracking α = 1, ½, … until the trial point
+//!    is acceptable to the filter of earlier (θ, f) pairs (θ = ‖viol‖₁, see [`super::filter`]) and
+//!    either (f-type, when θₖ is below θ_min, ∇fᵀp < 0 and α(−∇fᵀp)^2.3 > θₖ^1.1) satisfies Armijo on f,
+//!    f(xₖ + αp) ≤ f(xₖ) + ηα∇fᵀp, or (otherwise) reduces θ or f by a margin against the current
+//!    iterate; non-f-type iterates enter the filter. Where no step length is acceptable, the **ℓ1
+//!    merit function** φ(x; μ) = f(x) + μ‖viol(x)‖₁ (§15.4, §18.3; exact for μ > ‖λ*‖∞, Theorem
+//!    17.3) decides along the same p — it takes the place of IPOPT's feasibility restoration — and
+//!    it is the whole line search with [`Globalization::LineSearch`]: Armijo
+//!    φ(xₖ + αp) ≤ φ(xₖ) + ηαD with D = ∇fᵀp + μ(‖viol_lin(p)‖₁ − ‖viol(xₖ)‖₁). The penalty is kept at
+//!    μ ≥ (1 + ρ)‖λ'‖∞ (Han 1977; Powell 1978; λ' the multipliers of the QP as solved), which with
+//!    P ≻ 0 makes p a descent direction, D ≤ −pᵀPp − (μ − ‖λ'‖∞)‖viol‖₁ (Theorem 18.2). The rule
+//!    (18.36), μ ≥ (∇fᵀp + ½pᵀBp) / ((1 − ρ)‖viol‖₁), was tried first: it drives μ up whenever the
+//!    violation is small and the step raises f (on the pendulum swing-up of the tests to 3·10³ at a
+//!    violation of 5·10⁻⁴), after which the merit function is dominated by second-order violations
+//!    and the steps stall at α ≈ 2·10⁻³. Even with Powell's rule the merit line search needs more
+//!    than 400 iterations there, the filter 22. Both Armijo tests are relaxed by the rounding error
+//!    10ε_mach|φ| (IPOPT's relaxation, Wächter & Biegler 2006, §3.9). A rejected full step whose
+//!    violation did not fall tenfold is retried once with a **second-order correction** (§18.3,
+//!    "Second-order correction"; §15.6): the QP again with c(xₖ) replaced by c(xₖ + p) − Jp, which
+//!    removes the Maratos effect. Trial points at which the problem returns non-finite values are
+//!    rejected like any other. No step length ≥ the minimum: [`SqpStatus::LineSearchFailed`] (after
+//!    one reset of a BFGS model to the identity).
 //! 6. **Update** xₖ₊₁ = xₖ + αp and the multipliers in full, λₖ₊₁ = λ̂, zₖ₊₁ = ẑ, whatever α (as
 //!    SNOPT does, Gill, Murray & Saunders, SIAM Review 47, 2005; Algorithm 18.3 damps them by α too,
 //!    which after a short step leaves an exact Hessian without the curvature of the constraints for
 //!    many iterations — seen on a linear objective with a nonlinear equality, 27 iterations instead
 //!    of 7); BFGS with s = xₖ₊₁ − xₖ, y = ∇ₓL(xₖ₊₁, λₖ₊₁) − ∇ₓL(xₖ, λₖ₊₁).
 //!
-//! **Why a line search and not a trust region.** The QP with a positive definite block-diagonal B is
-//! a convex problem Clarabel solves reliably and sparsely; a trust region would add a constraint
-//! ‖p‖∞ ≤ Δ (more rows, and an infeasible QP whenever Δ is smaller than the distance to the
-//! linearized feasible set, which needs the Byrd–Omojokun splitting, §18.5) for a robustness that the
-//! positive definite B already provides to the line search. The ℓ1 merit function is the one that
-//! matches the elastic QP of step 4 (the same ℓ1 penalty), so both modes share one globalization.
+//! **Why a line search and not a trust region.** The QP with a positive definite P is a convex
+//! problem Clarabel solves reliably and sparsely; a trust region would add a constraint ‖p‖∞ ≤ Δ
+//! (more rows, and an infeasible QP whenever Δ is smaller than the distance to the linearized
+//! feasible set, which needs the Byrd–Omojokun splitting, §18.5) for a robustness that the positive
+//! definite P already provides to the line search. The filter because the ℓ1 merit function alone
+//! rejects too many good steps on shooting problems (above); the ℓ1 merit function as its fallback
+//! because it matches the elastic QP of step 4 (the same ℓ1 penalty).
 //!
 //! **Bounds hold at every iterate**: x₀ is projected onto [x_L, x_U], every QP step satisfies the
 //! bounds (it is clipped onto them to remove Clarabel's tolerance), and every trial point
@@ -56,7 +70,8 @@
 //! **Reuse**: an [`SqpSolver`] keeps its workspace (buffers, Jacobian pattern, Hessian model,
 //! Clarabel solvers) between solves of problems with the same structure, as in a sweep over
 //! directions; one iteration allocates only in the eigendecomposition of modified exact Hessian
-//! blocks, the BFGS block temporaries, and inside Clarabel.
+//! blocks, the BFGS block temporaries, the first positive-definiteness test (QDLDL's symbolic
+//! analysis, kept afterwards), the filter's entries, and inside Clarabel.
 
 use std::ops::Range;
 use std::time::Instant;
