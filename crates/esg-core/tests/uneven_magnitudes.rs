@@ -5,24 +5,30 @@
 //! For every set and sense along a random direction and its opposite:
 //! - the geometric value is finite, non-negative and symmetric (ρ(u) = ρ(−u) to 1e-8 relative: the
 //!   vertices of strong slices, from which H2c-simple is built, are accurate to ~1e-9 of their norm);
+//! - weak box sets (TMP, H2a, H2b) equal an exact reference in rational arithmetic
+//!   (`common/exact_rational.rs`) to 1e-10 relative;
 //! - it equals the exact cone program (Clarabel) wherever that solves, to 1e-6 relative with an
-//!   absolute floor of 1e-8 of the set's size (+ 1e-15 m/s): the interior point method's feasibility
-//!   tolerance is relative to its data, so values far below that size are only that accurate. The size
-//!   is the largest geometric radial value of the set over the coordinate directions and u, and at
-//!   least that of the same hypothesis in the weak sense (whose generators are the strong program's
-//!   data too: a strong set that is a single point comes back from Clarabel as ~1e-14, not 0);
+//!   absolute floor of 1e-9 of the extent of the weak set of the same hypothesis (its largest support
+//!   value over ±eᵢ; H2c for H2c-simple): the program's data are those generators, in either sense,
+//!   and its tolerances are relative to them — a needle-shaped zonotope (a 668 m/s generator, ρ =
+//!   5.9e-3 m/s across it) came back 1.4e-6 relative off from Clarabel, 6e-15 from the exact value;
+//! - strong H1a/H1b equal their closed form (`strong_ellipsoid_closed_form`, an exact null space of
+//!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5;
 //! - the orderings of docs/design.md §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
 //!   (as a ≤ b + 1e-8 · max(a, sizes)).
 //!
 //! `ESG_PROPTEST_CASES` sets the number of cases (default 64), `ESG_PROPTEST_SEED` the seed (fixed by
-//! default so that CI is reproducible; `random` for a new one). Open finding: long random runs
-//! (1500 cases) meet rare cases where geometric and exact differ by 3e-6–8e-6 relative (strong H1b
-//! of a 1000 m/s set; sets of µm/s) — not yet attributed to either method.
+//! default so that CI is reproducible; `random` for a new one). Long random runs found a wrong number
+//! this way: nalgebra's SVD (dimforge/nalgebra#1172) decomposed a strong ellipsoid's shape matrix
+//! wrongly (strong H1a 0.1 % low); esg's subspaces use one-sided Jacobi since (`geometry/jacobi_svd.rs`).
+//! 1500 + 2000 random cases passed after it (`ESG_PROPTEST_SEED=random ESG_PROPTEST_CASES=2000 cargo
+//! test --release -p esg-core --test uneven_magnitudes`).
 
 mod common;
 
 use std::collections::HashMap;
 
+use common::exact_rational::zonotope_radial_exact;
 use common::*;
 use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use proptest::prelude::*;
@@ -83,6 +89,9 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
     };
     let dim = axes.len();
     let mut rho: HashMap<(Sense, Hypothesis), (f64, f64)> = HashMap::new();
+    // The extent of each weak set: its largest support value over ±eᵢ. The cone program's data (its
+    // generators) has this size, and its tolerances are relative to it.
+    let mut extent: HashMap<Hypothesis, f64> = HashMap::new();
     let mut exact: Vec<(Sense, Hypothesis, f64)> = Vec::new();
     for sense in Sense::ALL {
         for h in Hypothesis::ALL.into_iter().filter(|h| h.is_defined_in(sense)) {
@@ -92,22 +101,43 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
                 .collect::<Result<Vec<_>, _>>()?
                 .into_iter()
                 .fold(0.0, f64::max);
+            if sense == Sense::Weak {
+                let mut e = 0.0f64;
+                for i in 0..dim {
+                    for d in [unit_vector(dim, i), neg(&unit_vector(dim, i))] {
+                        e = e.max(ok(set.support(&d))?.expect("a weak set has a support function"));
+                    }
+                }
+                extent.insert(h, e);
+            }
             let r = ok(set.radial_speed(u, Method::Geometric))?;
             let r_neg = ok(set.radial_speed(&neg(u), Method::Geometric))?;
             let size = coordinate_size.max(r);
             prop_assert!(r.is_finite() && r >= 0.0, "{sense} {h}: ρ(u) = {r}");
             prop_assert!(close(r, r_neg, 1e-8, 1e-12 * size), "{sense} {h}: ρ(u) = {r} ≠ ρ(−u) = {r_neg}");
+            // Weak box sets are zonotopes: an exact reference in rational arithmetic (no tolerance but
+            // esg's dropping of Jacobian columns below 1e-11 of the longest).
+            if sense == Sense::Weak && matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b) {
+                let reference = zonotope_radial_exact(&analysis.task_jacobian(), &ok(analysis.box_limits(h))?, u);
+                prop_assert!(
+                    close(r, reference, 1e-10, 1e-11 * extent[&h]),
+                    "{h} u = {u:?}: geometric {r} vs exact rational {reference} (extent {})",
+                    extent[&h]
+                );
+            }
             if let Ok(e) = set.radial_speed(u, Method::Exact) {
                 exact.push((sense, h, e));
             }
             rho.insert((sense, h), (r, size));
         }
     }
-    // The absolute floor of the comparison: 1e-8 (Clarabel's last tolerance) of the set's size, or of the size of the same
-    // hypothesis in the weak sense (H2c for H2c-simple), whose generators are the data of the strong
-    // program too — a strong set that is a point is computed by Clarabel to ~1e-14 of those, not to 0.
+    // Against the cone program: 1e-6 relative, with an absolute floor of 1e-9 of the extent of the
+    // weak set of the same hypothesis (H2c for H2c-simple), whose generators are the program's data in
+    // either sense. Clarabel's tolerances are relative to that data: on a needle-shaped zonotope
+    // (a generator of 668 m/s, ρ(u) = 5.9e-3 m/s across it) it was 8e-9 m/s off (1.2e-11 of the data,
+    // 1.4e-6 of ρ) where esg matched the exact rational value to 6e-15.
     for (sense, h, e) in exact {
-        let (r, size) = rho[&(sense, h)];
+        let (r, _) = rho[&(sense, h)];
         // The strong energy ellipsoids are checked against their closed form (common/mod.rs, an
         // independent decomposition): near singular strong programs the cone program is only accurate
         // to ~1e-5 relative (its answer moves that much with the scaling of the program).
@@ -117,11 +147,8 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
             e
         };
         let weak = if h == Hypothesis::H2cSimple { Hypothesis::H2c } else { h };
-        let scale = size.max(rho[&(Sense::Weak, weak)].1);
-        prop_assert!(
-            close(r, e, 1e-6, 1e-9 * scale + 1e-15),
-            "{sense} {h} u = {u:?}: geometric {r} vs exact {e} (size {size}, weak size {scale})"
-        );
+        let scale = extent[&weak];
+        prop_assert!(close(r, e, 1e-6, 1e-9 * scale + 1e-15), "{sense} {h} u = {u:?}: geometric {r} vs exact {e} (weak extent {scale})");
     }
     let le = |a: (f64, f64), b: (f64, f64)| a.0 <= b.0 + 1e-8 * a.0.max(a.1).max(b.1);
     let get = |s: Sense, h: Hypothesis| rho[&(s, h)];

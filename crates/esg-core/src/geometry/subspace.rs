@@ -1,13 +1,10 @@
-//! Range and null spaces by the singular value decomposition.
+//! Range and null spaces by the singular value decomposition (one-sided Jacobi, `jacobi_svd.rs`).
 
-use nalgebra::{DMatrix, SVD};
+use nalgebra::DMatrix;
 
+use super::jacobi_svd::orthogonalize_columns;
 use super::RANK_TOLERANCE;
-use crate::error::{Error, NumericalMethod, Result, SolverStatus};
-
-/// Implicit-QR sweeps allowed to the SVD of one small matrix (it needs a few dozen); beyond, it is
-/// reported as not converged instead of looping (nalgebra's default is no limit).
-const MAX_SVD_SWEEPS: usize = 10_000;
+use crate::error::Result;
 
 /// An orthonormal basis of the range of a D×n matrix A (singular values above
 /// `RANK_TOLERANCE · σ_max`), and one of its orthogonal complement.
@@ -39,26 +36,23 @@ impl Subspace {
     }
 
     fn range_with_cutoff(a: &DMatrix<f64>, cutoff: impl Fn(f64) -> f64) -> Result<Self> {
-        let (d, n) = a.shape();
         crate::error::ensure_finite("matrix entry in a range computation", a.as_slice())?;
-        // Pad with zero columns so that U is square and also spans the complement.
-        let mut padded = DMatrix::zeros(d, n + d);
-        padded.columns_mut(0, n).copy_from(a);
-        let svd = SVD::try_new(padded, true, false, f64::EPSILON * 5.0, MAX_SVD_SWEEPS).ok_or(Error::NotConverged {
-            method: NumericalMethod::SingularValueDecomposition,
-            status: SolverStatus::IterationLimit { iterations: MAX_SVD_SWEEPS },
-        })?;
-        let Some(u) = svd.u else { return Err(Error::Internal { what: "the SVD returned no U although asked for it".into() }) };
-        let mut order: Vec<usize> = (0..svd.singular_values.len()).collect();
-        order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
-        let sigma_max = order.first().map_or(0.0, |&i| svd.singular_values[i]);
+        // Aᵀ V = W with orthogonal columns: A = V Wᵀ = Σ_j σ_j v_j (w_j/σ_j)ᵀ, so the columns of the
+        // orthogonal D×D matrix V are the left singular vectors of A — with σ_j = ‖w_j‖ — and the
+        // ones of zero σ_j span the complement.
+        let columns = orthogonalize_columns(a.transpose())?;
+        let sigma = columns.singular_values();
+        let d = a.nrows();
+        let mut order: Vec<usize> = (0..d).collect();
+        order.sort_by(|&i, &j| sigma[j].total_cmp(&sigma[i]));
+        let sigma_max = order.first().map_or(0.0, |&i| sigma[i]);
         let threshold = cutoff(sigma_max);
-        let rank = order.iter().take_while(|&&i| svd.singular_values[i] > threshold && sigma_max > 0.0).count();
-        let pick_u = |cols: &[usize]| DMatrix::from_fn(d, cols.len(), |i, j| u[(i, cols[j])]);
+        let rank = order.iter().take_while(|&&i| sigma[i] > threshold && sigma_max > 0.0).count();
+        let pick = |cols: &[usize]| DMatrix::from_fn(d, cols.len(), |i, j| columns.v[(i, cols[j])]);
         Ok(Self {
-            basis: pick_u(&order[..rank]),
-            complement: pick_u(&order[rank..d]),
-            singular_values: order[..rank].iter().map(|&i| svd.singular_values[i]).collect(),
+            basis: pick(&order[..rank]),
+            complement: pick(&order[rank..]),
+            singular_values: order[..rank].iter().map(|&i| sigma[i]).collect(),
         })
     }
 
@@ -70,5 +64,39 @@ impl Subspace {
     /// Dimension r of the subspace.
     pub fn rank(&self) -> usize {
         self.basis.ncols()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The shape matrix of the strong H1a set of a random 5-joint robot (yz axes + ω rows), to the
+    /// last bit: nalgebra 0.35's SVD of it padded with zeros to 5×10 (the previous range computation)
+    /// returns factors with ‖A − UΣVᵀ‖ = 1.07 and two singular values 0.1 % off. The
+    /// range must reproduce B Bᵀ = U diag(σ²) Uᵀ, with U orthonormal and σ² the eigenvalues of B Bᵀ
+    /// (nalgebra's symmetric eigensolver, an independent method; B is well conditioned, κ ≈ 42).
+    #[test]
+    fn range_of_a_strong_ellipsoid_shape_matrix() {
+        #[rustfmt::skip]
+        let b = DMatrix::from_row_slice(5, 5, &[
+            -1.543914628913895, 7.762218359346766, -5.643652955033568, 13.260550010954535, 1.7380412396623377,
+            -2.0595238390187864, 2.886783614866589, -3.3389708299519443, -8.401059593836408, -21.08815539553761,
+            0.8351700319827912, -16.675782850719393, -8.152897877837141, -10.120183169523683, -84.03951025227937,
+            15.088146551860623, -9.066942844712578, 3.5782999540422225, 8.753198885117065, 24.66345991426552,
+            -8.395678444697172, -0.6041641029640505, -4.9080303297087475, 23.922933159505902, 137.08068658847665,
+        ]);
+        let s = Subspace::range_of_relative(&b, 1e-13).unwrap();
+        assert_eq!(s.rank(), 5);
+        let gram = &b * b.transpose();
+        let u = &s.basis;
+        assert!((u.transpose() * u - DMatrix::identity(5, 5)).norm() <= 1e-14);
+        let sigma2 = DMatrix::from_diagonal(&nalgebra::DVector::from_iterator(5, s.singular_values.iter().map(|x| x * x)));
+        assert!((u * sigma2 * u.transpose() - &gram).norm() <= 1e-13 * gram.norm());
+        let mut eigen: Vec<f64> = gram.symmetric_eigen().eigenvalues.iter().map(|l| l.sqrt()).collect();
+        eigen.sort_by(|a, b| b.total_cmp(a));
+        for (sigma, e) in s.singular_values.iter().zip(&eigen) {
+            assert!((sigma - e).abs() <= 1e-12 * e, "σ = {sigma} vs √λ = {e}");
+        }
     }
 }

@@ -3,6 +3,8 @@
 //! that the tests compute on their own (independently of the code under test).
 #![allow(dead_code)]
 
+pub mod exact_rational;
+
 use esg_core::{ChainOptions, Robot};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use proptest::prelude::*;
@@ -472,29 +474,26 @@ pub fn strong_box_support(j_v: &DMatrix<f64>, j_w: &DMatrix<f64>, limits: &[f64]
 }
 
 /// ρ(u) of the strong energy ellipsoid { J_v q̇ : q̇ᵀMq̇ ≤ 2V, J_ω q̇ = 0 } by a decomposition of its
-/// own: q̇ = N y with N an orthonormal null-space basis of J_ω, yᵀ(NᵀMN)y ≤ 2V, so with
+/// own: q̇ = N y with N a null-space basis of J_ω (exact, `exact_rational.rs`), yᵀ(NᵀMN)y ≤ 2V, so with
 /// A = J_v N L_r⁻ᵀ (NᵀMN = L_r L_rᵀ) the set is √(2V)·A·ball and ρ(u) = √(2V) / ‖A⁺u‖ (0 if u ∉ range A).
 pub fn strong_ellipsoid_closed_form(a: &esg_core::VelocityAnalysis, energy: f64, u: &[f64]) -> f64 {
-    let j_w = a.angular_jacobian();
-    let n = j_w.ncols();
-    // Padded to n×n so that V is square and its last rows span the null space.
-    let mut padded = nalgebra::DMatrix::zeros(n.max(3), n);
-    padded.rows_mut(0, 3).copy_from(&j_w);
-    let svd = padded.svd(false, true);
-    let v_t = svd.v_t.unwrap();
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| svd.singular_values[j].total_cmp(&svd.singular_values[i]));
-    let v_t = nalgebra::DMatrix::from_fn(n, n, |i, j| v_t[(order[i], j)]);
-    let rank = svd.singular_values.iter().filter(|&&s| s > 1e-12).count();
-    if rank == n {
+    // Any basis N of null(J_ω) describes the same set; this one is exact (rational arithmetic, no SVD).
+    let null = exact_rational::null_space_exact(&a.angular_jacobian());
+    if null.ncols() == 0 {
         return 0.0; // J_ω has full column rank: the strong set is the point 0
     }
-    let null = v_t.rows(rank, n - rank).transpose();
     let reduced = null.transpose() * a.mass_matrix() * &null;
     let l = reduced.cholesky().unwrap().l();
     let big_a = a.task_jacobian() * &null * l.transpose().try_inverse().unwrap();
-    let pinv = big_a.clone().pseudo_inverse(1e-14).unwrap();
     let u = nalgebra::DVector::from_column_slice(u);
+    // A of full row rank: the minimum-norm x with A x = u has ‖x‖² = uᵀ(AAᵀ)⁻¹u (Cholesky, no SVD).
+    let gram = &big_a * big_a.transpose();
+    let gram_eigen = gram.clone().symmetric_eigen().eigenvalues;
+    if gram_eigen.min() > 1e-10 * gram_eigen.max() {
+        let solved = gram.cholesky().expect("AAᵀ is positive definite").solve(&u);
+        return (2.0 * energy).sqrt() / u.dot(&solved).sqrt();
+    }
+    let pinv = big_a.clone().pseudo_inverse(1e-14).unwrap();
     let x = &pinv * &u;
     if (&big_a * &x - &u).norm() > 1e-6 * u.norm() {
         return 0.0; // u is not in the span of the (flat) strong set
