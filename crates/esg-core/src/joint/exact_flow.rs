@@ -17,7 +17,9 @@ use crate::error::{Error, Result};
 ///
 /// The three cases are one formula in μ = ω²(1 − D²) t²: c = cos √μ, s/t = sin √μ / √μ (cosh, sinh for
 /// μ < 0), evaluated by its Taylor series for |μ| < 10⁻³, so the flow is continuous through D = 1 and
-/// accurate to rounding on both sides. t may be negative (the flow backward in time).
+/// accurate to rounding on both sides. For μ < −10⁻³ (clearly overdamped) the same matrix is evaluated
+/// from the two real exponentials, which avoids the cancellation of e^{−Dωt}(cosh − (Dω/β) sinh) for
+/// large D. t may be negative (the flow backward in time).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ExactFlow {
     pub(super) omega: f64,
@@ -45,6 +47,9 @@ impl ExactFlow {
     pub fn transition(&self, t: f64) -> [[f64; 2]; 2] {
         let (w, d) = (self.omega, self.damping_ratio);
         let mu = w * w * (1.0 - d * d) * t * t;
+        if mu < -1e-3 {
+            return self.overdamped(t);
+        }
         let (c, s_over_t) = if mu.abs() < 1e-3 {
             // cos √μ and sin √μ / √μ by their series (error below μ⁴/40320 < 3e-17).
             (1.0 - mu / 2.0 * (1.0 - mu / 12.0 * (1.0 - mu / 30.0)), 1.0 - mu / 6.0 * (1.0 - mu / 20.0 * (1.0 - mu / 42.0)))
@@ -59,6 +64,18 @@ impl ExactFlow {
         let decay = (-d * w * t).exp();
         let dw = d * w;
         [[decay * (c - s * dw), decay * s * w * w], [-decay * s, decay * (c + s * dw)]]
+    }
+
+    /// e^{At} for D > 1 from the two real roots λ₊ = −ω/(D + √(D²−1)) (written so, without the
+    /// cancellation of −Dω + β) and λ₋ = −ω(D + √(D²−1)): with e± = e^{λ± t} and β = ω√(D²−1),
+    /// e^{At} = [[λ₊e₊ − λ₋e₋, ω²(e₊ − e₋)], [e₋ − e₊, λ₊e₋ − λ₋e₊]] / (2β).
+    fn overdamped(&self, t: f64) -> [[f64; 2]; 2] {
+        let (w, d) = (self.omega, self.damping_ratio);
+        let r = (d * d - 1.0).sqrt();
+        let (lp, lm, beta) = (-w / (d + r), -w * (d + r), w * r);
+        let (ep, em) = ((lp * t).exp(), (lm * t).exp());
+        let den = 2.0 * beta;
+        [[(lp * ep - lm * em) / den, w * w * (ep - em) / den], [(em - ep) / den, (lp * em - lm * ep) / den]]
     }
 
     /// The state at time t from x(0) = x under the constant input u: x(t) = [u, 0] + e^{At}(x − [u, 0]).
