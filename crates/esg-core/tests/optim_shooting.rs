@@ -14,8 +14,9 @@
 //!    checked with the exact Hessian (whose state blocks are indefinite, −λ dt sin θ, so the
 //!    convexification by ρJ_EᵀJ_E is what keeps Newton's convergence): it converges within 40
 //!    iterations, the end conditions hold, the controls stay within their bounds and saturate.
-//!    (Partitioned damped BFGS does not converge on this problem — see the report in the commit
-//!    history; it is not asserted here.)
+//!    (Partitioned damped BFGS does not converge on this problem within 400 iterations — the
+//!    Lagrangian's negative curvature in the states is what damped BFGS cannot represent; it is
+//!    not asserted here.)
 
 use esg_core::optim::{Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver, SqpStatus};
 use std::ops::Range;

@@ -28,7 +28,11 @@
 //!   B ← B − B s sᵀB / (sᵀBs) + r rᵀ / (sᵀr),
 //!   which keeps B positive definite (sᵀr ≥ 0.2 sᵀBs > 0) even where the Lagrangian has negative
 //!   curvature, as it can on constrained problems. B starts as the identity and is scaled by
-//!   yᵀy / sᵀy before its first update (Nocedal & Wright, (6.20)).
+//!   yᵀy / sᵀy before its first update (Nocedal & Wright, (6.20)). Blocks of up to 64 variables
+//!   are kept at a condition number ≤ 10⁸ after each update (see `bfgs_update`). Partitioned damped
+//!   BFGS is the fallback for problems without second derivatives, not the method for shooting
+//!   problems with negative state curvature: on the pendulum swing-up of the tests it had not
+//!   converged after 400 iterations where the exact Hessian takes 22.
 
 use std::ops::Range;
 
@@ -60,6 +64,10 @@ impl std::fmt::Debug for Augmentation {
         f.debug_struct("Augmentation").field("products", &self.products.len()).finish_non_exhaustive()
     }
 }
+
+/// BFGS blocks up to this size have their condition number bounded after each update (one small
+/// symmetric eigendecomposition each); larger blocks are not checked.
+const CONDITION_CHECK_MAX: usize = 64;
 
 /// A block-diagonal positive definite Hessian model and its QP pattern.
 #[derive(Clone, Debug)]
@@ -407,6 +415,21 @@ impl HessianModel {
             }
             *m -= &bs * bs.transpose() / sbs;
             *m += &r * r.transpose() / sr;
+            // Powell's damping bounds the curvature along s from below but not the growth
+            // r rᵀ / sᵀr across s when sᵀBs is tiny (negative curvature along a direction B already
+            // thinks flat, as in a pendulum's state blocks): there the blocks' condition numbers
+            // grew to 10¹⁶ within 20 iterations and Clarabel failed. Small blocks are therefore
+            // kept at a condition number of at most 10⁸ (eigenvalues below λ_max·10⁻⁸ raised).
+            if m.nrows() <= CONDITION_CHECK_MAX {
+                let eigen = SymmetricEigen::new(m.clone());
+                let floor = eigen.eigenvalues.max() * 1e-8;
+                if eigen.eigenvalues.min() < floor {
+                    let clipped = eigen.eigenvalues.map(|l| l.max(floor));
+                    *m = &eigen.eigenvectors * DMatrix::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
+                    let t = m.transpose();
+                    *m = (&*m + t) * 0.5;
+                }
+            }
         }
     }
 

@@ -51,8 +51,9 @@
 //! 6. **Update** xₖ₊₁ = xₖ + αp and the multipliers in full, λₖ₊₁ = λ̂, zₖ₊₁ = ẑ, whatever α (as
 //!    SNOPT does, Gill, Murray & Saunders, SIAM Review 47, 2005; Algorithm 18.3 damps them by α too,
 //!    which after a short step leaves an exact Hessian without the curvature of the constraints for
-//!    many iterations — seen on a linear objective with a nonlinear equality, 27 iterations instead
-//!    of 7); BFGS with s = xₖ₊₁ − xₖ, y = ∇ₓL(xₖ₊₁, λₖ₊₁) − ∇ₓL(xₖ, λₖ₊₁).
+//!    many iterations — seen with the ℓ1 merit line search on a linear objective with a nonlinear
+//!    equality, 27 iterations instead of 7); BFGS with s = xₖ₊₁ − xₖ, y = ∇ₓL(xₖ₊₁, λₖ₊₁) − ∇ₓL(xₖ, λₖ₊₁), skipped after an
+//!    elastic step.
 //!
 //! **Why a line search and not a trust region.** The QP with a positive definite P is a convex
 //! problem Clarabel solves reliably and sparsely; a trust region would add a constraint ‖p‖∞ ≤ Δ
@@ -649,8 +650,10 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
             residuals = KktResiduals { stationarity: f64::INFINITY, ..kkt(w) };
             return finish(settings, w, SqpStatus::Diverged, iterations, f, residuals, penalty, counts, start, qp_before, elastic_before);
         }
-        if !w.model.is_exact() {
-            // y = ∇f(xₖ₊₁) − ∇f(xₖ) + (Jₖ₊₁ − Jₖ)ᵀλₖ₊₁.
+        if !w.model.is_exact() && mode == Mode::Regular {
+            // y = ∇f(xₖ₊₁) − ∇f(xₖ) + (Jₖ₊₁ − Jₖ)ᵀλₖ₊₁ — not after an elastic step, whose
+            // multipliers are bounded by the penalty rather than estimates of the Lagrangian's
+            // (after one, the initial scaling (6.20) made a block's eigenvalues span 10¹²).
             for j in 0..w.y.len() {
                 w.y[j] = w.g[j] - w.g_prev[j];
             }
