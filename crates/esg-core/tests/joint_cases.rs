@@ -6,7 +6,9 @@
 
 mod joint_support;
 
-use esg_core::joint::{sqrt_esl_b12, sqrt_esl_r23, BrakingCase, DesignRegion, JointDamping, ReachingCase, SwitchingCurve};
+use esg_core::joint::{
+    sqrt_esl_b12, sqrt_esl_r23, sqrt_esl_subset_boundary, BrakingCase, DesignRegion, JointDamping, ReachingCase, SwitchingCurve,
+};
 use esg_core::{Error, ViscoElasticJoint};
 use joint_support::rk4_visit;
 use std::collections::BTreeSet;
@@ -66,6 +68,7 @@ fn design_regions() {
     let mut lowest_d_b1 = (f64::INFINITY, None);
     for di in 0..40 {
         let d = di as f64 * 0.025;
+        let threshold = sqrt_esl_subset_boundary(d);
         for ei in 0..60 {
             let e = 0.05 * 1.08f64.powi(ei);
             let j = joint(d, e);
@@ -82,6 +85,12 @@ fn design_regions() {
                 assert_eq!(subset, p <= j.u_max() * (1.0 + 1e-9), "R ⊂ B criterion at D = {d}, e = {e}");
             } else {
                 assert!(subset, "r1: the limit cycle lies in B");
+            }
+            // One threshold in √e_SL separates R ⊄ B (below) from R ⊂ B (above).
+            match threshold {
+                Some(t) if (e / t - 1.0).abs() > 1e-9 => assert_eq!(subset, e > t, "D = {d}, e = {e}, threshold {t}"),
+                None => assert!(!subset),
+                _ => {}
             }
             if b == BrakingCase::B1 && d < lowest_d_b1.0 {
                 lowest_d_b1 = (d, Some(region));

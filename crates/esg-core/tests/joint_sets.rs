@@ -130,8 +130,17 @@ fn random_joint() -> impl Strategy<Value = ViscoElasticJoint> {
     )
 }
 
+/// 48 random cases; 1000 with `ESG_JOINT_LONG=1`.
+fn cases() -> u32 {
+    if std::env::var_os("ESG_JOINT_LONG").is_some() {
+        1000
+    } else {
+        48
+    }
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// Over random joints and states: a brakable state is braked by the law within the constraints, every
     /// state along the way is brakable, and from the state at any instant the law needs exactly the

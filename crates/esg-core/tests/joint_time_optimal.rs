@@ -163,3 +163,45 @@ fn states_outside_the_sets() {
         assert_eq!(j.braking_control([f64::NAN, 0.0]), 0.0);
     }
 }
+
+/// Long sweep (`ESG_JOINT_LONG=1`, `ESG_JOINT_CASES` = number of random cases, default 200): random
+/// joints and states in every case; the law's minimum times against the program as above.
+#[test]
+fn random_states_match_the_linear_program() {
+    if !long() {
+        return;
+    }
+    let cases: usize = std::env::var("ESG_JOINT_CASES").ok().and_then(|s| s.parse().ok()).unwrap_or(200);
+    // A small deterministic generator (xorshift), so that a failure names its case number.
+    let mut seed = 0x2545_f491_4f6c_dd1du64;
+    let mut next = move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut done = 0;
+    while done < cases {
+        let d = 0.9 * next();
+        let e = 0.1 * 40f64.powf(next());
+        let j = joint(d, e);
+        let x = [j.max_speed().speed * 1.2 * (2.0 * next() - 1.0), j.phi_max() * (2.0 * next() - 1.0)];
+        let brake = next() < 0.5;
+        let traj = if brake { j.simulate_braking(x) } else { j.simulate_reaching(x) };
+        let Some(traj) = traj else { continue };
+        if traj.time * j.omega() > 40.0 {
+            continue; // near the limit cycle: the grid of the program would be too coarse
+        }
+        let lp = if brake { MinTimeLp::braking(&j, x, STEPS) } else { MinTimeLp::reaching(&j, x, STEPS) };
+        let what = format!(
+            "case {done}: {} D = {d:.4}, e = {e:.4}, x = {x:?} ({:?}/{:?}, {})",
+            if brake { "brake" } else { "reach" },
+            j.reaching_case(),
+            j.braking_case(),
+            traj.structure()
+        );
+        check_trajectory(&j, &traj, if brake { [0.0, 0.0] } else { x });
+        check_against_lp(&j, &lp, traj.time, &what);
+        done += 1;
+    }
+}

@@ -32,6 +32,49 @@ pub fn sqrt_esl_b12(d: f64) -> f64 {
     (d / s * (PI - s.atan2(d))).exp()
 }
 
+/// The boundary R ⊂ B of Fig. 10: the √e_SL above which the reachable set lies in the brakable set, for
+/// damping ratio D (0 ≤ D < 1), or `None` if R ⊄ B for every √e_SL up to 10⁶.
+///
+/// The paper omits its analytic form. Computed by bisection (60 halvings, on a logarithmic scale) of
+/// [`ViscoElasticJoint::reachable_subset_of_brakable`]'s criterion q̇(P) ≤ u_max over √e_SL; in case r1
+/// (above (25)) R ⊂ B always holds. That R ⊂ B holds exactly above one threshold is an observation the
+/// tests check on a grid of D and √e_SL, not a theorem.
+pub fn sqrt_esl_subset_boundary(d: f64) -> Option<f64> {
+    if !(0.0..1.0).contains(&d) {
+        return None;
+    }
+    let subset = |e: f64| {
+        let unit = super::spiral::Unit::new(d, e);
+        let case = if e > sqrt_esl_r12(d) {
+            ReachingCase::R1
+        } else if e < sqrt_esl_r23(d) {
+            ReachingCase::R3
+        } else {
+            ReachingCase::R2
+        };
+        match unit.reach_boundary(case) {
+            ReachBoundary::Deflection(_, a2) => a2.end(&unit)[0] <= 1.0,
+            ReachBoundary::LimitCycle(_) => true,
+        }
+    };
+    let (mut lo, mut hi) = (1e-6f64, sqrt_esl_r12(d).min(1e6) * (1.0 + 1e-12));
+    if subset(lo) {
+        return Some(lo);
+    }
+    if !subset(hi) {
+        return None;
+    }
+    for _ in 0..60 {
+        let mid = (lo * hi).sqrt();
+        if subset(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Some(hi)
+}
+
 /// The reaching case of paper 001 Sec. III-A.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ReachingCase {

@@ -36,7 +36,7 @@ mod spiral;
 mod switching;
 mod time_optimal;
 
-pub use cases::{sqrt_esl_b12, sqrt_esl_r12, sqrt_esl_r23, BrakingCase, DesignRegion, ReachingCase};
+pub use cases::{sqrt_esl_b12, sqrt_esl_r12, sqrt_esl_r23, sqrt_esl_subset_boundary, BrakingCase, DesignRegion, ReachingCase};
 pub use exact_flow::ExactFlow;
 pub use max_speed::{f1, f2, f3, MaxSpeed, MaxSpeedBound};
 pub use model::{JointDamping, ViscoElasticJoint};

@@ -206,6 +206,44 @@ impl Synthesis {
         None
     }
 
+    /// The first τ in (0, t_max] at which the arc of input v from x reaches the band |φ| ≥ e − tol from
+    /// inside, exactly: φ along the arc is ρ e^{−Dτ} cos(α − ω_d τ) (spiral.rs), monotone between its
+    /// extrema at ω_d τ = α − atan(k) − nπ, so each monotone piece is checked at its ends and bisected.
+    fn first_constraint_hit(&self, x: [f64; 2], v: f64, t_max: f64) -> Option<f64> {
+        let unit = &self.unit;
+        let level = unit.e - self.tol;
+        let (_, alpha) = unit.polar(x, v);
+        // Synthesis time runs the real flow in direction σ: the angle changes by −σ ω_d τ.
+        let first = ((self.sigma * (alpha - unit.k.atan())).rem_euclid(PI)) / unit.wd;
+        let step = PI / unit.wd;
+        let g = |t: f64| self.flow(x, v, t)[1].abs() - level;
+        let mut a = 0.0;
+        let mut b = if first > 0.0 { first } else { step };
+        loop {
+            let b_clamped = b.min(t_max);
+            if g(a) < 0.0 && g(b_clamped) >= 0.0 {
+                let (mut l, mut h) = (a, b_clamped);
+                for _ in 0..100 {
+                    let m = 0.5 * (l + h);
+                    if m <= l || m >= h {
+                        break;
+                    }
+                    if g(m) >= 0.0 {
+                        h = m;
+                    } else {
+                        l = m;
+                    }
+                }
+                return Some(h);
+            }
+            if b >= t_max {
+                return None;
+            }
+            a = b;
+            b += step;
+        }
+    }
+
     /// The mode after arriving at x with the next action `next`: on a switching curve (the rest of the
     /// chain is known), on a corner arc (the time to the corner is known), or generic.
     fn classify(&self, x: [f64; 2], next: Action) -> Mode {
@@ -272,25 +310,13 @@ impl Synthesis {
                     };
                     match known {
                         Some(t_known) => {
-                            // Interrupted only by the constraint (the chain's higher pieces may exceed φmax).
-                            let probe = |t: f64| {
-                                let y = path(t);
-                                y[1].abs() >= e - self.tol
+                            // Interrupted only by the constraint (the chain's higher pieces may exceed φmax); a
+                            // corner arc touches it only at its end, tangentially.
+                            let hit = match mode {
+                                Mode::Chain { .. } => self.first_constraint_hit(start, v, t_known).filter(|&t| t < t_known * (1.0 - 1e-9)),
+                                _ => None,
                             };
-                            let hit = (1..=64).map(|i| t_known * i as f64 / 64.0).find(|&t| t < t_known * (1.0 - 1e-9) && probe(t));
-                            if let Some(tb) = hit {
-                                let (mut l, mut h) = (tb - t_known / 64.0, tb);
-                                for _ in 0..100 {
-                                    let m = 0.5 * (l + h);
-                                    if m <= l || m >= h {
-                                        break;
-                                    }
-                                    if probe(m) {
-                                        h = m;
-                                    } else {
-                                        l = m;
-                                    }
-                                }
+                            if let Some(h) = hit {
                                 out.push((act, start, h));
                                 x = path(h);
                                 mode = Mode::Generic;
@@ -311,7 +337,14 @@ impl Synthesis {
                             };
                         }
                         None => {
-                            let t = self.first_change(path, act, 0.0, 4.0 * ts, 128)?;
+                            // The law's first change, or the constraint if it comes first (a graze of the
+                            // constraint can be shorter than the grid of the law's search).
+                            let hit = self.first_constraint_hit(start, v, 4.0 * ts);
+                            let t = match (self.first_change(path, act, 0.0, hit.unwrap_or(4.0 * ts), 128), hit) {
+                                (Some(t), _) => t,
+                                (None, Some(h)) => h,
+                                (None, None) => return None,
+                            };
                             out.push((act, start, t));
                             x = path(t);
                             let next = self.action(x);
