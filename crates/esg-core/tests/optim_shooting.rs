@@ -20,6 +20,17 @@
 
 use esg_core::optim::{Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver, SqpStatus};
 use std::ops::Range;
+use std::sync::Mutex;
+
+// dhat's counting allocator, for the allocations per SQP iteration (test 3). It counts the whole
+// process, so every test of this file holds `SERIAL` while it runs.
+#[global_allocator]
+static ALLOCATOR: dhat::Alloc = dhat::Alloc;
+static SERIAL: Mutex<()> = Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    SERIAL.lock().unwrap_or_else(|e| e.into_inner())
+}
 
 const NX: usize = 2;
 const NU: usize = 1;
@@ -233,6 +244,7 @@ fn riccati(p: &Shooting) -> (Vec<f64>, f64) {
 
 #[test]
 fn linear_quadratic_matches_riccati() {
+    let _serial = serial();
     let mut p = Shooting { n: 50, dt: 0.1, pendulum: false, x0: [1.0, -0.5], u_max: f64::INFINITY };
     let (u_ref, cost_ref) = riccati(&p);
     for mode in [HessianMode::Exact, HessianMode::DampedBfgs] {
@@ -254,6 +266,7 @@ fn linear_quadratic_matches_riccati() {
 
 #[test]
 fn pendulum_swing_up_with_bounded_controls() {
+    let _serial = serial();
     let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
     let nvar = p.dims().variables;
     // Initial guess: states on the straight line from (0, 0) to (π, 0), zero controls.
@@ -294,4 +307,49 @@ fn pendulum_swing_up_with_bounded_controls() {
     assert!(saturated > 0, "the control bound should be active somewhere");
     // (The ℓ1-merit line search, Globalization::LineSearch, had not converged after 400 iterations
     // on this problem, stationarity 4e-3: the filter is why this converges.)
+}
+
+/// Heap blocks allocated by `f` (call it while holding [`serial`]).
+fn allocations(f: impl FnOnce()) -> u64 {
+    let _profiler = dhat::Profiler::builder().testing().build();
+    let before = dhat::HeapStats::get().total_blocks;
+    f();
+    dhat::HeapStats::get().total_blocks - before
+}
+
+/// Heap blocks per SQP iteration, measured as the difference between solves of a + 4 and a
+/// iterations with one solver (so that the workspace and Clarabel's solver exist already), early
+/// (a = 4) and late (a = 14), at N = 50 and N = 100 shooting intervals. Asserted: partitioned BFGS
+/// iterations that need no conditioning repair (the early window) allocate a bounded number of
+/// blocks, the same at both N (the QP refill, Clarabel's solve and the filter allocate nothing per
+/// variable). Printed: the rest — the eigendecompositions of convexified exact-Hessian blocks and of
+/// repaired BFGS blocks allocate a few blocks each.
+#[test]
+fn allocations_per_iteration() {
+    let _serial = serial();
+    for mode in [HessianMode::Exact, HessianMode::DampedBfgs] {
+        let mut table = Vec::new();
+        for n in [50, 100] {
+            let mut p = Shooting { n, dt: 10.0 / n as f64, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
+            let mut w0 = vec![0.0; p.dims().variables];
+            for k in 0..=p.n {
+                w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
+            }
+            let mut count = |iterations: usize| {
+                let mut solver = SqpSolver::new(SqpSettings::builder().hessian(mode).max_iterations(iterations).build().unwrap());
+                let _ = solver.solve(&mut p, &w0);
+                allocations(|| {
+                    let _ = solver.solve(&mut p, &w0);
+                })
+            };
+            let per_iteration = |a: usize, count: &mut dyn FnMut(usize) -> u64| (count(a + 4).saturating_sub(count(a))) as f64 / 4.0;
+            let early = per_iteration(4, &mut count);
+            let late = per_iteration(14, &mut count);
+            table.push((n, early, late));
+        }
+        println!("{mode:?}: heap blocks per SQP iteration (N, iterations 4–8, iterations 14–18): {table:?}");
+        if mode == HessianMode::DampedBfgs {
+            assert!(table.iter().all(|&(_, early, _)| early <= 4.0), "{table:?}");
+        }
+    }
 }

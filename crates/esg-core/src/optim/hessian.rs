@@ -37,7 +37,7 @@
 use std::ops::Range;
 
 use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
-use nalgebra::{DMatrix, DVector, SymmetricEigen};
+use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::sparse::SparseMatrix;
 use crate::error::{Error, Result};
@@ -90,6 +90,9 @@ pub(crate) struct HessianModel {
     rho: f64,
     work_s: Vec<f64>,
     work_y: Vec<f64>,
+    work_bs: Vec<f64>,
+    work_r: Vec<f64>,
+    work_chol: Vec<f64>,
 }
 
 impl HessianModel {
@@ -227,6 +230,9 @@ impl HessianModel {
             rho: 0.0,
             work_s: Vec::with_capacity(largest),
             work_y: Vec::with_capacity(largest),
+            work_bs: Vec::with_capacity(largest),
+            work_r: Vec::with_capacity(largest),
+            work_chol: Vec::with_capacity(largest * largest),
         };
         model.write(0.0, None);
         Ok(model)
@@ -344,11 +350,7 @@ impl HessianModel {
             }
             // A Cholesky factorization that succeeds with the diagonal lowered by δ proves
             // λ_min ≥ δ cheaply; only the other blocks are decomposed.
-            let mut shifted = m.clone();
-            for a in 0..shifted.nrows() {
-                shifted[(a, a)] -= min_curvature;
-            }
-            if shifted.cholesky().is_some() {
+            if shifted_cholesky_succeeds(m, min_curvature, &mut self.work_chol) {
                 continue;
             }
             let eigen = SymmetricEigen::new(m.clone());
@@ -381,54 +383,61 @@ impl HessianModel {
     /// The damped BFGS update of every block with the step `s` and the gradient change `y`.
     pub(crate) fn bfgs_update(&mut self, s: &[f64], y: &[f64]) {
         for (b, block) in self.blocks.iter().enumerate() {
+            let k = block.len();
+            // Work vectors: s_b, y_b, B s_b, r (no allocation after the first call).
             self.work_s.clear();
-            self.work_y.clear();
             self.work_s.extend(block.iter().map(|&j| s[j]));
+            self.work_y.clear();
             self.work_y.extend(block.iter().map(|&j| y[j]));
-            let sb = DVector::from_column_slice(&self.work_s);
-            let yb = DVector::from_column_slice(&self.work_y);
-            let ss = sb.norm_squared();
+            let (sb, yb) = (&self.work_s, &self.work_y);
+            let ss = dot(sb, sb);
             if ss == 0.0 || !ss.is_finite() || yb.iter().any(|v| !v.is_finite()) {
                 continue;
             }
-            let sy = sb.dot(&yb);
+            let sy = dot(sb, yb);
             let m = &mut self.matrices[b];
             if !self.scaled[b] && sy > 0.0 {
                 // Nocedal & Wright (6.20): B₀ = (yᵀy / sᵀy) I.
-                let scale = yb.norm_squared() / sy;
+                let scale = dot(yb, yb) / sy;
                 if scale.is_finite() && scale > 0.0 {
                     m.fill_with_identity();
                     *m *= scale;
                 }
                 self.scaled[b] = true;
             }
-            let bs = &*m * &sb;
-            let sbs = sb.dot(&bs);
+            self.work_bs.clear();
+            self.work_bs.extend((0..k).map(|a| (0..k).map(|c| m[(a, c)] * sb[c]).sum::<f64>()));
+            let bs = &self.work_bs;
+            let sbs = dot(sb, bs);
             if sbs <= 0.0 || !sbs.is_finite() {
                 continue;
             }
             let theta = if sy >= 0.2 * sbs { 1.0 } else { 0.8 * sbs / (sbs - sy) };
-            let r = &yb * theta + &bs * (1.0 - theta);
-            let sr = sb.dot(&r);
+            self.work_r.clear();
+            self.work_r.extend(yb.iter().zip(bs).map(|(y, b)| theta * y + (1.0 - theta) * b));
+            let r = &self.work_r;
+            let sr = dot(sb, r);
             if sr <= 0.0 || !sr.is_finite() {
                 continue;
             }
-            *m -= &bs * bs.transpose() / sbs;
-            *m += &r * r.transpose() / sr;
+            for c in 0..k {
+                for a in 0..k {
+                    m[(a, c)] += r[a] * r[c] / sr - bs[a] * bs[c] / sbs;
+                }
+            }
             // Powell's damping bounds the curvature along s from below but not the growth
             // r rᵀ / sᵀr across s when sᵀBs is tiny (negative curvature along a direction B already
             // thinks flat, as in a pendulum's state blocks): there the blocks' condition numbers
             // grew to 10¹⁶ within 20 iterations and Clarabel failed. Small blocks are therefore
-            // kept at a condition number of at most 10⁸ (eigenvalues below λ_max·10⁻⁸ raised).
-            if m.nrows() <= CONDITION_CHECK_MAX {
+            // kept at a condition number of at most about 10⁸: if B − 10⁻⁸·tr(B)·I is not positive
+            // definite (tr(B) ≥ λ_max), the eigenvalues below 10⁻⁸ λ_max are raised to it.
+            if k <= CONDITION_CHECK_MAX && !shifted_cholesky_succeeds(m, 1e-8 * m.trace(), &mut self.work_chol) {
                 let eigen = SymmetricEigen::new(m.clone());
                 let floor = eigen.eigenvalues.max() * 1e-8;
-                if eigen.eigenvalues.min() < floor {
-                    let clipped = eigen.eigenvalues.map(|l| l.max(floor));
-                    *m = &eigen.eigenvectors * DMatrix::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
-                    let t = m.transpose();
-                    *m = (&*m + t) * 0.5;
-                }
+                let clipped = eigen.eigenvalues.map(|l| l.max(floor));
+                *m = &eigen.eigenvectors * DMatrix::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
+                let t = m.transpose();
+                *m = (&*m + t) * 0.5;
             }
         }
     }
@@ -491,4 +500,35 @@ fn components(n: usize, entries: &[(usize, usize)]) -> Vec<Vec<usize>> {
         out[index_of_root[r]].push(j);
     }
     out
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// Whether m − shift·I has a Cholesky factorization (is positive definite), computed in `work`
+/// (the lower triangle, column by column) without allocating once `work` has grown to k².
+fn shifted_cholesky_succeeds(m: &DMatrix<f64>, shift: f64, work: &mut Vec<f64>) -> bool {
+    let k = m.nrows();
+    work.clear();
+    work.resize(k * k, 0.0);
+    for j in 0..k {
+        let mut d = m[(j, j)] - shift;
+        for p in 0..j {
+            d -= work[j * k + p] * work[j * k + p];
+        }
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
+            return false;
+        }
+        let d = d.sqrt();
+        work[j * k + j] = d;
+        for i in j + 1..k {
+            let mut v = m[(i, j)];
+            for p in 0..j {
+                v -= work[i * k + p] * work[j * k + p];
+            }
+            work[i * k + j] = v / d;
+        }
+    }
+    true
 }
