@@ -9,7 +9,7 @@
 
 mod joint_support;
 
-use esg_core::joint::{ArcKind, JointDamping};
+use esg_core::joint::{ArcKind, JointDamping, Subregion};
 use esg_core::ViscoElasticJoint;
 use joint_support::MinTimeLp;
 
@@ -139,6 +139,26 @@ fn reaching_times_match_the_linear_program() {
         assert!(structures.contains(s), "no {s} solution among {structures:?}");
     }
     assert!(structures.iter().any(|s| s.starts_with("R2")));
+}
+
+/// The subregions of Figs. 5 and 8 from the structure of the optimal trajectory.
+#[test]
+fn subregions() {
+    let j = joint(0.1, 0.5); // r3, b2
+    for &(qd, pf, sub) in &[(0.05, 0.2, Subregion::First), (0.7, 0.0, Subregion::Second), (1.29, 0.1, Subregion::Third)] {
+        assert_eq!(j.reaching_subregion(state(&j, qd, pf)), Some(sub), "reach ({qd}, {pf})");
+    }
+    let j = joint(0.1, 0.7); // r3, b2
+    for &(qd, pf, sub) in &[(0.0, 0.9, Subregion::First), (1.0, 0.0, Subregion::Second), (1.63, 0.0, Subregion::Third)] {
+        assert_eq!(j.braking_subregion(state(&j, qd, pf)), Some(sub), "brake ({qd}, {pf})");
+    }
+    let j = joint(0.1, 3.0); // r2, b1: no subregions
+    assert_eq!(j.reaching_subregion(state(&j, 0.5, 0.0)), None);
+    assert_eq!(j.braking_subregion(state(&j, 0.5, 0.0)), None);
+    assert_eq!(
+        (j.reaching_case().to_string(), j.braking_case().to_string(), j.design_region().to_string()),
+        ("r2".into(), "b1".into(), "V".into())
+    );
 }
 
 /// States outside the sets: no trajectory, no time; the braking input stays within the motor limit.

@@ -142,6 +142,54 @@ impl DesignRegion {
     }
 }
 
+impl ReachingCase {
+    /// The paper's name: "r1", "r2", "r3".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::R1 => "r1",
+            Self::R2 => "r2",
+            Self::R3 => "r3",
+        }
+    }
+}
+
+impl BrakingCase {
+    /// The paper's name: "b1", "b2".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::B1 => "b1",
+            Self::B2 => "b2",
+        }
+    }
+}
+
+impl DesignRegion {
+    /// The roman numeral of Fig. 10: "I" … "VIII".
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            Self::I => "I",
+            Self::II => "II",
+            Self::III => "III",
+            Self::IV => "IV",
+            Self::V => "V",
+            Self::VI => "VI",
+            Self::VII => "VII",
+            Self::VIII => "VIII",
+        }
+    }
+}
+
+macro_rules! display_as_str {
+    ($($t:ty),*) => {$(
+        impl std::fmt::Display for $t {
+            fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+                f.write_str(self.as_str())
+            }
+        }
+    )*};
+}
+display_as_str!(ReachingCase, BrakingCase, DesignRegion);
+
 impl ViscoElasticJoint {
     /// The reaching case from (25) and (27).
     pub fn reaching_case(&self) -> ReachingCase {

@@ -25,6 +25,31 @@
 //!
 //! The paper treats underdamped joints (0 ≤ D < 1) and so does this module; [`ExactFlow`] also covers
 //! D = 1 and D > 1.
+//!
+//! # For a braking controller
+//!
+//! Build a [`ViscoElasticJoint`] per mode and step (no allocation), check
+//! [`ViscoElasticJoint::is_brakable`], and apply [`ViscoElasticJoint::braking_control`] (closed form, no
+//! root finding, no allocation; well under a microsecond). [`ViscoElasticJoint::simulate_braking`] gives
+//! the whole time-optimal trajectory and [`ViscoElasticJoint::min_time_to_brake`] its duration.
+//!
+//! # What the paper leaves open, and how it was settled here
+//!
+//! - (20), (23), (28): the bracket belongs to the exponent (checked by simulation, joint_max_speed and
+//!   joint_cases tests). F₁ = F₃², so (25) = 2F₃/(1 − F₂).
+//! - x_ch is first printed as [q̇max, φmax]; it is [u_max, φmax] (as later in the text). In the
+//!   construction of R's boundary, "after hitting x₁ = 0 we switch" means φ = x₂ = 0: there the boundary's
+//!   normal is orthogonal to b, the condition for a switch on the boundary of a reachable set.
+//! - R ⊂ B: the text's criterion "q̇(−φmax) ≥ u_max" is read as q̇(P) ≤ u_max (B's lower edge ends at
+//!   x_ch⁻ = [u_max, −φmax]); it agrees with a direct containment check everywhere on a grid.
+//! - The quasi-singular subcases are described only in words. The synthesis here (time_optimal.rs) adds to
+//!   S_b/S_r the boundary control on |φ| = φmax, left on S, and the corner arcs (the boundary arcs of B
+//!   into x_ch⁻ and of R out of x_ch), followed when the unconstrained input would meet the constraint
+//!   where boundary control is impossible. The linear program of the tests needed exactly this "bang-bang-
+//!   singular-bang" structure (b2,3): the second bang arc touches φ = −φmax tangentially at x_ch⁻. In
+//!   cases b1, r1, r2 no state strictly inside the set touches the constraint (as the paper says).
+//! - Fig. 10 is not in the text: the numbering of the eight regions is fixed by the text's constraints
+//!   and esg's ordering ([`DesignRegion`]).
 
 mod brakable;
 mod cases;

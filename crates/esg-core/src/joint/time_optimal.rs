@@ -58,7 +58,7 @@ pub struct Segment {
     pub input: f64,
     /// The state [q̇, φ] at the start.
     pub start: [f64; 2],
-    /// Duration [s].
+    /// Duration in seconds.
     pub duration: f64,
 }
 
@@ -67,7 +67,7 @@ pub struct Segment {
 pub struct OptimalTrajectory {
     /// The segments in time order.
     pub segments: Vec<Segment>,
-    /// The total time [s] (the minimum time).
+    /// The total time in seconds (the minimum time).
     pub time: f64,
     /// The final state (the origin for braking, the target for reaching), by the exact flow.
     pub end: [f64; 2],
@@ -426,7 +426,7 @@ impl ViscoElasticJoint {
         Some(self.trajectory_from(&segs, false))
     }
 
-    /// The minimum time to brake x0 to rest [s], `None` if x0 is not brakable.
+    /// The minimum time to brake x0 to rest in seconds, `None` if x0 is not brakable.
     pub fn min_time_to_brake(&self, x0: [f64; 2]) -> Option<f64> {
         self.simulate_braking(x0).map(|t| t.time)
     }
@@ -442,7 +442,7 @@ impl ViscoElasticJoint {
         Some(self.trajectory_from(&segs, true))
     }
 
-    /// The minimum time to reach x_d from rest [s], `None` if x_d is not reachable.
+    /// The minimum time to reach x_d from rest in seconds, `None` if x_d is not reachable.
     pub fn min_time_to_reach(&self, x_d: [f64; 2]) -> Option<f64> {
         self.simulate_reaching(x_d).map(|t| t.time)
     }
