@@ -146,3 +146,44 @@ fn reused_solver_gives_the_same_answer() {
         assert!((x - y).abs() < 1e-8);
     }
 }
+
+/// min (x − 1)² + (y − 2)², nothing else: no constraint and no bound, so the QP has no row at all.
+struct Unconstrained;
+
+impl Nlp for Unconstrained {
+    fn dims(&self) -> NlpDims {
+        NlpDims { variables: 2, constraints: 0 }
+    }
+    fn constraint_bounds(&self, _lower: &mut [f64], _upper: &mut [f64]) {}
+    fn objective(&mut self, x: &[f64]) -> f64 {
+        (x[0] - 1.0).powi(2) + (x[1] - 2.0).powi(2)
+    }
+    fn gradient(&mut self, x: &[f64], g: &mut [f64]) {
+        g[0] = 2.0 * (x[0] - 1.0);
+        g[1] = 2.0 * (x[1] - 2.0);
+    }
+    fn constraints(&mut self, _x: &[f64], _c: &mut [f64]) {}
+    fn jacobian_structure(&self) -> Vec<(usize, usize)> {
+        Vec::new()
+    }
+    fn jacobian_values(&mut self, _x: &[f64], _v: &mut [f64]) {}
+}
+
+#[test]
+fn a_problem_without_rows_is_solved() {
+    let solution = SqpSolver::new(SqpSettings::default()).solve(&mut Unconstrained, &[5.0, -3.0]).unwrap();
+    let o = solution.optimal().unwrap();
+    assert!((o.x[0] - 1.0).abs() < 1e-6 && (o.x[1] - 2.0).abs() < 1e-6, "{:?}", o.x);
+}
+
+#[test]
+fn a_time_limit_is_reported_as_such() {
+    // A limit far below one iteration's time: the solve stops before its first QP.
+    let settings = SqpSettings::builder().time_limit(1e-12).build().unwrap();
+    let solution = SqpSolver::new(settings).solve(&mut Unconstrained, &[5.0, -3.0]).unwrap();
+    assert_eq!(solution.status, SqpStatus::TimeLimit);
+    assert!(matches!(
+        solution.optimal(),
+        Err(Error::NotConverged { method: esg_core::error::NumericalMethod::Sqp, status: esg_core::error::SolverStatus::TimeLimit })
+    ));
+}

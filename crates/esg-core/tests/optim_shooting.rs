@@ -309,6 +309,39 @@ fn pendulum_swing_up_with_bounded_controls() {
     // on this problem, stationarity 4e-3: the filter is why this converges.)
 }
 
+/// A warm start from a neighbouring problem's solution (as `esg verify` will do from one direction to
+/// the next): the swing-up with |u| ≤ 0.52 from the solution for |u| ≤ 0.5 (variables and
+/// multipliers, one solver so that its workspace is reused) converges, to the same point as from the
+/// cold start, in fewer iterations.
+#[test]
+fn warm_start_from_a_neighbouring_solution() {
+    let _serial = serial();
+    let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
+    let mut w0 = vec![0.0; p.dims().variables];
+    for k in 0..=p.n {
+        w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
+    }
+    let settings = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).build().unwrap();
+    let mut solver = SqpSolver::new(settings);
+    let first = solver.solve(&mut p, &w0).unwrap();
+    let o = first.optimal().unwrap();
+    let (x, lambda, z) = (o.x.to_vec(), o.constraint_multipliers.to_vec(), o.bound_multipliers.to_vec());
+    p.u_max = 0.52;
+    let cold = solver.solve(&mut p, &w0).unwrap();
+    let warm = solver.solve_warm(&mut p, &x, Some((&lambda, &z))).unwrap();
+    println!(
+        "|u| <= 0.52: cold {} iterations ({:.1} ms), warm {} iterations ({:.1} ms)",
+        cold.iterations,
+        1e3 * cold.seconds,
+        warm.iterations,
+        1e3 * warm.seconds
+    );
+    let (c, w) = (cold.optimal().unwrap(), warm.optimal().unwrap());
+    // Both to the KKT tolerance 1e-7: the objectives agree to about that.
+    assert!((c.objective - w.objective).abs() < 1e-6 * c.objective, "{} vs {}", c.objective, w.objective);
+    assert!(warm.iterations < cold.iterations, "warm {} vs cold {}", warm.iterations, cold.iterations);
+}
+
 /// Heap blocks allocated by `f` (call it while holding [`serial`]).
 fn allocations(f: impl FnOnce()) -> u64 {
     let _profiler = dhat::Profiler::builder().testing().build();

@@ -517,7 +517,7 @@ fn shifted_cholesky_succeeds(m: &DMatrix<f64>, shift: f64, work: &mut Vec<f64>) 
         for p in 0..j {
             d -= work[j * k + p] * work[j * k + p];
         }
-        if d.is_nan() || d <= 0.0 || !d.is_finite() {
+        if d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
