@@ -141,6 +141,42 @@ fn reaching_times_match_the_linear_program() {
     assert!(structures.iter().any(|s| s.starts_with("R2")));
 }
 
+/// The law as a sampled-data controller (what a braking controller does): the input of
+/// `braking_control_sampled` held for steps of T/400 (T the minimum time), the exact flow in between.
+/// The deflection stays within φmax at every sample, the input within u_max, and the joint is near rest
+/// (|q̇| ≤ 1% u_max, |φ| ≤ 1% φmax) within T + 1% — the price of sampling. Not for states whose optimal
+/// trajectory follows a corner arc (b2,3): that arc is the boundary of B, and a sampled input that leaves
+/// it outward cannot return (such states are only just brakable).
+#[test]
+fn sampled_braking() {
+    for &(d, e, qd, pf) in
+        &[(0.1, 3.0, 3.7, 0.0), (0.1, 0.7, 1.0, 0.0), (0.5, 0.5, 1.45, 0.0), (0.0, 2.0, 0.9, -1.0), (0.1, 0.7, 0.5, -0.5)]
+    {
+        let j = joint(d, e);
+        let x0 = state(&j, qd, pf);
+        let t_min = j.min_time_to_brake(x0).expect("brakable");
+        let dt = t_min / 400.0;
+        let flow = j.flow();
+        let mut x = x0;
+        let mut stopped = None;
+        for k in 0..800 {
+            let u = j.braking_control_sampled(x, dt);
+            assert!(u.abs() <= j.u_max());
+            x = flow.state_at(x, u, dt);
+            assert!(x[1].abs() <= j.phi_max() * (1.0 + 1e-9), "D = {d}, e = {e}: deflection {} at step {k}", x[1]);
+            if stopped.is_none() && x[0].abs() <= 0.01 * j.u_max() && x[1].abs() <= 0.01 * j.phi_max() {
+                stopped = Some((k + 1) as f64 * dt);
+            }
+        }
+        let t = stopped.expect("stops");
+        // And it stays at rest (no drift or limit cycle of the sampled law).
+        println!("   after 2T: {x:?}");
+        assert!(x[0].abs() <= 1e-3 * j.u_max() && x[1].abs() <= 1e-3 * j.phi_max(), "D = {d}, e = {e}: {x:?} after 2T");
+        println!("D = {d}, e = {e}, x0 = {x0:?}: sampled {t:.5} s, minimum {t_min:.5} s");
+        assert!(t <= t_min * 1.01, "D = {d}, e = {e}: sampled braking takes {t} s, minimum {t_min} s");
+    }
+}
+
 /// The subregions of Figs. 5 and 8 from the structure of the optimal trajectory.
 #[test]
 fn subregions() {

@@ -183,12 +183,25 @@ impl Synthesis {
     /// The first τ in (lo, t_max] at which the law's decision along `path` differs from `act`: grid of
     /// `steps` intervals, then bisection; returns the first τ with the new decision.
     fn first_change(&self, path: impl Fn(f64) -> [f64; 2], act: Action, lo: f64, t_max: f64, steps: usize) -> Option<f64> {
+        self.first_change_to(path, act, lo, t_max, steps, 100)
+    }
+
+    /// [`Synthesis::first_change`] with at most `iterations` bisections.
+    fn first_change_to(
+        &self,
+        path: impl Fn(f64) -> [f64; 2],
+        act: Action,
+        lo: f64,
+        t_max: f64,
+        steps: usize,
+        iterations: usize,
+    ) -> Option<f64> {
         let mut a = lo;
         for i in 1..=steps {
             let b = lo + (t_max - lo) * i as f64 / steps as f64;
             if self.action(path(b)) != act {
                 let (mut l, mut h) = (a, b);
-                for _ in 0..100 {
+                for _ in 0..iterations {
                     let m = 0.5 * (l + h);
                     if m <= l || m >= h {
                         break;
@@ -376,6 +389,79 @@ impl ViscoElasticJoint {
             return 0.0;
         }
         Synthesis::input(self.brake_synthesis().action(xu), xu) * self.u_max()
+    }
+
+    /// The braking input to hold over a control step of `dt` seconds (sampled-data use, e.g. a 1 ms
+    /// controller), allocation-free:
+    ///
+    /// 1. the step's average of the continuous law's input: if the law switches within the step (found
+    ///    by following the exact flow to the step's end and, only then, bisecting for the switch), the
+    ///    inputs before and after the switch are averaged by duration — holding the law's value at the
+    ///    sample instead would chatter around the switching curve and brake slower;
+    /// 2. if holding that input would end the step beyond |φ| = φmax (a bang arc meets the constraint
+    ///    between samples), the input that ends it exactly on the constraint: the end deflection is affine
+    ///    in the held input, φ(dt) = e₂ᵀ e^{A dt} (x − [u, 0]).
+    ///
+    /// 3. near rest, the two-step deadbeat input: when inputs v₀, v₁ within the limits bring the state
+    ///    exactly to rest in two steps (x₂ = A_d² x + A_d b_d v₀ + b_d v₁ = 0, a 2×2 system), v₀. A
+    ///    bang-bang input held over whole steps cannot stop exactly and would circle the origin.
+    ///
+    /// The result lies in [−u_max, u_max].
+    pub fn braking_control_sampled(&self, x: [f64; 2], dt: f64) -> f64 {
+        let xu = self.to_unit(x);
+        if !(dt > 0.0 && dt.is_finite() && xu.iter().all(|v| v.is_finite())) {
+            return self.braking_control(x);
+        }
+        let tau = dt * self.omega();
+        // 3. Two-step deadbeat near rest.
+        {
+            let unit_flow = super::ExactFlow { omega: 1.0, damping_ratio: self.damping_ratio() };
+            let (ad, bd) = unit_flow.zero_order_hold(tau);
+            let mul = |m: [[f64; 2]; 2], y: [f64; 2]| [m[0][0] * y[0] + m[0][1] * y[1], m[1][0] * y[0] + m[1][1] * y[1]];
+            let free = mul(ad, mul(ad, xu));
+            let c0 = mul(ad, bd);
+            // [c0 bd] [v0 v1]ᵀ = −free
+            let det = c0[0] * bd[1] - c0[1] * bd[0];
+            if det != 0.0 {
+                let v0 = (-free[0] * bd[1] + free[1] * bd[0]) / det;
+                let v1 = (-c0[0] * free[1] + c0[1] * free[0]) / det;
+                // The intermediate state must respect |φ| ≤ φmax (the final one is rest).
+                let mid = mul(ad, xu)[1] + bd[1] * v0;
+                if v0.abs() <= 1.0 && v1.abs() <= 1.0 && mid.abs() <= self.sqrt_esl() {
+                    return v0 * self.u_max();
+                }
+            }
+        }
+        let syn = self.brake_synthesis();
+        let act = syn.action(xu);
+        let v = match act {
+            Action::Bang(v) => {
+                let path = |t: f64| syn.flow(xu, v, t);
+                if syn.action(path(tau)) == act {
+                    v
+                } else {
+                    // 20 bisections: the switch to 1e-6 of the step, plenty for an average.
+                    match syn.first_change_to(path, act, 0.0, tau, 1, 20) {
+                        Some(t) => {
+                            let after = Synthesis::input(syn.action(path(t)), path(t));
+                            (v * t + after * (tau - t)) / tau
+                        }
+                        None => v,
+                    }
+                }
+            }
+            _ => Synthesis::input(act, xu),
+        };
+        let u = v * self.u_max();
+        let m = self.flow().transition(dt);
+        // φ(dt; u) = m₁₀ (q̇ − u) + m₁₁ φ.
+        let end = m[1][0] * (x[0] - u) + m[1][1] * x[1];
+        let limit = self.phi_max();
+        if end.abs() <= limit || m[1][0] == 0.0 {
+            return u.clamp(-self.u_max(), self.u_max());
+        }
+        let target = limit * end.signum();
+        ((m[1][0] * x[0] + m[1][1] * x[1] - target) / m[1][0]).clamp(-self.u_max(), self.u_max())
     }
 
     /// The input with which the time-optimal trajectory from rest enters the state x (the reaching law
