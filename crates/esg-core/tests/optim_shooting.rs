@@ -386,3 +386,31 @@ fn allocations_per_iteration() {
         }
     }
 }
+
+/// A measurement, not a check (ignored by default; `cargo test -p esg-core --test optim_shooting
+/// -- --ignored --nocapture`): the swing-up over 10 s at N = 200, 500, 1000 intervals (up to 3002
+/// variables), exact Hessian, iterations and milliseconds per iteration.
+#[test]
+#[ignore]
+fn scaling_with_the_number_of_intervals() {
+    let _serial = serial();
+    for n in [200usize, 500, 1000] {
+        let mut p = Shooting { n, dt: 10.0 / n as f64, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
+        let mut w0 = vec![0.0; p.dims().variables];
+        for k in 0..=p.n {
+            w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
+        }
+        let settings = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).max_iterations(200).build().unwrap();
+        let solution = SqpSolver::new(settings).solve(&mut p, &w0).unwrap();
+        println!(
+            "N = {n} ({} variables): {:?}, {} iterations, {:.1} ms ({:.2} ms/iteration), f = {:.9}, counts {:?}",
+            p.dims().variables,
+            solution.status,
+            solution.iterations,
+            1e3 * solution.seconds,
+            1e3 * solution.seconds / solution.iterations.max(1) as f64,
+            solution.objective,
+            solution.counts
+        );
+    }
+}

@@ -256,8 +256,9 @@ impl HessianModel {
     /// factorization, Clarabel's QDLDL without regularization, whose pivots give the inertia):
     ///
     /// 1. H, the exact Hessian itself.
-    /// 2. H + ρ J_Eᵀ J_E for ρ = s·10⁻², s, s·10², s·10⁴ (s = max|H| / max|J_E|², J_E the
-    ///    rows of the equality constraints). On the equality-feasible set J_E p = r the added term is
+    /// 2. H + ρ J_Eᵀ J_E for ρ = s·10⁻², s, s·10², s·10⁴, s·10⁶ (s = max|H| / max|J_E|², J_E the
+    ///    rows of the equality constraints; the largest values were needed at N = 200 shooting
+    ///    intervals, where J_E's smallest singular values are small). On the equality-feasible set J_E p = r the added term is
     ///    the constant ½ρ‖r‖², so **the QP's solution is that of the exact Hessian**, and for ρ large
     ///    enough the matrix is positive definite exactly when H is positive definite on the null
     ///    space of J_E (Finsler's lemma; the augmented Lagrangian, Nocedal & Wright §17.3, Theorem
@@ -292,7 +293,7 @@ impl HessianModel {
                 aug.products.iter().filter(|(_, a, b)| a == b).fold(0.0f64, |acc, &(_, a, _)| acc.max(jac.values()[a].powi(2)))
             });
             let s = if j_max > 0.0 { h_max.max(min_curvature) / j_max } else { 0.0 };
-            for rho in [0.0, 1e-2 * s, s, 1e2 * s, 1e4 * s] {
+            for rho in [0.0, 1e-2 * s, s, 1e2 * s, 1e4 * s, 1e6 * s] {
                 if rho == 0.0 && self.rho_tried_zero(jac) {
                     return 0.0;
                 }
