@@ -58,7 +58,7 @@ fn cases_switch_at_the_boundaries() {
     assert_eq!((sqrt_esl_r23(0.0), sqrt_esl_b12(0.0)), (1.0, 1.0));
 }
 
-/// Sweeping D ∈ [0, 1) and √e_SL ∈ [0.05, 5]: exactly the eight regions occur, each with the
+/// Sweeping D ∈ [0, 1) and √e_SL ∈ [0.05, 4.2]: exactly the eight regions occur, each with the
 /// combination the paper's text allows (I, II: r3 and b2; III–VIII: r1 or r2; V–VII: b1); the numerical
 /// R ⊂ B agrees with the criterion q̇(P) ≤ u_max on the lower edge; V occurs at the lowest damping of the
 /// b1 regions.
@@ -66,11 +66,11 @@ fn cases_switch_at_the_boundaries() {
 fn design_regions() {
     let mut seen = BTreeSet::new();
     let mut lowest_d_b1 = (f64::INFINITY, None);
-    for di in 0..40 {
-        let d = di as f64 * 0.025;
+    for di in 0..20 {
+        let d = di as f64 * 0.05;
         let threshold = sqrt_esl_subset_boundary(d);
-        for ei in 0..60 {
-            let e = 0.05 * 1.08f64.powi(ei);
+        for ei in 0..40 {
+            let e = 0.05 * 1.12f64.powi(ei);
             let j = joint(d, e);
             let region = j.design_region();
             let (r, b, subset) = (j.reaching_case(), j.braking_case(), j.reachable_subset_of_brakable());

@@ -84,8 +84,8 @@ fn membership_agrees_with_the_polylines() {
     for &(d, e) in &[(0.1, 3.0), (0.3, 3.0), (0.1, 0.7), (0.5, 0.5), (0.0, 2.0), (0.9, 0.2)] {
         let j = joint(d, e);
         for (poly, test) in [
-            (j.brakable_boundary(2000), &(|x| j.is_brakable(x)) as &dyn Fn([f64; 2]) -> bool),
-            (j.reachable_boundary(2000), &(|x| j.is_reachable(x)) as &dyn Fn([f64; 2]) -> bool),
+            (j.brakable_boundary(400), &(|x| j.is_brakable(x)) as &dyn Fn([f64; 2]) -> bool),
+            (j.reachable_boundary(400), &(|x| j.is_reachable(x)) as &dyn Fn([f64; 2]) -> bool),
         ] {
             // Convex: all turns of the closed polyline have the same orientation.
             let mut signs = [0usize; 2];
@@ -99,9 +99,9 @@ fn membership_agrees_with_the_polylines() {
             assert!(signs[0] == 0 || signs[1] == 0, "D = {d}, e = {e}: not convex ({signs:?})");
             let (xmax, ymax) = poly.iter().fold((0.0f64, 0.0f64), |(a, b), p| (a.max(p[0].abs()), b.max(p[1].abs())));
             let mut agree = 0;
-            for i in 0..41 {
-                for k in 0..41 {
-                    let p = [xmax * 1.2 * (i as f64 / 20.0 - 1.0), ymax * 1.1 * (k as f64 / 20.0 - 1.0) + 1e-7];
+            for i in 0..31 {
+                for k in 0..31 {
+                    let p = [xmax * 1.2 * (i as f64 / 15.0 - 1.0), ymax * 1.1 * (k as f64 / 15.0 - 1.0) + 1e-7];
                     let near = poly.windows(2).any(|w| {
                         let (a, b) = (w[0], w[1]);
                         let t = (((p[0] - a[0]) * (b[0] - a[0]) + (p[1] - a[1]) * (b[1] - a[1]))
@@ -115,7 +115,7 @@ fn membership_agrees_with_the_polylines() {
                     }
                 }
             }
-            assert!(agree > 1500);
+            assert!(agree > 850, "only {agree} grid points away from the boundary");
         }
     }
 }

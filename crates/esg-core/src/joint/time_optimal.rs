@@ -15,22 +15,27 @@
 //!    outward), the boundary control u_b = q̇ of (18) is applied — the quasi-singular arc of r3/b2 —
 //!    which keeps φ constant; it is left where the unconstrained synthesis turns the input around, i.e. on
 //!    S (its switching function vanishes there). Boundary control needs |q̇| ≤ u_max;
-//! 3. if the arc of v would meet that constraint beyond the corner [−v, σ v e] (where boundary control is
-//!    impossible), the input −v is applied instead until the state reaches the arc of v through the
-//!    corner; that arc is followed into the corner (this is how the boundary of B runs into
-//!    x_ch⁻ = [u_max, −φmax], and of R out of x_ch = [u_max, φmax]).
+//! 3. the corner [−v, σ v e] of that constraint is where boundary control ends (|q̇| = u_max); beyond it
+//!    the arc of v would cross the constraint with no admissible way to stay on it. The arc of −v that
+//!    touches the constraint tangentially at the corner is a curved part of the set's boundary (B's arc
+//!    into x_ch⁻ = [u_max, −φmax], R's arc out of x_ch = [u_max, φmax]). The input v is kept until the
+//!    state reaches that arc; then −v follows it into the corner, where boundary control takes over.
 //!
-//! Step 1 alone is the time-optimal bang-bang control of paper 001 (cases r1, r2, b1 away from the
-//! constraint). Steps 2 and 3 are esg's reading of the paper's "quasi-singular" subcases r3,2, r3,3,
-//! b2,2, b2,3 (bang-singular-bang, bang-bang-singular-bang), which the paper describes only in words and
-//! pictures; the tests compare the resulting minimum times with an independent linear-programming
-//! computation of the minimum time in every case.
+//! Step 1 alone is the time-optimal bang-bang control of paper 001 (cases r1, r2, b1: no state strictly
+//! inside the set touches the constraint). Steps 2 and 3 are esg's reading of the paper's
+//! "quasi-singular" subcases r3,2, r3,3, b2,2, b2,3 (bang-singular-bang, bang-singular-bang-bang,
+//! bang-bang-singular-bang), which the paper describes only in words and pictures. Step 3 was found by
+//! solving the linear program of the tests for such states: its optimum keeps v, then reaches the
+//! constraint tangentially at the corner with −v (an earlier switch to −v, the first guess, was up to
+//! 20 % slower). The tests compare the minimum times with the linear program in every case (400 random
+//! states with `ESG_JOINT_LONG=1`: the program's minimum exceeds the law's by 0 to 0.94 grid steps).
 //!
 //! # The simulator
 //!
 //! Between events the input is constant (or the boundary control, under which q̇ changes linearly and φ
 //! stays put), and the state follows the exact flow. The first event of an arc is found by bracketing the
-//! change of the law's decision on a grid of t_s/32 and bisecting to machine precision. After a switch on S
+//! change of the law's decision on a grid of t_s/32 and bisecting to machine precision; contacts with the
+//! constraint exactly, on the monotone pieces of φ between its closed-form extrema. After a switch on S
 //! the rest is known exactly (switching.rs): the chain lands on the next piece after exactly t_s, and the
 //! last arc ends at the origin after δ/ω_d; arcs into the corner likewise. The simulator therefore never
 //! steps through a switching instant.
