@@ -7,7 +7,7 @@
 
 mod joint_support;
 
-use esg_core::joint::{JointDamping, ReachingCase};
+use esg_core::joint::{ArcKind, JointDamping, ReachingCase};
 use esg_core::ViscoElasticJoint;
 use joint_support::MinTimeLp;
 use proptest::prelude::*;
@@ -164,15 +164,40 @@ proptest! {
             let (t_k, y_k, _) = samples[k];
             let rest = j.min_time_to_brake(y_k).expect("brakable on the way");
             prop_assert!((rest - (traj.time - t_k)).abs() <= 1e-6 * traj.time + 1e-9, "from {y_k:?}: {rest} vs remaining {}", traj.time - t_k);
+            // The feedback law at the middle of every segment is the segment's input — but not on the last
+            // one (it runs on the first curve of S_b) nor on arcs into a corner (|q̇| = u_max, |φ| = φmax):
+            // these run on the curves where the law's two inputs meet.
+            let flow = j.flow();
+            let n_seg = traj.segments.len();
+            let into_corner = |seg: &esg_core::joint::Segment| {
+                let end = flow.state_at(seg.start, seg.input, seg.duration);
+                seg.kind == ArcKind::Bang && (end[0].abs() - u).abs() <= 1e-7 * u && (end[1].abs() - phi).abs() <= 1e-7 * phi
+            };
+            for seg in traj.segments.iter().take(n_seg.saturating_sub(1)).filter(|seg| seg.duration > 1e-6 * traj.time && !into_corner(seg)) {
+                let (mid, input) = match seg.kind {
+                    ArcKind::Bang => (flow.state_at(seg.start, seg.input, 0.5 * seg.duration), seg.input),
+                    ArcKind::Boundary => {
+                        let qd = seg.start[0] + j.omega() * j.omega() * seg.start[1] * 0.5 * seg.duration;
+                        ([qd, seg.start[1]], qd)
+                    }
+                };
+                prop_assert!((j.braking_control(mid) - input).abs() <= 1e-9 * u, "law at {mid:?}: {} vs segment input {input}", j.braking_control(mid));
+            }
         } else {
             prop_assert!(j.simulate_braking(x).is_none());
         }
         if j.is_reachable(x) {
             if let Some(traj) = j.simulate_reaching(x) {
                 prop_assert!((traj.end[0] - x[0]).abs() < 1e-7 * q && (traj.end[1] - x[1]).abs() < 1e-7 * phi, "end {:?} for {x:?}", traj.end);
-                for (_, y, input) in traj.sample(&j, 400) {
+                let samples = traj.sample(&j, 400);
+                for &(_, y, input) in &samples {
                     prop_assert!(input.abs() <= u * (1.0 + 1e-12) && y[1].abs() <= phi * (1.0 + 1e-9));
                     prop_assert!(j.is_reachable([y[0] * (1.0 - 1e-7), y[1] * (1.0 - 1e-7)]), "{y:?} on the way is not reachable");
+                }
+                // Principle of optimality: the state at time t on the way is reached in exactly t.
+                let (t_k, y_k, _) = samples[(s * 399.0) as usize];
+                if let Some(t_y) = j.min_time_to_reach(y_k) {
+                    prop_assert!((t_y - t_k).abs() <= 1e-6 * traj.time + 1e-9, "{y_k:?} on the way at {t_k}: reached in {t_y}");
                 }
             } else {
                 // Only states so close to the limit cycle (case r1) that 20000 switches do not suffice.
