@@ -34,10 +34,11 @@ pub struct NlpDims {
 /// [`Nlp::hessian_structure`], [`Nlp::hessian_blocks`]) are called once per solve; they must describe
 /// the same problem for as long as it is solved. The value methods write into buffers the solver owns
 /// and may keep state between calls (`&mut self`): the SQP method evaluates [`Nlp::objective`] and
-/// [`Nlp::constraints`] at every trial point of its line search and, once a point is accepted, calls
-/// [`Nlp::gradient`], [`Nlp::jacobian_values`] and [`Nlp::hessian_values`] at that same `x`, so a
-/// problem whose constraints come from an integration (multiple shooting) can compute the
-/// sensitivities together with the values and hand them out from a cache keyed by `x`.
+/// [`Nlp::constraints`] at every trial point of its line search, and the accepted point is always
+/// the last one so evaluated; it then calls [`Nlp::gradient`], [`Nlp::jacobian_values`] and (at the
+/// start of the next iteration) [`Nlp::hessian_values`] at that same `x`. A problem whose
+/// constraints come from an integration (multiple shooting) can therefore compute the sensitivities
+/// together with the values and hand them out from a cache keyed by `x`.
 ///
 /// Values that are not finite (a diverging integration) are allowed: the line search rejects such a
 /// trial point and shortens the step.
