@@ -65,6 +65,10 @@ impl std::fmt::Debug for Augmentation {
     }
 }
 
+/// Equality rows with more stored entries than this are not part of the term ρ J_Eᵀ J_E (each
+/// row adds the square of its entry count to P's pattern).
+const MAX_AUGMENTED_ROW: usize = 256;
+
 /// BFGS blocks up to this size have their condition number bounded after each update (one small
 /// symmetric eigendecomposition each); larger blocks are not checked.
 const CONDITION_CHECK_MAX: usize = 64;
@@ -185,7 +189,9 @@ impl HessianModel {
                     rows[r].push((c, k));
                 }
             }
-            for row in &rows {
+            // A dense equality row (one that couples all variables, such as a sum) would make the
+            // term, and P, dense: rows of more than MAX_AUGMENTED_ROW entries are left out of J_E.
+            for row in rows.iter().filter(|r| r.len() <= MAX_AUGMENTED_ROW) {
                 for &(ca, a) in row {
                     for &(cb, b) in row {
                         if ca <= cb {
