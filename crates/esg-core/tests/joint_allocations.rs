@@ -22,7 +22,10 @@ fn braking_law_makes_no_allocation() {
         let j = ViscoElasticJoint::new(1.0 + 0.01 * k as f64, 200.0, JointDamping::Ratio(d), 0.05, 1.5).expect("valid");
         for i in 0..50 {
             let x = [3.0 * ((i as f64) * 0.37).sin(), 0.05 * ((i as f64) * 0.91).cos()];
-            checksum += j.braking_control(x) + j.reaching_control(x) + j.braking_control_sampled(x, 1e-3);
+            checksum += j.braking_control(x)
+                + j.reaching_control(x)
+                + j.braking_control_sampled(x, 1e-3)
+                + f64::from(u8::from(j.is_brakable(x) && j.is_reachable(x)));
             calls += 3;
         }
     }
@@ -35,6 +38,8 @@ fn braking_law_makes_no_allocation() {
         ("braking_control", &(|x| j.braking_control(x)) as &dyn Fn([f64; 2]) -> f64),
         ("braking_control_sampled (1 ms)", &(|x| j.braking_control_sampled(x, 1e-3)) as &dyn Fn([f64; 2]) -> f64),
         ("reaching_control", &(|x| j.reaching_control(x)) as &dyn Fn([f64; 2]) -> f64),
+        ("is_brakable", &(|x| f64::from(u8::from(j.is_brakable(x)))) as &dyn Fn([f64; 2]) -> f64),
+        ("is_reachable", &(|x| f64::from(u8::from(j.is_reachable(x)))) as &dyn Fn([f64; 2]) -> f64),
     ] {
         let t = std::time::Instant::now();
         let mut sum = 0.0;

@@ -8,7 +8,7 @@
 //! construction is the same in cases b1 and b2.
 
 use super::reachable::{close_symmetric, MEMBERSHIP_TOL};
-use super::spiral::{first_level_crossing, Arc, Unit};
+use super::spiral::{first_extremum, first_level_crossing, Arc, Unit};
 use super::ViscoElasticJoint;
 use std::f64::consts::PI;
 
@@ -19,8 +19,9 @@ impl Unit {
         let first = Arc::new(self, 1.0, [1.0, -self.e], -1.0, PI / 2.0 - self.k.atan());
         let q2 = first.end(self);
         let q2 = [q2[0], 0.0];
-        // Always reaches e within a half turn: the backward spiral grows.
-        let sweep = first_level_crossing(self, -1.0, q2, -1.0, self.e, PI).unwrap_or(PI);
+        // Always reaches e before its first maximum: the backward spiral grows (see the tests).
+        let maximum = first_extremum(self, -1.0, q2, -1.0);
+        let sweep = first_level_crossing(self, -1.0, q2, -1.0, self.e, maximum).unwrap_or(maximum);
         (first, Arc::new(self, -1.0, q2, -1.0, sweep))
     }
 

@@ -11,7 +11,7 @@
 //!
 //! The arcs are computed with the exact flow; membership is exact (spiral coordinates, spiral.rs).
 
-use super::spiral::{first_level_crossing, Arc, Unit};
+use super::spiral::{first_extremum, first_level_crossing, Arc, Unit};
 use super::{ReachingCase, ViscoElasticJoint};
 use std::f64::consts::PI;
 
@@ -39,8 +39,10 @@ impl Unit {
                 let first = Arc::new(self, 1.0, [1.0, self.e], 1.0, self.k.atan() + PI / 2.0);
                 let q1 = first.end(self);
                 let q1 = [q1[0], 0.0];
-                // Reaches −e within its first half turn in r2 and r3 (paper 001 (25): √e_SL < 2F₃/(1−F₂)).
-                let sweep = first_level_crossing(self, -1.0, q1, 1.0, -self.e, PI).unwrap_or(PI);
+                // Reaches −e before its first minimum in r2 and r3 (paper 001 (25): √e_SL < 2F₃/(1−F₂)); at
+                // the boundary (25) it touches −e at the minimum, where rounding may leave it just short.
+                let minimum = first_extremum(self, -1.0, q1, 1.0);
+                let sweep = first_level_crossing(self, -1.0, q1, 1.0, -self.e, minimum).unwrap_or(minimum);
                 ReachBoundary::Deflection(first, Arc::new(self, -1.0, q1, 1.0, sweep))
             }
         }

@@ -104,43 +104,82 @@ impl Arc {
         Some(((rho / self.rho0).ln() + self.dir * unit.k * delta, delta))
     }
 
-    /// `n` points along the arc, the start and the end included.
+    /// `n` points along the arc, the start and the end included, equally spaced in arc length of the
+    /// spiral (ρ = ρ₀ e^{−κδ}, κ = dir k: arc length ∝ (1 − e^{−κδ})/κ), so that a strongly damped arc is
+    /// not sampled coarsely where it is large.
     pub fn sample(&self, unit: &Unit, n: usize, out: &mut Vec<[f64; 2]>) {
         let n = n.max(2);
+        let kappa = self.dir * unit.k;
+        let length = |d: f64| if kappa.abs() < 1e-12 { d } else { -(-kappa * d).exp_m1() / kappa };
+        let angle = |s: f64| if kappa.abs() < 1e-12 { s } else { -(-kappa * s).ln_1p() / kappa };
+        let total = length(self.sweep);
         for i in 0..n {
-            out.push(self.point(unit, self.sweep * i as f64 / (n - 1) as f64));
+            let delta = if i + 1 == n { self.sweep } else { angle(total * i as f64 / (n - 1) as f64) };
+            out.push(self.point(unit, delta));
         }
     }
 }
 
+/// The angle δ > 0 of the first extremum of φ along the trajectory of input v through `start` (direction
+/// `dir`): α₀ − dir δ = atan k (mod π).
+pub(crate) fn first_extremum(unit: &Unit, v: f64, start: [f64; 2], dir: f64) -> f64 {
+    let (_, alpha0) = unit.polar(start, v);
+    let first = (dir * (alpha0 - unit.k.atan())).rem_euclid(PI);
+    if first > 0.0 {
+        first
+    } else {
+        PI
+    }
+}
+
 /// The angle δ ∈ (0, max_delta] at which the trajectory of input v through `start` (direction `dir`) first
-/// reaches the deflection φ = `level` (unit coordinates), found by bracketing on a grid of π/64 and
-/// bisection to machine precision; `None` if it does not within max_delta.
+/// reaches the deflection φ = `level` (unit coordinates); `None` if it does not within max_delta.
+///
+/// Closed form along the spiral: φ = z₁ = ρ₀ e^{−dir k δ} cos(α₀ − dir δ), monotone between its extrema at
+/// α₀ − dir δ = atan k + nπ; the first monotone piece whose ends straddle the level is solved by Newton's
+/// method safeguarded by bisection (a few iterations, no flow evaluations).
 pub(crate) fn first_level_crossing(unit: &Unit, v: f64, start: [f64; 2], dir: f64, level: f64, max_delta: f64) -> Option<f64> {
-    let arc = Arc::new(unit, v, start, dir, max_delta);
-    let g = |delta: f64| arc.point(unit, delta)[1] - level;
-    let g0 = g(0.0);
-    let steps = ((max_delta / (PI / 64.0)).ceil() as usize).max(1);
-    let mut lo = 0.0;
-    for i in 1..=steps {
-        let hi = max_delta * i as f64 / steps as f64;
-        let gh = g(hi);
-        if gh == 0.0 || (gh > 0.0) != (g0 > 0.0) {
-            let (mut a, mut b) = (lo, hi);
-            for _ in 0..80 {
-                let m = 0.5 * (a + b);
-                if m <= a || m >= b {
+    let (rho0, alpha0) = unit.polar(start, v);
+    let k = unit.k;
+    let g = |d: f64| rho0 * (-dir * k * d).exp() * (alpha0 - dir * d).cos() - level;
+    let dg = |d: f64| {
+        let th = alpha0 - dir * d;
+        dir * rho0 * (-dir * k * d).exp() * (th.sin() - k * th.cos())
+    };
+    let first = (dir * (alpha0 - k.atan())).rem_euclid(PI);
+    let mut a = 0.0;
+    let mut b = if first > 0.0 { first } else { PI };
+    while a < max_delta {
+        let bb = b.min(max_delta);
+        let (ga, gb) = (g(a), g(bb));
+        if ga == 0.0 && a > 0.0 {
+            return Some(a);
+        }
+        if gb == 0.0 || (ga < 0.0) != (gb < 0.0) {
+            let (mut lo, mut hi) = (a, bb);
+            let neg_lo = ga < 0.0;
+            let mut d = 0.5 * (lo + hi);
+            for _ in 0..100 {
+                let gd = g(d);
+                if gd == 0.0 {
+                    return Some(d);
+                }
+                if (gd < 0.0) == neg_lo {
+                    lo = d;
+                } else {
+                    hi = d;
+                }
+                if hi - lo <= 4.0 * f64::EPSILON * hi.abs().max(1.0) {
                     break;
                 }
-                if (g(m) > 0.0) == (g0 > 0.0) && g(m) != 0.0 {
-                    a = m;
-                } else {
-                    b = m;
-                }
+                // Newton step, or bisection when it leaves the bracket.
+                let newton = d - gd / dg(d);
+                d = if newton > lo && newton < hi { newton } else { 0.5 * (lo + hi) };
             }
-            return Some(b);
+            return Some(hi);
         }
-        lo = hi;
+        a = b;
+        b += PI;
     }
     None
 }
