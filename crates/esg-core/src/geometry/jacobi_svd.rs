@@ -63,8 +63,9 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
                 // The rotation that diagonalizes [[α, γ], [γ, β]] (Golub & Van Loan Alg. 8.5.1), with
                 // t the smaller root of t² + 2ζt − 1 = 0, |t| ≤ 1.
                 let zeta = (beta - alpha) / (2.0 * gamma);
-                let t = zeta.signum() / (zeta.abs() + zeta.hypot(1.0));
-                let c = 1.0 / t.hypot(1.0);
+                // √(1 + ζ²) without overflow: beyond 1e150, t = 1/(2ζ) to working precision.
+                let t = if zeta.abs() < 1e150 { zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt()) } else { 0.5 / zeta };
+                let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
                 rotate(&mut g, p, q, c, s);
                 rotate(&mut v, p, q, c, s);
@@ -81,12 +82,12 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
     })
 }
 
-/// [a_p a_q] ← [a_p a_q] [[c, s], [−s, c]].
+/// [a_p a_q] ← [a_p a_q] [[c, s], [−s, c]] (p < q; columns are contiguous in nalgebra's storage).
 fn rotate(a: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) {
-    for i in 0..a.nrows() {
-        let (x, y) = (a[(i, p)], a[(i, q)]);
-        a[(i, p)] = c * x - s * y;
-        a[(i, q)] = s * x + c * y;
+    let m = a.nrows();
+    let (left, right) = a.as_mut_slice().split_at_mut(q * m);
+    for (x, y) in left[p * m..(p + 1) * m].iter_mut().zip(&mut right[..m]) {
+        (*x, *y) = (c * *x - s * *y, s * *x + c * *y);
     }
 }
 

@@ -36,7 +36,7 @@ impl MinkowskiSum {
                 return Err(Error::OutOfRange { what: "number of polytope vertices".into(), requirement: "at least 1".into(), value: 0.0 });
             }
         }
-        let span = Subspace::range_of(&ellipsoid.shape)?;
+        let span = ellipsoid.span().truncated(RANK_TOLERANCE);
         let mut whitening = span.basis.transpose();
         for (mut row, s) in whitening.row_iter_mut().zip(&span.singular_values) {
             row /= *s;

@@ -56,6 +56,18 @@ impl Subspace {
         })
     }
 
+    /// The same range with singular values at most `relative · σ_max` also counted as zero (a
+    /// coarser cut of the same decomposition: its basis vectors move to the complement).
+    pub fn truncated(&self, relative: f64) -> Self {
+        let sigma_max = self.singular_values.first().copied().unwrap_or(0.0);
+        let rank = self.singular_values.iter().take_while(|&&s| s > relative * sigma_max).count();
+        let d = self.basis.nrows();
+        let mut complement = DMatrix::zeros(d, d - rank);
+        complement.columns_mut(0, self.rank() - rank).copy_from(&self.basis.columns(rank, self.rank() - rank));
+        complement.columns_mut(self.rank() - rank, self.complement.ncols()).copy_from(&self.complement);
+        Self { basis: self.basis.columns(0, rank).into_owned(), complement, singular_values: self.singular_values[..rank].to_vec() }
+    }
+
     /// The null space of `a` (n×k orthonormal columns), the complement of its row space.
     pub fn null_space_of(a: &DMatrix<f64>) -> Result<DMatrix<f64>> {
         Ok(Self::range_of(&a.transpose())?.complement)
@@ -98,5 +110,20 @@ mod tests {
         for (sigma, e) in s.singular_values.iter().zip(&eigen) {
             assert!((sigma - e).abs() <= 1e-12 * e, "σ = {sigma} vs √λ = {e}");
         }
+    }
+
+    /// A coarser cut of a decomposition equals the decomposition cut there directly.
+    #[test]
+    fn truncated_equals_a_direct_cut() {
+        let a = DMatrix::from_row_slice(3, 4, &[1.0, 0.0, 0.0, 2.0, 0.0, 1.0, 0.0, 1.0, 1.0, 1.0, 1e-8, 3.0]);
+        let fine = Subspace::range_of_relative(&a, 1e-14).unwrap();
+        let coarse = fine.truncated(1e-6);
+        let direct = Subspace::range_of_relative(&a, 1e-6).unwrap();
+        assert_eq!((fine.rank(), coarse.rank(), direct.rank()), (3, 2, 2));
+        // Same subspaces: the projectors agree.
+        let projector = |m: &DMatrix<f64>| m * m.transpose();
+        assert!((projector(&coarse.basis) - projector(&direct.basis)).norm() <= 1e-12);
+        assert!((projector(&coarse.complement) - projector(&direct.complement)).norm() <= 1e-12);
+        assert_eq!(coarse.singular_values, direct.singular_values);
     }
 }

@@ -72,10 +72,15 @@ impl Zonotope {
 
     /// The number of (r − 1)-subsets of generators [`Zonotope::halfspaces`] tries, r the dimension of
     /// the span: at most two facets each.
+    /// In the plane and in space the bound over r ≤ D is returned without the rank computation.
     pub fn facet_candidates(&self) -> Result<f64> {
+        let n = self.generators.ncols();
+        if self.dim() <= 3 {
+            return Ok((0..self.dim()).map(|k| binomial(n, k)).fold(0.0, f64::max));
+        }
         let (unit, _) = self.unit_generators();
         let r = Subspace::range_of(&unit)?.rank();
-        Ok(binomial(self.generators.ncols(), r.saturating_sub(1)))
+        Ok(binomial(n, r.saturating_sub(1)))
     }
 
     /// The H-representation, facet by facet, in the affine hull of Z.
@@ -98,6 +103,9 @@ impl Zonotope {
         let (unit, lengths) = self.unit_generators();
         let span = Subspace::range_of(&unit)?;
         let r = span.rank();
+        if r == dim && (dim == 2 || dim == 3) {
+            return Ok(self.task_space_halfspaces(&lengths));
+        }
         // A full-dimensional zonotope keeps its own coordinates: a rotation into an SVD basis would add
         // rounding of ε|g| to every generator and spoil the exact cross products below.
         let (basis, complement) =
@@ -135,11 +143,53 @@ impl Zonotope {
                 }
             }
         }
-        let normals = distinct_unit_vectors(normals);
+        let normals = distinct_unit_vectors(normals, |v| v.as_slice());
         let offsets: Vec<f64> = normals.iter().map(|c| reduced.column_iter().map(|g| g.dot(c).abs()).sum()).collect();
         // Lifted back, one normal per row: (U [c₁ … c_m])ᵀ.
         let lifted = if normals.is_empty() { DMatrix::zeros(0, dim) } else { (&basis * DMatrix::from_columns(&normals)).transpose() };
         Ok(Halfspaces { normals: lifted, offsets: DVector::from_vec(offsets), equalities: complement.transpose() })
+    }
+}
+
+impl Zonotope {
+    /// [`Zonotope::halfspaces`] of a full-dimensional zonotope in the plane or in space, the task
+    /// spaces of every weak set: the same normals (perpendiculars of generators in 2-D, accurate cross
+    /// products of pairs in 3-D, kept above `tolerances::INDEPENDENT_VOLUME_EXACT`), in the zonotope's
+    /// own coordinates, computed on the stack and written into one matrix (the planner's per-waypoint
+    /// path builds one such set per waypoint).
+    fn task_space_halfspaces(&self, lengths: &[f64]) -> Halfspaces {
+        let (dim, n) = self.generators.shape();
+        let g =
+            |i: usize| Vector3::new(self.generators[(0, i)], self.generators[(1, i)], if dim == 3 { self.generators[(2, i)] } else { 0.0 });
+        let mut normals: Vec<Vector3<f64>> = Vec::with_capacity(if dim == 2 { 2 * n } else { n * n.saturating_sub(1) });
+        if dim == 2 {
+            for i in 0..n {
+                let c = Vector3::new(-self.generators[(1, i)], self.generators[(0, i)], 0.0);
+                let c = c / c.norm();
+                normals.extend([-c, c]);
+            }
+        } else {
+            for i in 0..n {
+                for j in i + 1..n {
+                    let c = accurate_cross(&g(i), &g(j));
+                    let norm = c.norm();
+                    if norm / (lengths[i] * lengths[j]) > tolerances::INDEPENDENT_VOLUME_EXACT {
+                        let c = c / norm;
+                        normals.extend([-c, c]);
+                    }
+                }
+            }
+        }
+        let normals = distinct_unit_vectors(normals, |v| &v.as_slice()[..dim]);
+        let mut rows = DMatrix::zeros(normals.len(), dim);
+        let mut offsets = DVector::zeros(normals.len());
+        for (k, c) in normals.iter().enumerate() {
+            for d in 0..dim {
+                rows[(k, d)] = c[d];
+            }
+            offsets[k] = (0..n).map(|i| g(i).dot(c).abs()).sum();
+        }
+        Halfspaces { normals: rows, offsets, equalities: DMatrix::zeros(0, dim) }
     }
 }
 
@@ -160,12 +210,15 @@ fn accurate_cross(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
 /// in O(m log m): sorted by their projection on a fixed generic direction p, repeats are neighbours
 /// in that order (|pᵀ(a − b)| ≤ |a − b|), so each vector is compared only with the ones whose
 /// projections lie within the tolerance.
-pub(crate) fn distinct_unit_vectors(vectors: Vec<DVector<f64>>) -> Vec<DVector<f64>> {
+pub(crate) fn distinct_unit_vectors<V>(vectors: Vec<V>, coordinates: impl Fn(&V) -> &[f64]) -> Vec<V> {
     let Some(first) = vectors.first() else { return vectors };
     // A fixed direction with irrational-looking, distinct components: ties in it are only repeats.
-    let p = DVector::from_fn(first.len(), |i, _| ((i as f64 + 1.0) * 0.754_877_666_246_692_7).fract() + 0.1);
-    let p = &p / p.norm();
-    let mut order: Vec<(f64, usize)> = vectors.iter().enumerate().map(|(i, v)| (p.dot(v), i)).collect();
+    let dim = coordinates(first).len();
+    let p: Vec<f64> = (0..dim).map(|i| ((i as f64 + 1.0) * 0.754_877_666_246_692_7).fract() + 0.1).collect();
+    let p_norm = p.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let key = |v: &V| coordinates(v).iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() / p_norm;
+    let distance_squared = |a: &V, b: &V| coordinates(a).iter().zip(coordinates(b)).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
+    let mut order: Vec<(f64, usize)> = vectors.iter().enumerate().map(|(i, v)| (key(v), i)).collect();
     order.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let tol = tolerances::SAME_NORMAL;
     let mut kept: Vec<(f64, usize)> = Vec::with_capacity(order.len());

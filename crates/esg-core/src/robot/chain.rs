@@ -145,7 +145,9 @@ impl Robot {
         ensure_finite("joint position", q)?;
         for (joint, &value) in self.joints.iter().zip(q) {
             let range = if joint.kind.is_rotational() { supported_range::ANGLE } else { supported_range::LENGTH };
-            range.check(&format!("position of joint '{}'", joint.name), &[value])?;
+            if !range.contains(value) {
+                range.check(&format!("position of joint '{}'", joint.name), &[value])?;
+            }
         }
         Ok(())
     }
