@@ -29,6 +29,9 @@ pub enum Command {
     /// Speed limits along a joint-space path: the TCP tangent and the maximum speed along it at each
     /// waypoint.
     PathSpeed(PathSpeedArgs),
+    /// One visco-elastic joint (paper 001): maximum speeds, reaching and braking cases, design region,
+    /// and for a state whether it can be reached from rest or braked to rest, and how fast.
+    Joint(JointArgs),
 }
 
 /// Which part of the URDF is the chain.
@@ -150,6 +153,37 @@ pub struct PathSpeedArgs {
     #[arg(long, value_enum, default_value_t = SenseArg::Both)]
     pub sense: SenseArg,
     /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+}
+
+#[derive(Debug, Args)]
+pub struct JointArgs {
+    /// Link inertia M [kg m²] (a prismatic joint: mass [kg]).
+    #[arg(long, value_name = "M", allow_hyphen_values = true)]
+    pub inertia: f64,
+    /// Spring stiffness K [Nm/rad] (prismatic: N/m).
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
+    pub stiffness: f64,
+    /// Damping ratio D = D_J / (2 √(K M)), 0 ≤ D < 1 (default 0).
+    #[arg(long, value_name = "D", allow_hyphen_values = true, conflicts_with = "damping")]
+    pub damping_ratio: Option<f64>,
+    /// Joint damping coefficient D_J [Nms/rad].
+    #[arg(long, value_name = "DJ", allow_hyphen_values = true)]
+    pub damping: Option<f64>,
+    /// Maximum spring deflection φmax [rad] (degrees with --deg).
+    #[arg(long, value_name = "P", allow_hyphen_values = true)]
+    pub phi_max: f64,
+    /// --phi-max and the deflection of --state are in degrees (speeds stay in rad/s).
+    #[arg(long)]
+    pub deg: bool,
+    /// Motor velocity limit u_max = θ̇max [rad/s].
+    #[arg(long, value_name = "V", allow_hyphen_values = true)]
+    pub motor_velocity: f64,
+    /// A state: link speed q̇ [rad/s] and deflection φ [rad, or degrees with --deg].
+    #[arg(long, value_name = "QD,PHI", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub state: Option<Vec<f64>>,
+    /// Output format (table or json).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
 }

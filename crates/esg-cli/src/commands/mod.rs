@@ -1,6 +1,7 @@
 //! The subcommands, and what they share: loading the robot and evaluating it at a configuration.
 
 mod info;
+mod joint;
 mod max_vel;
 mod path_speed;
 mod polytope;
@@ -24,6 +25,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::MaxVel(args) => max_vel::run(&args, &mut out),
         Command::Polytope(args) => polytope::run(&args, &mut out),
         Command::PathSpeed(args) => path_speed::run(&args, &mut out),
+        Command::Joint(args) => joint::run(&args, &mut out),
     };
     out.finish(result)
 }
