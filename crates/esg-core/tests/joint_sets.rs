@@ -215,3 +215,38 @@ proptest! {
         prop_assert!((near.max_speed().speed - j.max_speed().speed).abs() <= 1e-6 * j.max_speed().speed, "jump of the maximum speed at sqrt(e_SL) = {e}");
     }
 }
+
+/// Extreme parameters (√e_SL from 1e-5 to 1e5, D up to 0.999): finite polylines, and for states inside
+/// the sets trajectories within the constraints that end where they should.
+#[test]
+fn extreme_parameters() {
+    for &(d, e) in &[(0.0, 1e-5), (0.5, 1e-5), (0.999, 1e-3), (0.999, 10.0), (0.0, 1e5), (0.3, 1e5), (0.9999, 0.5), (1e-6, 3.0)] {
+        let j = ViscoElasticJoint::new(1.0, 1.0, JointDamping::Ratio(d), e, 1.0).expect("valid");
+        let (u, phi) = (j.u_max(), j.phi_max());
+        for poly in [j.reachable_boundary(50), j.brakable_boundary(50)] {
+            assert!(poly.iter().all(|p| p[0].is_finite() && p[1].is_finite()), "D = {d}, e = {e}");
+        }
+        let q = j.max_speed().speed;
+        let mut braked = 0;
+        for i in 0..25 {
+            let x = [q * (0.37 * i as f64).sin(), phi * (0.91 * i as f64).cos()];
+            assert!(j.braking_control(x).abs() <= u);
+            assert_eq!(j.min_time_to_brake(x).is_some(), j.is_brakable(x), "D = {d}, e = {e}, x = {x:?}");
+            braked += usize::from(j.min_time_to_brake(x).is_some());
+            if let Some(t) = j.simulate_braking(x) {
+                assert!((t.time - j.min_time_to_brake(x).unwrap_or(f64::NAN)).abs() <= 1e-12 * t.time);
+                assert!(t.end[0].abs() <= 1e-6 * (u + q) && t.end[1].abs() <= 1e-6 * phi, "D = {d}, e = {e}, x = {x:?}: end {:?}", t.end);
+                assert!(t.sample(&j, 200).iter().all(|s| s.1[1].abs() <= phi * (1.0 + 1e-8) && s.2.abs() <= u * (1.0 + 1e-12)));
+            }
+            if let Some(t) = j.simulate_reaching(x) {
+                assert!(
+                    (t.end[0] - x[0]).abs() <= 1e-6 * (u + q) && (t.end[1] - x[1]).abs() <= 1e-6 * phi,
+                    "D = {d}, e = {e}, x = {x:?}: end {:?}",
+                    t.end
+                );
+                assert!(t.sample(&j, 200).iter().all(|s| s.1[1].abs() <= phi * (1.0 + 1e-8) && s.2.abs() <= u * (1.0 + 1e-12)));
+            }
+        }
+        assert!(braked >= 5, "D = {d}, e = {e}: only {braked} of 25 states brakable");
+    }
+}

@@ -96,7 +96,10 @@ pub(crate) struct Synthesis {
     which: SwitchingCurve,
     chain: Chain,
     sigma: f64,
-    tol: f64,
+    /// Tolerances of "at rest" in q̇ (1e-10 of the speed scale 1 + e) and of "on the constraint" and "at
+    /// rest" in φ (1e-10 of φmax = e), unit coordinates.
+    tol_q: f64,
+    tol_phi: f64,
 }
 
 /// Known remaining time of an arc started on a switching curve or on a corner arc.
@@ -116,9 +119,13 @@ enum Mode {
     },
 }
 
-/// Most segments of one simulation (near the limit cycle of case r1 the number of switches grows as
-/// log(distance)/log F₂).
+/// Most segments of one stored simulation (near the limit cycle of case r1 the number of switches grows
+/// as log(distance)/log F₂; an undamped joint loses 2 u_max of speed per half period, so √e_SL = 10⁵
+/// needs 5·10⁴ switches).
 const MAX_SEGMENTS: usize = 20_000;
+
+/// Most segments when only the minimum time is wanted (nothing is stored; about a microsecond each).
+const MAX_SEGMENTS_TIME: usize = 2_000_000;
 
 impl Synthesis {
     pub fn new(unit: Unit, which: SwitchingCurve) -> Self {
@@ -126,7 +133,7 @@ impl Synthesis {
             SwitchingCurve::Braking => 1.0,
             SwitchingCurve::Reaching => -1.0,
         };
-        Self { unit, which, chain: Chain::new(&unit, which), sigma, tol: 1e-10 * (1.0 + unit.e) }
+        Self { unit, which, chain: Chain::new(&unit, which), sigma, tol_q: 1e-10 * (1.0 + unit.e), tol_phi: 1e-10 * unit.e }
     }
 
     /// The corner arc of input w: the trajectory of w that touches the constraint tangentially at the
@@ -146,7 +153,7 @@ impl Synthesis {
     /// The law's decision at x.
     pub fn action(&self, x: [f64; 2]) -> Action {
         let e = self.unit.e;
-        if x[0].abs() <= self.tol && x[1].abs() <= self.tol {
+        if x[0].abs() <= self.tol_q && x[1].abs() <= self.tol_phi {
             return Action::Rest;
         }
         let (v, _) = bang_input(&self.unit, &self.chain, self.which, x);
@@ -155,7 +162,7 @@ impl Synthesis {
         }
         let side = self.sigma * v;
         // Driving outward (synthesis-time φ' = σ(v − q̇) has the sign of `side`) while on the constraint.
-        if side * x[1] >= e - self.tol && v * x[0] < 1.0 {
+        if side * x[1] >= e - self.tol_phi && v * x[0] < 1.0 {
             return Action::Ride(side);
         }
         // On the corner arc of −v (the boundary of the set): the arc of v would cross the constraint where
@@ -224,12 +231,12 @@ impl Synthesis {
         None
     }
 
-    /// The first τ in (0, t_max] at which the arc of input v from x reaches the band |φ| ≥ e − tol from
+    /// The first τ in (0, t_max] at which the arc of input v from x reaches the band |φ| ≥ e − tol_phi from
     /// inside, exactly: φ along the arc is ρ e^{−Dτ} cos(α − ω_d τ) (spiral.rs), monotone between its
     /// extrema at ω_d τ = α − atan(k) − nπ, so each monotone piece is checked at its ends and bisected.
     fn first_constraint_hit(&self, x: [f64; 2], v: f64, t_max: f64) -> Option<f64> {
         let unit = &self.unit;
-        let level = unit.e - self.tol;
+        let level = unit.e - self.tol_phi;
         let (_, alpha) = unit.polar(x, v);
         // Synthesis time runs the real flow in direction σ: the angle changes by −σ ω_d τ.
         let first = ((self.sigma * (alpha - unit.k.atan())).rem_euclid(PI)) / unit.wd;
@@ -289,17 +296,31 @@ impl Synthesis {
     /// (action, start, duration in unit time), or `None` if the law leaves the admissible set (x0 not in
     /// the set) or needs more than [`MAX_SEGMENTS`] segments.
     pub fn run(&self, x0: [f64; 2]) -> Option<Vec<(Action, [f64; 2], f64)>> {
+        let mut out = Vec::new();
+        self.run_into(x0, MAX_SEGMENTS, |seg| out.push(seg))?;
+        Some(out)
+    }
+
+    /// The total synthesis time of [`Synthesis::run`], storing nothing (up to [`MAX_SEGMENTS_TIME`]).
+    pub fn time(&self, x0: [f64; 2]) -> Option<f64> {
+        let mut total = 0.0;
+        self.run_into(x0, MAX_SEGMENTS_TIME, |seg| total += seg.2)?;
+        Some(total)
+    }
+
+    /// [`Synthesis::run`] handing each segment to `sink`, at most `max_segments` of them.
+    fn run_into(&self, x0: [f64; 2], max_segments: usize, mut sink: impl FnMut((Action, [f64; 2], f64))) -> Option<()> {
         let (unit, e, ts) = (&self.unit, self.unit.e, self.unit.ts);
         let mut x = x0;
         let mut mode = self.classify(x, self.action(x));
-        let mut out = Vec::new();
-        while out.len() < MAX_SEGMENTS {
+        let mut out = |seg: (Action, [f64; 2], f64)| sink(seg);
+        for _ in 0..max_segments {
             let act = match mode {
                 Mode::Chain { v, .. } | Mode::Corner { v, .. } => Action::Bang(v),
                 Mode::Generic => self.action(x),
             };
             match act {
-                Action::Rest => return Some(out),
+                Action::Rest => return Some(()),
                 Action::Ride(side) => {
                     if x[0].abs() > 1.0 + 1e-9 {
                         return None;
@@ -312,7 +333,7 @@ impl Synthesis {
                     let start = x;
                     let path = |t: f64| [start[0] + rate * t, start[1]];
                     let t = self.first_change(path, act, 0.0, t_end, 64).unwrap_or(t_end);
-                    out.push((act, start, t));
+                    out((act, start, t));
                     x = path(t);
                     x[1] = side * e;
                     let next = self.action(x);
@@ -335,12 +356,12 @@ impl Synthesis {
                                 _ => None,
                             };
                             if let Some(h) = hit {
-                                out.push((act, start, h));
+                                out((act, start, h));
                                 x = path(h);
                                 mode = Mode::Generic;
                                 continue;
                             }
-                            out.push((act, start, t_known));
+                            out((act, start, t_known));
                             x = path(t_known);
                             mode = match mode {
                                 Mode::Chain { piece, delta, v } if piece > 1 => Mode::Chain { piece: piece - 1, delta, v: -v },
@@ -363,7 +384,7 @@ impl Synthesis {
                                 (None, Some(h)) => h,
                                 (None, None) => return None,
                             };
-                            out.push((act, start, t));
+                            out((act, start, t));
                             x = path(t);
                             let next = self.action(x);
                             mode = self.classify(x, next);
@@ -508,7 +529,9 @@ impl ViscoElasticJoint {
     }
 
     /// Runs the braking law from x0 with the exact flow (see the module documentation): the time-optimal
-    /// trajectory to rest, or `None` if x0 is not brakable.
+    /// trajectory to rest, or `None` if x0 is not brakable (or needs more than 20 000 segments, e.g. an
+    /// undamped joint with √e_SL ~ 10⁵, which loses only 2 u_max of speed per half period;
+    /// [`ViscoElasticJoint::min_time_to_brake`] still answers there).
     pub fn simulate_braking(&self, x0: [f64; 2]) -> Option<OptimalTrajectory> {
         if !self.is_brakable(x0) {
             return None;
@@ -517,9 +540,13 @@ impl ViscoElasticJoint {
         Some(self.trajectory_from(&segs, false))
     }
 
-    /// The minimum time to brake x0 to rest in seconds, `None` if x0 is not brakable.
+    /// The minimum time to brake x0 to rest in seconds, `None` if x0 is not brakable: the law run as in
+    /// [`ViscoElasticJoint::simulate_braking`] without storing the trajectory (up to 2·10⁶ segments).
     pub fn min_time_to_brake(&self, x0: [f64; 2]) -> Option<f64> {
-        self.simulate_braking(x0).map(|t| t.time)
+        if !self.is_brakable(x0) {
+            return None;
+        }
+        self.brake_synthesis().time(self.to_unit(x0)).map(|t| t / self.omega())
     }
 
     /// The time-optimal trajectory from rest to x_d (the reaching law run backward from x_d, then
@@ -533,9 +560,13 @@ impl ViscoElasticJoint {
         Some(self.trajectory_from(&segs, true))
     }
 
-    /// The minimum time to reach x_d from rest in seconds, `None` if x_d is not reachable.
+    /// The minimum time to reach x_d from rest in seconds, `None` if x_d is not reachable (or, in case r1,
+    /// needs more than 2·10⁶ switches so close to the limit cycle).
     pub fn min_time_to_reach(&self, x_d: [f64; 2]) -> Option<f64> {
-        self.simulate_reaching(x_d).map(|t| t.time)
+        if !self.is_reachable(x_d) {
+            return None;
+        }
+        self.reach_synthesis().time(self.to_unit(x_d)).map(|t| t / self.omega())
     }
 }
 
