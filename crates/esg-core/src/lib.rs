@@ -36,6 +36,7 @@ pub mod error;
 pub mod geometry;
 pub mod joint;
 pub mod kinematics;
+pub mod ocp;
 pub mod optim;
 mod parallel;
 pub mod robot;

@@ -1,0 +1,325 @@
+//! The reduced elastic-joint dynamics and the RK4 integrator of one shooting interval, with its
+//! exact first and second derivatives.
+//!
+//! # Dynamics
+//!
+//! The motors are velocity sources (DESIGN.md §3; paper 000, Sec. IV): with the state
+//! x = [θ, q, q̇] ∈ ℝ³ⁿ and the control w = θ̇ ∈ ℝⁿ,
+//!
+//! ```text
+//!   ẋ = f(x, w) = [ w,  q̇,  M(q)⁻¹ (K(θ − q) + D(w − q̇) − C(q, q̇) q̇) ]
+//! ```
+//!
+//! gravity-free like all of esg's dynamics; M⁻¹(…) is [`Workspace::forward_dynamics`] (composite
+//! rigid body algorithm, recursive Newton–Euler and a Cholesky solve), generic over the scalar.
+//!
+//! # Integrator
+//!
+//! On interval k of N (scaled time τ ∈ [k/N, (k+1)/N], t = τ t_f) the control is constant and
+//! the classical fourth-order Runge–Kutta method (Hairer, Nørsett & Wanner, *Solving Ordinary
+//! Differential Equations I*, 2nd ed., §II.1, Table 1.2) takes S equal steps h = t_f / (N S):
+//!
+//! ```text
+//!   k₁ = f(x, w),  k₂ = f(x + h/2 k₁, w),  k₃ = f(x + h/2 k₂, w),  k₄ = f(x + h k₃, w)
+//!   x ← x + h/6 (k₁ + 2k₂ + 2k₃ + k₄)
+//! ```
+//!
+//! The result is the map x_{k+1} = F(x_k, w_k, t_f); the deflections θ − q after the interior
+//! steps 1 … S − 1 are a second output s(x_k, w_k, t_f), for the path constraint between nodes.
+//!
+//! # Sensitivities
+//!
+//! The derivatives are those of the discrete map F (not of the exact flow), which is what the
+//! Newton-type SQP needs ("internal numerical differentiation", Bock 1981): forward-mode
+//! automatic differentiation through the whole interval — the same arithmetic run on dual numbers
+//! of [`num_dual`], one pass per input direction (m = 4n + 1 inputs: x, w, t_f), exact to
+//! rounding. Second derivatives contracted with weights (the multipliers) use hyper-dual numbers
+//! (Fike & Alonso, *The development of hyper-dual numbers for exact second-derivative
+//! calculations*, AIAA 2011-886): one pass per pair i ≤ j, m(m+1)/2 passes. This is the
+//! simplest exact scheme; the analytic variational equations would be cheaper per direction but
+//! need the second derivatives of M⁻¹(…) by hand.
+
+use std::sync::Arc;
+
+use nalgebra::{DMatrix, RealField};
+use num_dual::{Dual64, HyperDual64};
+
+use crate::error::{ensure_finite, ensure_len, Result};
+use crate::robot::Robot;
+use crate::workspace::Workspace;
+
+/// The elastic-joint dynamics f(x, w) of the [module documentation](self) for one robot and its
+/// springs, with the RK4 interval map and its derivatives. Owns its workspaces (f64, dual and
+/// hyper-dual), hence the `&mut self` of the evaluations.
+#[derive(Clone, Debug)]
+pub struct ElasticDynamics {
+    robot: Arc<Robot>,
+    stiffness: Vec<f64>,
+    damping: Vec<f64>,
+    ws: Workspace<f64>,
+    ws_dual: Workspace<Dual64>,
+    ws_hyper: Workspace<HyperDual64>,
+}
+
+/// F(x, w, t_f) of one interval and its first derivatives, the columns ordered as the inputs
+/// z = [x (3n), w (n), t_f (1)].
+#[derive(Clone, Debug, PartialEq)]
+pub struct IntervalSensitivities {
+    /// The state at the end of the interval, F (3n).
+    pub end: Vec<f64>,
+    /// ∂F/∂z (3n × (4n + 1)).
+    pub d_end: DMatrix<f64>,
+    /// The deflections θ − q after the interior sub-steps 1 … S − 1, sub-step by sub-step ((S − 1) n).
+    pub sub: Vec<f64>,
+    /// ∂s/∂z ((S − 1) n × (4n + 1)).
+    pub d_sub: DMatrix<f64>,
+}
+
+impl ElasticDynamics {
+    /// The dynamics of `robot` with spring stiffness K and joint damping D (one value per joint;
+    /// finite, non-negative: not checked for sign here, [`crate::ocp::OcpProblem`] does).
+    pub fn new(robot: Arc<Robot>, stiffness: &[f64], damping: &[f64]) -> Result<Self> {
+        let n = robot.dof();
+        ensure_len("stiffness", stiffness, n)?;
+        ensure_len("joint damping", damping, n)?;
+        ensure_finite("stiffness", stiffness)?;
+        ensure_finite("joint damping", damping)?;
+        Ok(Self {
+            ws: Workspace::new(&robot),
+            ws_dual: Workspace::new(&robot),
+            ws_hyper: Workspace::new(&robot),
+            robot,
+            stiffness: stiffness.to_vec(),
+            damping: damping.to_vec(),
+        })
+    }
+
+    /// Number of joints n.
+    pub fn dof(&self) -> usize {
+        self.stiffness.len()
+    }
+
+    /// ẋ = f(x, w) (3n) at a state x (3n) and control w (n).
+    pub fn rhs(&mut self, x: &[f64], w: &[f64]) -> Result<Vec<f64>> {
+        self.check(x, w, 1.0)?;
+        let mut out = vec![0.0; x.len()];
+        rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws, x, w, &mut out)?;
+        Ok(out)
+    }
+
+    /// One interval of `substeps` RK4 steps of length h = t_f / (`intervals` · `substeps`): the end
+    /// state F and the interior deflections s (see [`IntervalSensitivities`]).
+    pub fn interval(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<(Vec<f64>, Vec<f64>)> {
+        self.check(x, w, tf)?;
+        let n = self.dof();
+        let mut end = vec![0.0; 3 * n];
+        let mut sub = vec![0.0; substeps.saturating_sub(1) * n];
+        let h = tf / (intervals * substeps) as f64;
+        rk4_interval(&self.robot, &self.stiffness, &self.damping, &mut self.ws, x, w, h, substeps, &mut end, &mut sub)?;
+        Ok((end, sub))
+    }
+
+    /// [`ElasticDynamics::interval`] with its first derivatives by forward-mode dual numbers
+    /// (4n + 1 passes).
+    pub fn sensitivities(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<IntervalSensitivities> {
+        self.check(x, w, tf)?;
+        let n = self.dof();
+        let m = 4 * n + 1;
+        let ns = substeps.saturating_sub(1) * n;
+        let scale = 1.0 / (intervals * substeps) as f64;
+        let mut out = IntervalSensitivities {
+            end: vec![0.0; 3 * n],
+            d_end: DMatrix::zeros(3 * n, m),
+            sub: vec![0.0; ns],
+            d_sub: DMatrix::zeros(ns, m),
+        };
+        let inputs: Vec<f64> = x.iter().chain(w).copied().chain(std::iter::once(tf)).collect();
+        let mut z = vec![Dual64::from_re(0.0); m];
+        let mut end = vec![Dual64::from_re(0.0); 3 * n];
+        let mut sub = vec![Dual64::from_re(0.0); ns];
+        for j in 0..m {
+            for (i, zi) in z.iter_mut().enumerate() {
+                *zi = if i == j { Dual64::from_re(inputs[i]).derivative() } else { Dual64::from_re(inputs[i]) };
+            }
+            let h = z[m - 1] * scale;
+            rk4_interval(
+                &self.robot,
+                &self.stiffness,
+                &self.damping,
+                &mut self.ws_dual,
+                &z[..3 * n],
+                &z[3 * n..4 * n],
+                h,
+                substeps,
+                &mut end,
+                &mut sub,
+            )?;
+            for (a, e) in end.iter().enumerate() {
+                out.d_end[(a, j)] = e.eps;
+            }
+            for (b, s) in sub.iter().enumerate() {
+                out.d_sub[(b, j)] = s.eps;
+            }
+        }
+        for (o, e) in out.end.iter_mut().zip(&end) {
+            *o = e.re;
+        }
+        for (o, s) in out.sub.iter_mut().zip(&sub) {
+            *o = s.re;
+        }
+        Ok(out)
+    }
+
+    /// The Hessian (m × m, m = 4n + 1, full symmetric) with respect to z = [x, w, t_f] of the
+    /// weighted sum Σₐ αₐ Fₐ(z) + Σ_b β_b s_b(z), by hyper-dual numbers (m(m + 1)/2 passes).
+    #[allow(clippy::too_many_arguments)]
+    pub fn weighted_hessian(
+        &mut self,
+        x: &[f64],
+        w: &[f64],
+        tf: f64,
+        intervals: usize,
+        substeps: usize,
+        end_weights: &[f64],
+        sub_weights: &[f64],
+    ) -> Result<DMatrix<f64>> {
+        self.check(x, w, tf)?;
+        let n = self.dof();
+        let m = 4 * n + 1;
+        let ns = substeps.saturating_sub(1) * n;
+        ensure_len("end-state weights", end_weights, 3 * n)?;
+        ensure_len("sub-step weights", sub_weights, ns)?;
+        let scale = 1.0 / (intervals * substeps) as f64;
+        let inputs: Vec<f64> = x.iter().chain(w).copied().chain(std::iter::once(tf)).collect();
+        let mut z = vec![HyperDual64::from_re(0.0); m];
+        let mut end = vec![HyperDual64::from_re(0.0); 3 * n];
+        let mut sub = vec![HyperDual64::from_re(0.0); ns];
+        let mut hessian = DMatrix::zeros(m, m);
+        for i in 0..m {
+            for j in i..m {
+                for (k, zk) in z.iter_mut().enumerate() {
+                    let mut v = HyperDual64::from_re(inputs[k]);
+                    if k == i {
+                        v = v.derivative1();
+                    }
+                    if k == j {
+                        v = v.derivative2();
+                    }
+                    *zk = v;
+                }
+                let h = z[m - 1] * scale;
+                rk4_interval(
+                    &self.robot,
+                    &self.stiffness,
+                    &self.damping,
+                    &mut self.ws_hyper,
+                    &z[..3 * n],
+                    &z[3 * n..4 * n],
+                    h,
+                    substeps,
+                    &mut end,
+                    &mut sub,
+                )?;
+                let value: f64 = end.iter().zip(end_weights).map(|(e, a)| a * e.eps1eps2).sum::<f64>()
+                    + sub.iter().zip(sub_weights).map(|(s, b)| b * s.eps1eps2).sum::<f64>();
+                hessian[(i, j)] = value;
+                hessian[(j, i)] = value;
+            }
+        }
+        Ok(hessian)
+    }
+
+    fn check(&self, x: &[f64], w: &[f64], tf: f64) -> Result<()> {
+        let n = self.dof();
+        ensure_len("state x = [θ, q, q̇]", x, 3 * n)?;
+        ensure_len("motor velocities w", w, n)?;
+        ensure_finite("state", x)?;
+        ensure_finite("motor velocity", w)?;
+        ensure_finite("final time", &[tf])
+    }
+}
+
+/// f(x, w) on any scalar (see the module documentation).
+fn rhs<T: RealField + Copy>(
+    robot: &Robot,
+    stiffness: &[f64],
+    damping: &[f64],
+    ws: &mut Workspace<T>,
+    x: &[T],
+    w: &[T],
+    out: &mut [T],
+) -> Result<()> {
+    let n = w.len();
+    let (theta, rest) = x.split_at(n);
+    let (q, qd) = rest.split_at(n);
+    let tau: Vec<T> = (0..n)
+        .map(|i| {
+            let k: T = nalgebra::convert(stiffness[i]);
+            let d: T = nalgebra::convert(damping[i]);
+            k * (theta[i] - q[i]) + d * (w[i] - qd[i])
+        })
+        .collect();
+    ws.update_kinematics(robot, q)?;
+    ws.compute_mass_matrix();
+    let qdd = ws.forward_dynamics(robot, qd, &tau)?;
+    out[..n].copy_from_slice(w);
+    out[n..2 * n].copy_from_slice(qd);
+    for (o, a) in out[2 * n..].iter_mut().zip(qdd.iter()) {
+        *o = *a;
+    }
+    Ok(())
+}
+
+/// `substeps` RK4 steps of length h from x with control w: the end state into `end`, the
+/// deflections θ − q after the interior steps into `sub`.
+#[allow(clippy::too_many_arguments)]
+fn rk4_interval<T: RealField + Copy>(
+    robot: &Robot,
+    stiffness: &[f64],
+    damping: &[f64],
+    ws: &mut Workspace<T>,
+    x: &[T],
+    w: &[T],
+    h: T,
+    substeps: usize,
+    end: &mut [T],
+    sub: &mut [T],
+) -> Result<()> {
+    let n = w.len();
+    let dim = 3 * n;
+    let zero: T = T::zero();
+    let half: T = nalgebra::convert(0.5);
+    let two: T = nalgebra::convert(2.0);
+    let sixth: T = nalgebra::convert(1.0 / 6.0);
+    let mut state = x.to_vec();
+    let mut stage = vec![zero; dim];
+    let mut k1 = vec![zero; dim];
+    let mut k2 = vec![zero; dim];
+    let mut k3 = vec![zero; dim];
+    let mut k4 = vec![zero; dim];
+    for step in 0..substeps {
+        rhs(robot, stiffness, damping, ws, &state, w, &mut k1)?;
+        for a in 0..dim {
+            stage[a] = state[a] + half * h * k1[a];
+        }
+        rhs(robot, stiffness, damping, ws, &stage, w, &mut k2)?;
+        for a in 0..dim {
+            stage[a] = state[a] + half * h * k2[a];
+        }
+        rhs(robot, stiffness, damping, ws, &stage, w, &mut k3)?;
+        for a in 0..dim {
+            stage[a] = state[a] + h * k3[a];
+        }
+        rhs(robot, stiffness, damping, ws, &stage, w, &mut k4)?;
+        for a in 0..dim {
+            state[a] += sixth * h * (k1[a] + two * k2[a] + two * k3[a] + k4[a]);
+        }
+        if step + 1 < substeps {
+            for i in 0..n {
+                sub[step * n + i] = state[i] - state[n + i];
+            }
+        }
+    }
+    end.copy_from_slice(&state);
+    Ok(())
+}

@@ -1,0 +1,217 @@
+//! The numerical choices of the optimal-control verifier, made through a validated builder.
+//!
+//! ```
+//! use esg_core::ocp::OcpSettings;
+//!
+//! let settings = OcpSettings::builder().intervals(30).regularization(0.1).time_weight(1e-3).max_time(2.0).build()?;
+//! assert_eq!(settings.intervals(), 30);
+//! assert!(OcpSettings::builder().intervals(0).build().is_err());
+//! # Ok::<(), esg_core::Error>(())
+//! ```
+
+use crate::error::{Error, Result};
+use crate::optim::{HessianMode, SqpSettings};
+
+/// The quadratic model of the Lagrangian handed to the SQP's QP subproblems.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[non_exhaustive]
+pub enum OcpHessian {
+    /// The exact Hessian of the Lagrangian, ∇²f − Σ λ_k ∇²F_k + Σ μ_s ∇²s (continuity and sub-step
+    /// deflection constraints), per node block by second-order forward mode (hyper-dual numbers,
+    /// Fike & Alonso, AIAA 2011-886): exact to rounding, m(m+1)/2 passes per interval for the
+    /// m = 4n + 1 block variables. The solver convexifies it where needed
+    /// ([`HessianMode::Exact`]). Newton-type local convergence; the default.
+    #[default]
+    Exact,
+    /// Gauss–Newton-type: the Hessian of the objective alone (the control-effort term
+    /// ½ T wᵀRw / N is the only curved one) plus a small proximal diagonal δ on every variable, which
+    /// keeps the QP bounded where the objective is linear. Cheap (no second derivatives of the
+    /// dynamics), but only linearly convergent, because the curvature of the constraints is what
+    /// makes the speed a nonlinear function of the controls.
+    GaussNewton,
+}
+
+/// Settings of [`crate::ocp::verify_direction`]; build them with [`OcpSettings::builder`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct OcpSettings {
+    pub(crate) intervals: usize,
+    pub(crate) substeps: usize,
+    pub(crate) regularization: f64,
+    pub(crate) time_weight: f64,
+    pub(crate) max_time: f64,
+    pub(crate) min_time: f64,
+    pub(crate) hessian: OcpHessian,
+    pub(crate) proximal: f64,
+    pub(crate) substep_deflection: bool,
+    pub(crate) sqp: SqpSettings,
+}
+
+impl Default for OcpSettings {
+    fn default() -> Self {
+        OcpSettingsBuilder::new().settings
+    }
+}
+
+impl OcpSettings {
+    /// A builder with the defaults.
+    pub fn builder() -> OcpSettingsBuilder {
+        OcpSettingsBuilder::new()
+    }
+    /// Shooting intervals N (the motor velocity is constant on each).
+    pub fn intervals(&self) -> usize {
+        self.intervals
+    }
+    /// RK4 sub-steps per interval.
+    pub fn substeps(&self) -> usize {
+        self.substeps
+    }
+    /// The control weight r of R = r I in ∫ ½ wᵀRw dt.
+    pub fn regularization(&self) -> f64 {
+        self.regularization
+    }
+    /// The weight ε of t_f in the objective.
+    pub fn time_weight(&self) -> f64 {
+        self.time_weight
+    }
+    /// The upper bound T_max on t_f [s].
+    pub fn max_time(&self) -> f64 {
+        self.max_time
+    }
+    /// The lower bound on t_f [s] (positive: the time scaling needs t_f > 0).
+    pub fn min_time(&self) -> f64 {
+        self.min_time
+    }
+    /// The Hessian model.
+    pub fn hessian(&self) -> OcpHessian {
+        self.hessian
+    }
+    /// The proximal diagonal δ of [`OcpHessian::GaussNewton`].
+    pub fn proximal(&self) -> f64 {
+        self.proximal
+    }
+    /// Whether |θ − q| ≤ φmax is also imposed at the interior RK4 sub-steps of every interval.
+    pub fn substep_deflection(&self) -> bool {
+        self.substep_deflection
+    }
+    /// The SQP settings.
+    pub fn sqp(&self) -> &SqpSettings {
+        &self.sqp
+    }
+}
+
+/// The builder of [`OcpSettings`]; [`OcpSettingsBuilder::build`] checks every value.
+#[derive(Clone, Debug)]
+pub struct OcpSettingsBuilder {
+    settings: OcpSettings,
+}
+
+impl Default for OcpSettingsBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl OcpSettingsBuilder {
+    /// The defaults: N = 40 intervals of 4 RK4 sub-steps, R = 0.1 I and ε = 10⁻³ (paper 000,
+    /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the exact Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
+    /// only), deflection imposed at the sub-steps too, SQP tolerance 10⁻⁶ with 150 iterations.
+    pub fn new() -> Self {
+        let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).max_iterations(150).build();
+        Self {
+            settings: OcpSettings {
+                intervals: 40,
+                substeps: 4,
+                regularization: 0.1,
+                time_weight: 1e-3,
+                max_time: 3.0,
+                min_time: 0.01,
+                hessian: OcpHessian::Exact,
+                proximal: 1e-4,
+                substep_deflection: true,
+                sqp: sqp.unwrap_or_default(),
+            },
+        }
+    }
+    /// Shooting intervals N (at least 2).
+    pub fn intervals(mut self, n: usize) -> Self {
+        self.settings.intervals = n;
+        self
+    }
+    /// RK4 sub-steps per interval (at least 1).
+    pub fn substeps(mut self, s: usize) -> Self {
+        self.settings.substeps = s;
+        self
+    }
+    /// The control weight r ≥ 0 of R = r I.
+    pub fn regularization(mut self, r: f64) -> Self {
+        self.settings.regularization = r;
+        self
+    }
+    /// The time weight ε ≥ 0.
+    pub fn time_weight(mut self, epsilon: f64) -> Self {
+        self.settings.time_weight = epsilon;
+        self
+    }
+    /// The bound T_max on t_f (positive, finite, above the lower bound).
+    pub fn max_time(mut self, t: f64) -> Self {
+        self.settings.max_time = t;
+        self
+    }
+    /// The lower bound on t_f (positive, below T_max).
+    pub fn min_time(mut self, t: f64) -> Self {
+        self.settings.min_time = t;
+        self
+    }
+    /// The Hessian model.
+    pub fn hessian(mut self, hessian: OcpHessian) -> Self {
+        self.settings.hessian = hessian;
+        self
+    }
+    /// The proximal diagonal δ ≥ 0 of [`OcpHessian::GaussNewton`].
+    pub fn proximal(mut self, delta: f64) -> Self {
+        self.settings.proximal = delta;
+        self
+    }
+    /// Whether the deflection bound is imposed at the interior sub-steps too.
+    pub fn substep_deflection(mut self, on: bool) -> Self {
+        self.settings.substep_deflection = on;
+        self
+    }
+    /// The SQP settings (their Hessian mode is replaced by [`HessianMode::Exact`]: the problem
+    /// always supplies its Hessian, see [`OcpHessian`]).
+    pub fn sqp(mut self, sqp: SqpSettings) -> Self {
+        self.settings.sqp = sqp;
+        self
+    }
+
+    /// The settings, or [`Error::OutOfRange`] / [`Error::NotFinite`] naming the first bad value.
+    pub fn build(self) -> Result<OcpSettings> {
+        let mut s = self.settings;
+        let check = |what: &str, value: f64, ok: bool, requirement: &str| -> Result<()> {
+            if value.is_nan() {
+                Err(Error::NotFinite { what: format!("optimal-control setting {what}"), value })
+            } else if ok {
+                Ok(())
+            } else {
+                Err(Error::OutOfRange { what: format!("optimal-control setting {what}"), requirement: requirement.to_owned(), value })
+            }
+        };
+        let non_negative = |v: f64| v.is_finite() && v >= 0.0;
+        check("intervals", s.intervals as f64, (2..=10_000).contains(&s.intervals), "in 2..=10000")?;
+        check("substeps", s.substeps as f64, (1..=1000).contains(&s.substeps), "in 1..=1000")?;
+        check("regularization", s.regularization, non_negative(s.regularization), "non-negative and finite")?;
+        check("time_weight", s.time_weight, non_negative(s.time_weight), "non-negative and finite")?;
+        check("min_time", s.min_time, s.min_time.is_finite() && s.min_time > 0.0, "positive and finite")?;
+        check("max_time", s.max_time, s.max_time.is_finite() && s.max_time > s.min_time, "finite and above the lower bound on t_f")?;
+        check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
+        s.sqp = rebuild_exact(&s.sqp);
+        Ok(s)
+    }
+}
+
+/// The same SQP settings with [`HessianMode::Exact`].
+fn rebuild_exact(sqp: &SqpSettings) -> SqpSettings {
+    let mut sqp = sqp.clone();
+    sqp.hessian = HessianMode::Exact;
+    sqp
+}

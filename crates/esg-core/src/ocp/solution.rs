@@ -1,0 +1,88 @@
+//! The result of one optimal-control solve.
+
+use crate::error::Result;
+use crate::optim::{KktResiduals, SqpStatus};
+use crate::sets::Sense;
+
+/// The trajectory at the shooting nodes: node k at t_k = k t_f / N (N + 1 nodes), the motor
+/// velocity w_k constant on [t_k, t_{k+1}) (N intervals). Re-simulating it from `w` with
+/// `substeps` RK4 steps per interval gives back the node states (to the SQP's feasibility
+/// tolerance); a finer integrator gives them to its own accuracy.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Trajectory {
+    /// Node times t_k [s] (N + 1).
+    pub t: Vec<f64>,
+    /// Motor positions θ(t_k) (N + 1 rows of n).
+    pub theta: Vec<Vec<f64>>,
+    /// Link positions q(t_k).
+    pub q: Vec<Vec<f64>>,
+    /// Link velocities q̇(t_k).
+    pub qd: Vec<Vec<f64>>,
+    /// Motor velocities w on each interval (N rows of n).
+    pub w: Vec<Vec<f64>>,
+    /// RK4 sub-steps per interval of the transcription.
+    pub substeps: usize,
+}
+
+/// The result of [`crate::ocp::verify_direction`]: how the SQP ended, its statistics, the last
+/// iterate's trajectory, and — only if it converged — the speed ([`OcpSolution::speed`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct OcpSolution {
+    /// How the SQP ended; only [`SqpStatus::Converged`] gives a speed.
+    pub status: SqpStatus,
+    /// SQP iterations.
+    pub iterations: usize,
+    /// Wall-clock seconds of the solve (the SQP and the evaluations it made).
+    pub seconds: f64,
+    /// The objective −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ wᵀRw dt at the last iterate.
+    pub objective: f64,
+    /// KKT residuals at the last iterate: `feasibility` is the primal residual (largest constraint
+    /// violation), `stationarity` the (scaled) dual residual.
+    pub residuals: KktResiduals,
+    /// t_f of the last iterate [s].
+    pub final_time: f64,
+    /// The largest deflection |θᵢ − qᵢ| / φmax,ᵢ over the nodes and interior sub-steps of the
+    /// transcription (1 = at the bound).
+    pub max_deflection_ratio: f64,
+    /// The largest deflection |θᵢ − qᵢ| [rad or m] over the same points.
+    pub max_deflection: f64,
+    /// The trajectory of the last iterate.
+    pub trajectory: Trajectory,
+    /// The unit task direction u.
+    pub direction: Vec<f64>,
+    /// The sense of the terminal condition.
+    pub sense: Sense,
+    /// uᵀ J_v(q_d) q̇(t_f) at the last iterate, converged or not.
+    pub(crate) last_speed: f64,
+    pub(crate) variables: Vec<f64>,
+    pub(crate) constraint_multipliers: Vec<f64>,
+    pub(crate) bound_multipliers: Vec<f64>,
+}
+
+impl OcpSolution {
+    /// The TCP speed uᵀ J_v(q_d) q̇(t_f) [m/s] of the optimal trajectory, or the
+    /// [`crate::Error::NotConverged`] of the SQP status when it did not converge.
+    pub fn speed(&self) -> Result<f64> {
+        match self.status.error(self.iterations) {
+            None => Ok(self.last_speed),
+            Some(error) => Err(error),
+        }
+    }
+
+    /// Whether the SQP converged.
+    pub fn is_converged(&self) -> bool {
+        self.status.is_converged()
+    }
+
+    /// uᵀ J_v q̇(t_f) at the last iterate whatever the status: a diagnostic, not an answer unless
+    /// [`OcpSolution::is_converged`].
+    pub fn speed_at_last_iterate(&self) -> f64 {
+        self.last_speed
+    }
+
+    /// The NLP variables of the last iterate (for warm starts; layout of
+    /// [`crate::ocp::ShootingNlp`]).
+    pub fn variables(&self) -> &[f64] {
+        &self.variables
+    }
+}

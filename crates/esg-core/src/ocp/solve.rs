@@ -1,0 +1,146 @@
+//! Solving one direction: build the shooting NLP, start from a guess or from a neighbouring
+//! direction's solution, run the SQP, and package the result.
+//!
+//! ```no_run
+//! use esg_core::ocp::{verify_direction, OcpSettings};
+//! use esg_core::{ChainOptions, ElasticJoints, Robot, Sense};
+//!
+//! let robot = Robot::from_urdf_file("data/planar3r.urdf", &ChainOptions::default())?;
+//! let q = [110f64.to_radians(), -70f64.to_radians(), -70f64.to_radians()];
+//! let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()])?;
+//! let limits = robot.motor_velocity_limits(None)?;
+//! let solution = verify_direction(&robot, &q, &springs, &limits, &"xy".parse()?, &[1.0, 0.0], Sense::Weak, &OcpSettings::default())?;
+//! println!("{} m/s after {} iterations", solution.speed()?, solution.iterations);
+//! # Ok::<(), esg_core::Error>(())
+//! ```
+
+use std::time::Instant;
+
+use super::initial_guess::pumping_guess;
+use super::problem::OcpProblem;
+use super::settings::OcpSettings;
+use super::shooting::ShootingNlp;
+use super::solution::{OcpSolution, Trajectory};
+use crate::elastic::ElasticJoints;
+use crate::error::Result;
+use crate::optim::{Nlp, SqpSolver};
+use crate::robot::Robot;
+use crate::sets::{Sense, TaskAxes};
+
+/// The largest TCP speed along `direction` (in the task `axes`) that `robot` with `springs` and
+/// motor velocity limits `motor_limits` reaches at `q_d` from rest, in `sense` (see
+/// [`crate::ocp`] for the problem), solved from the pumping guess of
+/// [`crate::ocp::initial_guess`].
+///
+/// `Err` only for invalid input ([`OcpProblem::new`]); a solve that did not converge is an
+/// `Ok` whose [`OcpSolution::speed`] fails.
+#[allow(clippy::too_many_arguments)]
+pub fn verify_direction(
+    robot: &Robot,
+    q_d: &[f64],
+    springs: &ElasticJoints,
+    motor_limits: &[f64],
+    axes: &TaskAxes,
+    direction: &[f64],
+    sense: Sense,
+    settings: &OcpSettings,
+) -> Result<OcpSolution> {
+    let problem = OcpProblem::new(robot, q_d, springs, motor_limits, axes, direction, sense)?;
+    solve(problem, settings, None)
+}
+
+/// [`verify_direction`] for a built problem, started from `previous` — the solution of a
+/// neighbouring direction (same robot, configuration, sense and number of intervals): its variables
+/// and, when the NLP has the same size, its multipliers. A `previous` of another size is ignored
+/// (cold start).
+pub fn verify_direction_warm(problem: OcpProblem, settings: &OcpSettings, previous: &OcpSolution) -> Result<OcpSolution> {
+    solve(problem, settings, Some(previous))
+}
+
+/// Solves `problem` from `warm` if it fits, else from the pumping guess.
+pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
+    let start = Instant::now();
+    let mut nlp = ShootingNlp::new(problem, settings.clone())?;
+    let dims = nlp.dims();
+    let mut solver = SqpSolver::new(settings.sqp.clone());
+    let sqp = match warm.filter(|w| w.variables.len() == dims.variables) {
+        Some(w) => {
+            let multipliers = (w.constraint_multipliers.len() == dims.constraints)
+                .then_some((w.constraint_multipliers.as_slice(), w.bound_multipliers.as_slice()));
+            solver.solve_warm(&mut nlp, &w.variables, multipliers)?
+        }
+        None => {
+            let x0 = pumping_guess(&mut nlp)?;
+            solver.solve(&mut nlp, &x0)?
+        }
+    };
+    let point = sqp.last_iterate();
+    let x = point.x.to_vec();
+    let (trajectory, final_time) = trajectory(&nlp, &x);
+    let (max_deflection, max_deflection_ratio) = deflection(&mut nlp, &x);
+    let problem = nlp.problem();
+    let last_speed = problem.speed_along(trajectory.qd.last().map_or(&[][..], |v| v.as_slice()));
+    Ok(OcpSolution {
+        status: sqp.status,
+        iterations: sqp.iterations,
+        seconds: start.elapsed().as_secs_f64(),
+        objective: sqp.objective,
+        residuals: sqp.residuals,
+        final_time,
+        max_deflection_ratio,
+        max_deflection,
+        trajectory,
+        direction: problem.direction().to_vec(),
+        sense: problem.sense(),
+        last_speed,
+        constraint_multipliers: point.constraint_multipliers.to_vec(),
+        bound_multipliers: point.bound_multipliers.to_vec(),
+        variables: x,
+    })
+}
+
+/// The node trajectory of the variables x, and t_f (T_0).
+fn trajectory(nlp: &ShootingNlp, x: &[f64]) -> (Trajectory, f64) {
+    let n = nlp.problem().dof();
+    let n_int = nlp.intervals();
+    let tf = x[nlp.time_index(0)];
+    let node = |k: usize, part: usize| x[nlp.state_index(k) + part * n..nlp.state_index(k) + (part + 1) * n].to_vec();
+    let trajectory = Trajectory {
+        t: (0..=n_int).map(|k| tf * k as f64 / n_int as f64).collect(),
+        theta: (0..=n_int).map(|k| node(k, 0)).collect(),
+        q: (0..=n_int).map(|k| node(k, 1)).collect(),
+        qd: (0..=n_int).map(|k| node(k, 2)).collect(),
+        w: (0..n_int).map(|k| x[nlp.control_index(k)..nlp.control_index(k) + n].to_vec()).collect(),
+        substeps: nlp.settings().substeps,
+    };
+    (trajectory, tf)
+}
+
+/// The largest |θᵢ − qᵢ| and |θᵢ − qᵢ| / φmax,ᵢ over the nodes and the interior sub-steps.
+fn deflection(nlp: &mut ShootingNlp, x: &[f64]) -> (f64, f64) {
+    let problem = nlp.problem().clone();
+    let n = problem.dof();
+    let (n_int, steps) = (nlp.intervals(), nlp.settings().substeps);
+    let phi = problem.max_deflection();
+    let mut worst = (0.0f64, 0.0f64);
+    let mut see = |i: usize, d: f64| {
+        worst.0 = worst.0.max(d.abs());
+        worst.1 = worst.1.max(d.abs() / phi[i]);
+    };
+    for k in 0..=n_int {
+        let s = nlp.state_index(k);
+        for i in 0..n {
+            see(i, x[s + i] - x[s + n + i]);
+        }
+    }
+    for k in 0..n_int {
+        let s = nlp.state_index(k);
+        let (xs, w, t) = (x[s..s + 3 * n].to_vec(), x[s + 3 * n..s + 4 * n].to_vec(), x[s + 4 * n]);
+        if let Ok((_, sub)) = nlp.dynamics_mut().interval(&xs, &w, t, n_int, steps) {
+            for (b, d) in sub.iter().enumerate() {
+                see(b % n, *d);
+            }
+        }
+    }
+    worst
+}

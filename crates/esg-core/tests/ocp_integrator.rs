@@ -1,0 +1,133 @@
+//! The RK4 interval map of the optimal-control verifier and its derivatives
+//! (`esg_core::ocp::ElasticDynamics`), on the paper's planar 3R (data/planar3r.urdf) and on a
+//! 1-joint robot (a point mass m = 2 kg at a lever arm l = 0.5 m, written below).
+//!
+//! References: the first derivatives against central finite differences of the f64 map
+//! (step 1e-6 relative, error O(h²) ≈ 1e-10 relative to the entries' scale); the weighted second
+//! derivatives against central differences of the (exact, dual-number) first derivatives; the
+//! 1-joint dynamics against the closed form m l² q̈ = K(θ − q) (no Coriolis term for one joint).
+
+mod common;
+
+use std::sync::Arc;
+
+use esg_core::ocp::ElasticDynamics;
+use esg_core::{ChainOptions, Robot};
+
+const ONE_JOINT: &str = r#"<?xml version="1.0"?>
+<robot name="one_joint">
+  <link name="base"/>
+  <joint name="joint1" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.1416" upper="3.1416" effort="100" velocity="2.0"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="2.0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+  </link>
+  <joint name="tcp_joint" type="fixed"><parent link="arm"/><child link="tcp"/><origin xyz="0.5 0 0" rpy="0 0 0"/></joint>
+  <link name="tcp"/>
+</robot>"#;
+
+fn one_joint() -> Robot {
+    Robot::from_urdf_str(ONE_JOINT, &ChainOptions::default()).unwrap()
+}
+
+/// Checks ∂F/∂z and ∂s/∂z against central differences at (x, w, t_f).
+fn check_first_derivatives(robot: Robot, k: &[f64], d: &[f64], x: &[f64], w: &[f64], tf: f64) {
+    let n = robot.dof();
+    let (intervals, substeps) = (10, 3);
+    let mut dynamics = ElasticDynamics::new(Arc::new(robot), k, d).unwrap();
+    let sens = dynamics.sensitivities(x, w, tf, intervals, substeps).unwrap();
+    let (end, sub) = dynamics.interval(x, w, tf, intervals, substeps).unwrap();
+    for (a, b) in end.iter().zip(&sens.end) {
+        assert!((a - b).abs() <= 1e-13 * (1.0 + a.abs()), "dual and f64 values differ: {a} vs {b}");
+    }
+    assert_eq!(sub.len(), 2 * n);
+    let z: Vec<f64> = x.iter().chain(w).copied().chain([tf]).collect();
+    let mut worst: f64 = 0.0;
+    for j in 0..z.len() {
+        let h = 1e-6 * (1.0 + z[j].abs());
+        let eval = |sign: f64, dynamics: &mut ElasticDynamics| {
+            let mut zz = z.clone();
+            zz[j] += sign * h;
+            dynamics.interval(&zz[..3 * n], &zz[3 * n..4 * n], zz[4 * n], intervals, substeps).unwrap()
+        };
+        let (ep, sp) = eval(1.0, &mut dynamics);
+        let (em, sm) = eval(-1.0, &mut dynamics);
+        for a in 0..3 * n {
+            let fd = (ep[a] - em[a]) / (2.0 * h);
+            let err = (fd - sens.d_end[(a, j)]).abs() / (1.0 + fd.abs());
+            worst = worst.max(err);
+            assert!(err < 1e-6, "dF[{a}]/dz[{j}]: dual {} vs central difference {fd}", sens.d_end[(a, j)]);
+        }
+        for b in 0..sub.len() {
+            let fd = (sp[b] - sm[b]) / (2.0 * h);
+            assert!((fd - sens.d_sub[(b, j)]).abs() < 1e-6 * (1.0 + fd.abs()), "ds[{b}]/dz[{j}]: {} vs {fd}", sens.d_sub[(b, j)]);
+        }
+    }
+    println!("n = {n}: largest relative difference dual vs central differences {worst:.2e}");
+
+    // Weighted second derivatives: ∇²(αᵀF + βᵀs) against central differences of ∇(αᵀF + βᵀs).
+    let alpha: Vec<f64> = (0..3 * n).map(|a| 0.3 + 0.1 * a as f64).collect();
+    let beta: Vec<f64> = (0..sub.len()).map(|b| -0.2 + 0.05 * b as f64).collect();
+    let hessian = dynamics.weighted_hessian(x, w, tf, intervals, substeps, &alpha, &beta).unwrap();
+    let weighted_gradient = |zz: &[f64], dynamics: &mut ElasticDynamics| -> Vec<f64> {
+        let s = dynamics.sensitivities(&zz[..3 * n], &zz[3 * n..4 * n], zz[4 * n], intervals, substeps).unwrap();
+        (0..zz.len())
+            .map(|j| {
+                (0..3 * n).map(|a| alpha[a] * s.d_end[(a, j)]).sum::<f64>()
+                    + (0..beta.len()).map(|b| beta[b] * s.d_sub[(b, j)]).sum::<f64>()
+            })
+            .collect()
+    };
+    for j in 0..z.len() {
+        let h = 1e-5 * (1.0 + z[j].abs());
+        let mut zp = z.clone();
+        zp[j] += h;
+        let mut zm = z.clone();
+        zm[j] -= h;
+        let (gp, gm) = (weighted_gradient(&zp, &mut dynamics), weighted_gradient(&zm, &mut dynamics));
+        for i in 0..z.len() {
+            let fd = (gp[i] - gm[i]) / (2.0 * h);
+            assert!(
+                (fd - hessian[(i, j)]).abs() < 1e-5 * (1.0 + fd.abs()),
+                "H[{i},{j}]: hyper-dual {} vs differences {fd}",
+                hessian[(i, j)]
+            );
+        }
+    }
+}
+
+#[test]
+fn sensitivities_match_finite_differences_planar3r() {
+    let robot = common::planar3r();
+    let q = common::deg(&[110.0, -70.0, -70.0]);
+    let theta: Vec<f64> = q.iter().map(|v| v + 0.05).collect();
+    let x: Vec<f64> = theta.iter().chain(&q).copied().chain([0.4, -0.7, 1.1]).collect();
+    check_first_derivatives(robot, &[500.0; 3], &[0.0; 3], &x, &[1.5, -2.0, 0.3], 0.8);
+}
+
+#[test]
+fn sensitivities_match_finite_differences_planar3r_damped() {
+    let robot = common::planar3r();
+    let q = common::deg(&[70.0, 30.0, 30.0]);
+    let x: Vec<f64> = q.iter().map(|v| v - 0.1).chain(q.iter().copied()).chain([-0.4, 0.2, 0.9]).collect();
+    check_first_derivatives(robot, &[500.0, 300.0, 200.0], &[2.0, 1.0, 0.5], &x, &[-1.0, 2.0, 0.5], 0.6);
+}
+
+#[test]
+fn sensitivities_match_finite_differences_one_joint() {
+    check_first_derivatives(one_joint(), &[500.0], &[0.0], &[0.1, -0.05, 0.7], &[1.8], 0.5);
+}
+
+/// One joint: m l² q̈ = K(θ − q), θ̇ = w — the right-hand side in closed form.
+#[test]
+fn one_joint_dynamics_in_closed_form() {
+    let mut dynamics = ElasticDynamics::new(Arc::new(one_joint()), &[500.0], &[0.0]).unwrap();
+    let f = dynamics.rhs(&[0.1, -0.05, 0.7], &[1.8]).unwrap();
+    let inertia = 2.0 * 0.5 * 0.5;
+    assert!((f[0] - 1.8).abs() < 1e-15 && (f[1] - 0.7).abs() < 1e-15);
+    assert!((f[2] - 500.0 * 0.15 / inertia).abs() < 1e-10, "{} vs {}", f[2], 500.0 * 0.15 / inertia);
+}
