@@ -186,6 +186,13 @@ pub struct JointArgs {
     /// Output format (table or json).
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,
+    /// Draw the phase plane (both sets, switching curves, the optimal trajectories of --state) into
+    /// this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Draw the design chart (case boundaries over √e_SL and D, this joint marked) into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot_design: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -2,6 +2,7 @@
 
 mod args;
 mod commands;
+mod joint_plot;
 mod output;
 mod plot;
 mod stdout;

@@ -102,3 +102,29 @@ fn bad_parameters_are_one_line_errors() {
         assert!(out.stdout.is_empty());
     }
 }
+
+/// --plot and --plot-design write SVG drawings (checked to parse as SVG with the sets' legend); a plot
+/// path in a missing directory fails before anything is printed.
+#[test]
+fn plots_are_written_and_bad_plot_paths_fail_first() {
+    let dir = tempfile::tempdir().unwrap();
+    let phase = dir.path().join("phase.svg");
+    let design = dir.path().join("design.svg");
+    let joint = ["--inertia", "1", "--stiffness", "500", "--damping-ratio", "0.1", "--phi-max", "8", "--deg", "--motor-velocity", "2"];
+    let out = esg()
+        .arg("joint")
+        .args(joint)
+        .args(["--state", "3,4", "--plot", phase.to_str().unwrap(), "--plot-design", design.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let phase = std::fs::read_to_string(&phase).unwrap();
+    assert!(phase.starts_with("<svg") && phase.contains("boundary of R") && phase.contains("time-optimal braking"));
+    let design = std::fs::read_to_string(&design).unwrap();
+    assert!(design.starts_with("<svg") && design.contains("(28) b1 | b2") && design.contains("region V"));
+    let missing = dir.path().join("no/such/dir/p.svg");
+    let out = esg().arg("joint").args(joint).args(["--plot", missing.to_str().unwrap()]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(out.stdout.is_empty());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("does not exist"));
+}

@@ -9,9 +9,14 @@ use serde_json::{json, Value};
 
 use super::angle_scale;
 use crate::args::{Format, JointArgs};
+use crate::joint_plot::{render_design_chart, render_phase_plane};
 use crate::output::write_json;
+use crate::plot::PlotFile;
 
 pub fn run(args: &JointArgs, out: &mut dyn Write) -> Result<()> {
+    // Plot files are opened first, so that a path that cannot be written fails before any output.
+    let mut plot = args.plot.as_deref().map(PlotFile::open).transpose()?;
+    let mut plot_design = args.plot_design.as_deref().map(PlotFile::open).transpose()?;
     let scale = angle_scale(args.deg);
     let damping = match (args.damping_ratio, args.damping) {
         (_, Some(dj)) => JointDamping::Coefficient(dj),
@@ -30,10 +35,18 @@ pub fn run(args: &JointArgs, out: &mut dyn Write) -> Result<()> {
         }
         Some(other) => bail!("--state needs two values QD,PHI, got {}", other.len()),
     };
+    if args.format == Format::Csv {
+        bail!("esg joint writes table or json, not csv");
+    }
+    if let Some(file) = plot.as_mut() {
+        file.write(&render_phase_plane(&joint, state, args.deg)?)?;
+    }
+    if let Some(file) = plot_design.as_mut() {
+        file.write(&render_design_chart(&joint)?)?;
+    }
     match args.format {
         Format::Json => write_json(out, &report_json(&joint, state)),
-        Format::Table => write_table(out, &joint, state, args.deg),
-        Format::Csv => bail!("esg joint writes table or json, not csv"),
+        _ => write_table(out, &joint, state, args.deg),
     }
 }
 
