@@ -4,12 +4,14 @@
 //! Everything that stays fixed during a solve is computed here once: J_v(q_d) on the task rows, the
 //! speed row cᵀ = uᵀ J_v(q_d), and the terminal equality rows E with E q̇(t_f) = 0:
 //!
-//! - weak sense: B J_v(q_d), where the d − 1 rows of B are an orthonormal basis of the orthogonal
-//!   complement of u in the task space — the same set as (I − u uᵀ) J_v q̇ = 0 of DESIGN.md §3
-//!   without its one redundant row (I − u uᵀ has rank d − 1), so that the QP's equality rows are
-//!   linearly independent;
-//! - strong sense: also σᵢ⁻¹ Uᵢᵀ J_ω(q_d) for the singular triplets of J_ω with σᵢ > 10⁻⁹ σ_max
-//!   (the row space of J_ω: its zero rows, e.g. ω_x, ω_y of a planar robot, are dropped).
+//! - weak sense: the rows of A = B J_v(q_d), where the d − 1 rows of B are an orthonormal basis of
+//!   the orthogonal complement of u in the task space — the same set as (I − u uᵀ) J_v q̇ = 0 of
+//!   DESIGN.md §3 without its one redundant row (I − u uᵀ has rank d − 1);
+//! - strong sense: A also holds the three rows of J_ω(q_d);
+//! - E = an orthonormal basis of the row space of A: the right singular vectors vᵢᵀ of A with
+//!   σᵢ > 10⁻⁹ σ_max (Golub & Van Loan, *Matrix Computations*, 4th ed., §2.4), so that E q̇ = 0 ⟺
+//!   A q̇ = 0 and the QP's equality rows are linearly independent (zero rows such as ω_x, ω_y of a
+//!   planar robot drop out).
 //!
 //! Since q(t_f) = q_d is imposed, these conditions are linear in q̇(t_f).
 
@@ -128,17 +130,9 @@ impl OcpProblem {
         let mut rows: Vec<DVector<f64>> = complement.iter().map(|b| jv.transpose() * b).collect();
         if sense == Sense::Strong {
             let jw = jacobian.rows(3, 3).into_owned();
-            let svd = jw.clone().svd(true, false);
-            let sigma_max = svd.singular_values.max();
-            if let Some(u_mat) = svd.u.as_ref() {
-                for (i, &sigma) in svd.singular_values.iter().enumerate() {
-                    if sigma > 1e-9 * sigma_max && sigma > 0.0 {
-                        rows.push(jw.transpose() * u_mat.column(i) / sigma);
-                    }
-                }
-            }
+            rows.extend((0..3).map(|r| jw.row(r).transpose()));
         }
-        let terminal_rows = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+        let terminal_rows = row_space_basis(&rows, n);
         Ok(Self {
             robot,
             q_d: q_d.to_vec(),
@@ -218,4 +212,20 @@ impl OcpProblem {
             Ok(s)
         }
     }
+}
+
+/// An orthonormal basis (as rows, r×n) of the span of `rows` (each of length n): the right singular
+/// vectors of the stacked matrix whose singular values exceed 10⁻⁹ times the largest.
+fn row_space_basis(rows: &[DVector<f64>], n: usize) -> DMatrix<f64> {
+    if rows.is_empty() {
+        return DMatrix::zeros(0, n);
+    }
+    let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
+    // The SVD of the n×n Gram matrix AᵀA = V Σ² Vᵀ (A may have fewer rows than columns).
+    let svd = (a.transpose() * &a).svd(false, true);
+    let sigma_max = svd.singular_values.max();
+    let Some(v_t) = svd.v_t else { return DMatrix::zeros(0, n) };
+    let keep: Vec<usize> =
+        (0..svd.singular_values.len()).filter(|&i| sigma_max > 0.0 && svd.singular_values[i] > 1e-18 * sigma_max).collect();
+    DMatrix::from_fn(keep.len(), n, |r, j| v_t[(keep[r], j)])
 }

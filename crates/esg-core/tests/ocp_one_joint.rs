@@ -1,0 +1,56 @@
+//! The known exact case of the optimal-control verifier (DESIGN.md §3): one undamped elastic joint
+//! with a point mass m = 2 kg at a lever arm l = 0.5 m (link inertia I = m l² = 0.5 kg m²),
+//! K = 500 Nm/rad, φmax = 8°, θ̇max = 2 rad/s. Its largest link speed, hand-derived: in the frame of
+//! a motor at full speed θ̇max the link is an undamped oscillator whose energy is at most the
+//! spring's U = ½ K φmax², so q̇max = θ̇max + √(2U/I) and the TCP speed l q̇max
+//! = l θ̇max + √(2U/m) (= 1 + 3.1216 m/s here).
+//!
+//! The objective's regularization lowers the optimum below the speed; this test uses R = 10⁻⁴ I
+//! and ε = 10⁻⁵ (the paper's R = 0.1 I, ε = 10⁻³ cost about 0.1 of objective here, i.e. they move
+//! the speed by more than the 0.5 % tolerance), so that their effect (≈ R θ̇max² t_f / 2 ≈ 10⁻⁴)
+//! is far below the tolerance.
+
+use esg_core::ocp::{verify_direction, OcpSettings};
+use esg_core::{ChainOptions, ElasticJoints, Robot, Sense};
+
+const ONE_JOINT: &str = r#"<?xml version="1.0"?>
+<robot name="one_joint">
+  <link name="base"/>
+  <joint name="joint1" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.1416" upper="3.1416" effort="100" velocity="2.0"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="2.0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+  </link>
+  <joint name="tcp_joint" type="fixed"><parent link="arm"/><child link="tcp"/><origin xyz="0.5 0 0" rpy="0 0 0"/></joint>
+  <link name="tcp"/>
+</robot>"#;
+
+#[test]
+fn one_undamped_joint_reaches_the_hand_derived_speed() {
+    let robot = Robot::from_urdf_str(ONE_JOINT, &ChainOptions::default()).unwrap();
+    let (k, phi, limit, m, l) = (500.0, 8f64.to_radians(), 2.0, 2.0, 0.5);
+    let springs = ElasticJoints::from_stiffness(&robot, &[k], &[phi]).unwrap();
+    let u_energy = 0.5 * k * phi * phi;
+    let exact = l * limit + (2.0 * u_energy / m).sqrt();
+    let settings = OcpSettings::builder().intervals(40).regularization(1e-4).time_weight(1e-5).max_time(2.0).build().unwrap();
+    // At q = 0 the TCP moves along +y.
+    let solution =
+        verify_direction(&robot, &[0.0], &springs, &[limit], &"xy".parse().unwrap(), &[0.0, 1.0], Sense::Weak, &settings).unwrap();
+    println!(
+        "one joint: {:?}, {} iterations, {:.3} s, t_f = {:.4} s, speed {:.5} vs exact {exact:.5} m/s, max deflection {:.4} φmax, residuals {:?}",
+        solution.status,
+        solution.iterations,
+        solution.seconds,
+        solution.final_time,
+        solution.speed_at_last_iterate(),
+        solution.max_deflection_ratio,
+        solution.residuals
+    );
+    let speed = solution.speed().expect("the one-joint problem converges");
+    assert!((speed - exact).abs() <= 5e-3 * exact, "OC speed {speed} vs hand-derived {exact}");
+    assert!(solution.max_deflection_ratio <= 1.0 + 1e-6);
+}
