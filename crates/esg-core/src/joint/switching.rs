@@ -103,7 +103,8 @@ impl Chain {
     /// and the first three (a piece reaches slightly beyond its interval near its ends, and for strong
     /// damping the first piece of S_r reaches beyond the accumulation point of the tiny later ones).
     pub fn side(&self, unit: &Unit, x: [f64; 2]) -> Option<ChainSide> {
-        let near = self.index(x[0]).map(|m0| m0.saturating_sub(2)..=(m0 + 2).min(MAX_PIECES));
+        // The first three pieces, then those around x₁'s interval not already tried.
+        let near = self.index(x[0]).map(|m0| m0.saturating_sub(2).max(3)..=(m0 + 2).min(MAX_PIECES));
         let mut best: Option<ChainSide> = None;
         for m in (0..3).chain(near.into_iter().flatten()) {
             let (start, scale) = self.offset(m);
