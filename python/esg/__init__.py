@@ -21,6 +21,7 @@ shape raise :class:`ValueError`. The computation is Rust (esg-core); batched cal
 from ._esg import (
     HYPOTHESES,
     EsgError,
+    Joint,
     Polytope,
     Robot,
     __version__,
@@ -33,6 +34,7 @@ from ._esg import (
 __all__ = [
     "HYPOTHESES",
     "EsgError",
+    "Joint",
     "Polytope",
     "Robot",
     "__version__",

@@ -15,6 +15,7 @@ import numpy.typing as npt
 __all__ = [
     "EsgError",
     "HYPOTHESES",
+    "Joint",
     "Polytope",
     "Robot",
     "__version__",
@@ -277,3 +278,83 @@ def directions(dim: SupportsIndex, count: SupportsIndex) -> _FloatArray:
     dim: 1, 2 or 3 (else ``ValueError``). count: 1 to 1000000 (``esg_core::MAX_DIRECTIONS``); a
     negative count raises ``ValueError``, 0 or a larger one (any Python int) ``EsgError``. Both accept
     NumPy integers; floats raise ``TypeError``."""
+
+@final
+class Joint:
+    """One visco-elastic joint of paper 001 (Mansfeld & Haddadin, IROS 2014): a link of inertia M on a
+    spring of stiffness K with damping, deflection |φ| ≤ φmax, driven by a motor that is a velocity
+    source |θ̇| ≤ u_max. States are [q̇, φ] (rad/s, rad). Invalid parameters (not finite, not positive,
+    damping ratio outside [0, 1)) raise ``EsgError``; both ``damping_ratio`` and ``damping`` raise
+    ``ValueError``."""
+
+    def __new__(
+        cls,
+        inertia: float,
+        stiffness: float,
+        phi_max: float,
+        motor_velocity: float,
+        *,
+        damping_ratio: Optional[float] = None,
+        damping: Optional[float] = None,
+    ) -> "Joint": ...
+    @property
+    def inertia(self) -> float: ...
+    @property
+    def stiffness(self) -> float: ...
+    @property
+    def damping_ratio(self) -> float:
+        """D = D_J / (2√(K M))."""
+    @property
+    def damping(self) -> float:
+        """The damping coefficient D_J [Nms/rad]."""
+    @property
+    def phi_max(self) -> float: ...
+    @property
+    def motor_velocity(self) -> float: ...
+    @property
+    def omega(self) -> float:
+        """ω = √(K/M)."""
+    @property
+    def omega_d(self) -> float:
+        """ω_d = ω√(1 − D²)."""
+    @property
+    def sqrt_esl(self) -> float:
+        """√e_SL = ω φmax / u_max."""
+    @property
+    def max_speed(self) -> float:
+        """The maximum link speed from rest: the smaller of (19) and (22)."""
+    @property
+    def max_speed_bound(self) -> str:
+        """"limit_cycle" (19) or "deflection" (22): which one binds."""
+    @property
+    def max_speed_limit_cycle(self) -> Optional[float]:
+        """The bang-bang limit cycle's peak speed (19); None for D = 0."""
+    @property
+    def max_speed_deflection(self) -> float:
+        """The deflection-bounded maximum speed (22)."""
+    @property
+    def deflection_at_max_speed(self) -> float:
+        """The deflection where the maximum speed is reached (24)."""
+    @property
+    def reaching_case(self) -> str:
+        """"r1", "r2" or "r3"."""
+    @property
+    def braking_case(self) -> str:
+        """"b1" or "b2"."""
+    @property
+    def region(self) -> str:
+        """The design region of paper 001 Fig. 10, "I" … "VIII"."""
+    def is_reachable(self, x: Sequence[float]) -> bool:
+        """Whether the state [q̇, φ] can be reached from rest."""
+    def is_brakable(self, x: Sequence[float]) -> bool:
+        """Whether the state [q̇, φ] can be braked to rest."""
+    def min_time_to_reach(self, x: Sequence[float]) -> Optional[float]:
+        """The minimum time [s] from rest to x; None if x is not reachable."""
+    def min_time_to_brake(self, x: Sequence[float]) -> Optional[float]:
+        """The minimum time [s] from x to rest; None if x is not brakable."""
+    def braking_control(self, x: Sequence[float]) -> float:
+        """The time-optimal motor velocity u = θ̇ at x that brakes the joint to rest."""
+    def reachable_boundary(self, n_points: int = 400) -> _FloatArray:
+        """The boundary of the reachable set: an (n, 2) array of [q̇, φ], a closed polyline."""
+    def brakable_boundary(self, n_points: int = 400) -> _FloatArray:
+        """The boundary of the brakable set: an (n, 2) array of [q̇, φ], a closed polyline."""

@@ -4,6 +4,7 @@
 
 mod convert;
 mod errors;
+mod joint;
 mod path_speed;
 mod robot;
 mod sets;
@@ -18,6 +19,7 @@ fn _esg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("HYPOTHESES", esg_core::Hypothesis::ALL.map(|h| h.name()).to_vec())?;
     m.add_class::<robot::PyRobot>()?;
     m.add_class::<sets::PyPolytope>()?;
+    m.add_class::<joint::PyJoint>()?;
     m.add_function(wrap_pyfunction!(sets::max_speed, m)?)?;
     m.add_function(wrap_pyfunction!(sets::velocity_polytope, m)?)?;
     m.add_function(wrap_pyfunction!(sets::directions, m)?)?;
