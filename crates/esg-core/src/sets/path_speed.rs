@@ -129,14 +129,12 @@ fn waypoint(
         waypoint.status = WaypointStatus::Stationary;
         return Ok(waypoint);
     };
-    let evaluated = match analysis.as_mut() {
-        Some(a) => a.update(q),
-        None => VelocityAnalysis::new(robot, q, options).map(|a| {
-            *analysis = Some(a);
-        }),
+    let evaluated = match analysis.take() {
+        Some(mut a) => a.update(q).map(|()| a),
+        None => VelocityAnalysis::new(robot, q, options),
     };
-    let speeds = evaluated.and_then(|()| {
-        let analysis = analysis.as_ref().expect("evaluated");
+    let speeds = evaluated.and_then(|a| {
+        let analysis = &*analysis.insert(a);
         senses
             .iter()
             .map(|&sense| {

@@ -49,11 +49,14 @@ pub fn max_speeds(
     let sets = try_map(&pairs, |&(s, h)| analysis.velocity_set(h, s))?;
     let jobs: Vec<(usize, usize)> = (0..sets.len()).flat_map(|i| (0..unit.len()).map(move |k| (i, k))).collect();
     let values = try_map(&jobs, |&(i, k)| sets[i].radial_speed_unit(&unit[k], method))?;
-    let mut per_set = values.chunks(unit.len().max(1));
+    // Job i·D + k is set i along direction k: set i's row is values[i·D .. (i+1)·D].
+    let d = unit.len();
     let mut speeds: Vec<(Sense, SenseSpeeds)> = senses.iter().map(|&s| (s, Vec::new())).collect();
-    for &(sense, hypothesis) in &pairs {
-        let row = if unit.is_empty() { Vec::new() } else { per_set.next().expect("one chunk per set").to_vec() };
-        speeds.iter_mut().find(|(s, _)| *s == sense).expect("every sense listed").1.push((hypothesis, row));
+    for (i, &(sense, hypothesis)) in pairs.iter().enumerate() {
+        let row = values[i * d..(i + 1) * d].to_vec();
+        if let Some((_, per_sense)) = speeds.iter_mut().find(|(s, _)| *s == sense) {
+            per_sense.push((hypothesis, row));
+        }
     }
     Ok(SpeedTable { directions: unit, speeds })
 }

@@ -240,7 +240,8 @@ impl VelocitySet {
         let d = self.checked_direction(direction)?;
         Ok(match &self.shape {
             Shape::Polytope(_) => {
-                let polytope = self.polytope()?.expect("a polytope shape has a polytope");
+                let polytope =
+                    self.polytope()?.ok_or_else(|| Error::Internal { what: "a polytope-shaped set without a polytope".into() })?;
                 Some(polytope.vertices.column_iter().map(|v| v.dot(&d)).fold(f64::NEG_INFINITY, f64::max))
             }
             Shape::Ellipsoid(e) if !self.pad_angular => Some(e.support(&d)),
