@@ -44,7 +44,7 @@ fn check_first_derivatives(robot: Robot, k: &[f64], d: &[f64], x: &[f64], w: &[f
     for (a, b) in end.iter().zip(&sens.end) {
         assert!((a - b).abs() <= 1e-13 * (1.0 + a.abs()), "dual and f64 values differ: {a} vs {b}");
     }
-    assert_eq!(sub.len(), 2 * n);
+    assert_eq!(sub.len(), 5 * n);
     let z: Vec<f64> = x.iter().chain(w).copied().chain([tf]).collect();
     let mut worst: f64 = 0.0;
     for j in 0..z.len() {
@@ -130,4 +130,33 @@ fn one_joint_dynamics_in_closed_form() {
     let inertia = 2.0 * 0.5 * 0.5;
     assert!((f[0] - 1.8).abs() < 1e-15 && (f[1] - 0.7).abs() < 1e-15);
     assert!((f[2] - 500.0 * 0.15 / inertia).abs() < 1e-10, "{} vs {}", f[2], 500.0 * 0.15 / inertia);
+}
+
+/// Timing of one interval's evaluations (printed, not asserted; run with `--release --nocapture`).
+#[test]
+fn timing_per_interval() {
+    let robot = common::planar3r();
+    let q = common::deg(&[110.0, -70.0, -70.0]);
+    let x: Vec<f64> = q.iter().map(|v| v + 0.05).chain(q.iter().copied()).chain([0.4, -0.7, 1.1]).collect();
+    let mut dynamics = ElasticDynamics::new(Arc::new(robot), &[500.0; 3], &[0.0; 3]).unwrap();
+    let reps = 20;
+    let t = std::time::Instant::now();
+    for _ in 0..reps {
+        dynamics.interval(&x, &[1.0, 2.0, -1.0], 0.6, 40, 4).unwrap();
+    }
+    let value = t.elapsed().as_secs_f64() / reps as f64;
+    let t = std::time::Instant::now();
+    for _ in 0..reps {
+        dynamics.sensitivities(&x, &[1.0, 2.0, -1.0], 0.6, 40, 4).unwrap();
+    }
+    let first = t.elapsed().as_secs_f64() / reps as f64;
+    let t = std::time::Instant::now();
+    dynamics.weighted_hessian(&x, &[1.0, 2.0, -1.0], 0.6, 40, 4, &[1.0; 9], &[1.0; 21]).unwrap();
+    let second = t.elapsed().as_secs_f64();
+    println!(
+        "3R, 4 RK4 steps: values {:.1} us, first derivatives {:.1} us, weighted Hessian {:.1} us",
+        1e6 * value,
+        1e6 * first,
+        1e6 * second
+    );
 }

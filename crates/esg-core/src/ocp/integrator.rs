@@ -24,8 +24,13 @@
 //!   x ← x + h/6 (k₁ + 2k₂ + 2k₃ + k₄)
 //! ```
 //!
-//! The result is the map x_{k+1} = F(x_k, w_k, t_f); the deflections θ − q after the interior
-//! steps 1 … S − 1 are a second output s(x_k, w_k, t_f), for the path constraint between nodes.
+//! The result is the map x_{k+1} = F(x_k, w_k, t_f). A second output s(x_k, w_k, t_f), for the
+//! path constraint between nodes, holds the deflections φ = θ − q at the 2S − 1 interior check
+//! points of the interval: the middle of every step, by cubic Hermite interpolation from the
+//! step's end values and slopes φ̇ = w − q̇, φ(h/2) ≈ (φ₀ + φ₁)/2 + h(φ̇₀ − φ̇₁)/8 (Hairer et al.,
+//! §II.6, dense output), and the ends of steps 1 … S − 1. Between check points h/2 apart the
+//! deflection overshoots its largest check value by about (ωh/2)²/8 relative (ω the spring's
+//! natural frequency): 0.2 % at ωh = 0.25.
 //!
 //! # Sensitivities
 //!
@@ -69,9 +74,10 @@ pub struct IntervalSensitivities {
     pub end: Vec<f64>,
     /// ∂F/∂z (3n × (4n + 1)).
     pub d_end: DMatrix<f64>,
-    /// The deflections θ − q after the interior sub-steps 1 … S − 1, sub-step by sub-step ((S − 1) n).
+    /// The deflections θ − q at the interior check points: for each step its middle (Hermite), then
+    /// its end except for the last step ((2S − 1) n).
     pub sub: Vec<f64>,
-    /// ∂s/∂z ((S − 1) n × (4n + 1)).
+    /// ∂s/∂z ((2S − 1) n × (4n + 1)).
     pub d_sub: DMatrix<f64>,
 }
 
@@ -113,7 +119,7 @@ impl ElasticDynamics {
         self.check(x, w, tf)?;
         let n = self.dof();
         let mut end = vec![0.0; 3 * n];
-        let mut sub = vec![0.0; substeps.saturating_sub(1) * n];
+        let mut sub = vec![0.0; (2 * substeps - 1) * n];
         let h = tf / (intervals * substeps) as f64;
         rk4_interval(&self.robot, &self.stiffness, &self.damping, &mut self.ws, x, w, h, substeps, &mut end, &mut sub)?;
         Ok((end, sub))
@@ -125,7 +131,7 @@ impl ElasticDynamics {
         self.check(x, w, tf)?;
         let n = self.dof();
         let m = 4 * n + 1;
-        let ns = substeps.saturating_sub(1) * n;
+        let ns = (2 * substeps - 1) * n;
         let scale = 1.0 / (intervals * substeps) as f64;
         let mut out = IntervalSensitivities {
             end: vec![0.0; 3 * n],
@@ -186,7 +192,7 @@ impl ElasticDynamics {
         self.check(x, w, tf)?;
         let n = self.dof();
         let m = 4 * n + 1;
-        let ns = substeps.saturating_sub(1) * n;
+        let ns = (2 * substeps - 1) * n;
         ensure_len("end-state weights", end_weights, 3 * n)?;
         ensure_len("sub-step weights", sub_weights, ns)?;
         let scale = 1.0 / (intervals * substeps) as f64;
@@ -297,7 +303,9 @@ fn rk4_interval<T: RealField + Copy>(
     let mut k2 = vec![zero; dim];
     let mut k3 = vec![zero; dim];
     let mut k4 = vec![zero; dim];
+    let mut previous = state.clone();
     for step in 0..substeps {
+        previous.copy_from_slice(&state);
         rhs(robot, stiffness, damping, ws, &state, w, &mut k1)?;
         for a in 0..dim {
             stage[a] = state[a] + half * h * k1[a];
@@ -314,9 +322,17 @@ fn rk4_interval<T: RealField + Copy>(
         for a in 0..dim {
             state[a] += sixth * h * (k1[a] + two * k2[a] + two * k3[a] + k4[a]);
         }
+        // Cubic Hermite interpolation of φ = θ − q at the middle of the step from its values and
+        // slopes φ̇ = w − q̇ at both ends: φ(h/2) ≈ (φ₀ + φ₁)/2 + h (φ̇₀ − φ̇₁)/8 (error O(h⁴)).
+        let eighth: T = nalgebra::convert(0.125);
+        for i in 0..n {
+            let (phi0, phi1) = (previous[i] - previous[n + i], state[i] - state[n + i]);
+            let (rate0, rate1) = (w[i] - previous[2 * n + i], w[i] - state[2 * n + i]);
+            sub[2 * step * n + i] = half * (phi0 + phi1) + eighth * h * (rate0 - rate1);
+        }
         if step + 1 < substeps {
             for i in 0..n {
-                sub[step * n + i] = state[i] - state[n + i];
+                sub[(2 * step + 1) * n + i] = state[i] - state[n + i];
             }
         }
     }

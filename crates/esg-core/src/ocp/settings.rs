@@ -41,6 +41,7 @@ pub struct OcpSettings {
     pub(crate) max_time: f64,
     pub(crate) min_time: f64,
     pub(crate) hessian: OcpHessian,
+    pub(crate) hessian_substeps: Option<usize>,
     pub(crate) proximal: f64,
     pub(crate) substep_deflection: bool,
     pub(crate) sqp: SqpSettings,
@@ -85,6 +86,13 @@ impl OcpSettings {
     pub fn hessian(&self) -> OcpHessian {
         self.hessian
     }
+    /// RK4 steps per interval of the map whose exact Hessian [`OcpHessian::Exact`] evaluates
+    /// (`None`: the transcription's own, [`OcpSettings::substeps`]). Fewer steps make the
+    /// Hessian a model of the same interval map to O(h⁴) at a fraction of the cost (the passes are
+    /// m(m + 1)/2 per step), without the curvature of the interior deflection constraints.
+    pub fn hessian_substeps(&self) -> usize {
+        self.hessian_substeps.unwrap_or(self.substeps).min(self.substeps)
+    }
     /// The proximal diagonal δ of [`OcpHessian::GaussNewton`].
     pub fn proximal(&self) -> f64 {
         self.proximal
@@ -112,7 +120,8 @@ impl Default for OcpSettingsBuilder {
 }
 
 impl OcpSettingsBuilder {
-    /// The defaults: N = 40 intervals of 4 RK4 sub-steps, R = 0.1 I and ε = 10⁻³ (paper 000,
+    /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
+    /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the exact Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
     /// only), deflection imposed at the sub-steps too, SQP tolerance 10⁻⁶ with 150 iterations.
     pub fn new() -> Self {
@@ -120,12 +129,13 @@ impl OcpSettingsBuilder {
         Self {
             settings: OcpSettings {
                 intervals: 40,
-                substeps: 4,
+                substeps: 6,
                 regularization: 0.1,
                 time_weight: 1e-3,
                 max_time: 3.0,
                 min_time: 0.01,
                 hessian: OcpHessian::Exact,
+                hessian_substeps: Some(1),
                 proximal: 1e-4,
                 substep_deflection: true,
                 sqp: sqp.unwrap_or_default(),
@@ -140,6 +150,9 @@ impl OcpSettingsBuilder {
     /// RK4 sub-steps per interval (at least 1).
     pub fn substeps(mut self, s: usize) -> Self {
         self.settings.substeps = s;
+        if let Some(h) = self.settings.hessian_substeps.as_mut() {
+            *h = (*h).min(s);
+        }
         self
     }
     /// The control weight r ≥ 0 of R = r I.
@@ -165,6 +178,12 @@ impl OcpSettingsBuilder {
     /// The Hessian model.
     pub fn hessian(mut self, hessian: OcpHessian) -> Self {
         self.settings.hessian = hessian;
+        self
+    }
+    /// RK4 steps per interval of the Hessian's map (at least 1; at most the sub-steps, see
+    /// [`OcpSettings::hessian_substeps`]).
+    pub fn hessian_substeps(mut self, steps: usize) -> Self {
+        self.settings.hessian_substeps = Some(steps);
         self
     }
     /// The proximal diagonal δ ≥ 0 of [`OcpHessian::GaussNewton`].
@@ -203,6 +222,9 @@ impl OcpSettingsBuilder {
         check("time_weight", s.time_weight, non_negative(s.time_weight), "non-negative and finite")?;
         check("min_time", s.min_time, s.min_time.is_finite() && s.min_time > 0.0, "positive and finite")?;
         check("max_time", s.max_time, s.max_time.is_finite() && s.max_time > s.min_time, "finite and above the lower bound on t_f")?;
+        if let Some(steps) = s.hessian_substeps {
+            check("hessian_substeps", steps as f64, steps >= 1 && steps <= s.substeps, "between 1 and the sub-steps")?;
+        }
         check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
         s.sqp = rebuild_exact(&s.sqp);
         Ok(s)

@@ -16,7 +16,7 @@
 //!   for k = 0 … N − 1:
 //!     x_{k+1} − F(x_k, w_k, T_k) = 0                    continuity (RK4, [`integrator`]) (3n)
 //!     T_{k+1} − T_k = 0                                 k < N − 1                       (1)
-//!     −φmax ≤ s(x_k, w_k, T_k) ≤ φmax                   interior sub-steps, if enabled  ((S−1)n)
+//!     −φmax ≤ s(x_k, w_k, T_k) ≤ φmax                   interior sub-steps, if enabled  ((2S−1)n)
 //!     −φmax ≤ θ_{k+1} − q_{k+1} ≤ φmax                  node deflection                 (n)
 //!   q_N − q_d = 0                                                                       (n)
 //!   E q̇_N = 0                                           [`OcpProblem`]'s terminal rows (r)
@@ -56,7 +56,7 @@ pub struct ShootingNlp {
     settings: OcpSettings,
     dynamics: ElasticDynamics,
     n: usize,
-    /// Sub-step deflection rows per interval ((S − 1) n, or 0 when disabled).
+    /// Interior deflection rows per interval ((2S − 1) n, or 0 when disabled).
     sub_rows: usize,
     /// The first error of an evaluation (an integration that failed, e.g. a singular mass matrix):
     /// the values are then NaN and the SQP rejects the point.
@@ -68,7 +68,7 @@ impl ShootingNlp {
     pub fn new(problem: OcpProblem, settings: OcpSettings) -> Result<Self> {
         let n = problem.dof();
         let dynamics = ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-        let sub_rows = if settings.substep_deflection { (settings.substeps - 1) * n } else { 0 };
+        let sub_rows = if settings.substep_deflection { (2 * settings.substeps - 1) * n } else { 0 };
         Ok(Self { problem, settings, dynamics, n, sub_rows, error: None })
     }
 
@@ -387,10 +387,12 @@ impl Nlp for ShootingNlp {
                     let row = self.group_start(k);
                     let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
                     let sub_start = row + 3 * n + usize::from(k + 1 < n_int);
-                    let sub_weights = &lambda[sub_start..sub_start + self.sub_rows];
-                    let mut full_sub = vec![0.0; (steps - 1) * n];
-                    full_sub[..self.sub_rows].copy_from_slice(sub_weights);
-                    match self.dynamics.weighted_hessian(xs, w, t, n_int, steps, &end_weights, &full_sub) {
+                    let hessian_steps = self.settings.hessian_substeps();
+                    let mut full_sub = vec![0.0; (2 * hessian_steps - 1) * n];
+                    if hessian_steps == steps {
+                        full_sub[..self.sub_rows].copy_from_slice(&lambda[sub_start..sub_start + self.sub_rows]);
+                    }
+                    match self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub) {
                         Ok(h) => h,
                         Err(e) => {
                             self.record(e);
