@@ -3,11 +3,11 @@
 //! K = 500 Nm/rad, φmax = 8°, θ̇max = 2 rad/s. Its largest link speed, hand-derived: in the frame of
 //! a motor at full speed θ̇max the link is an undamped oscillator whose energy is at most the
 //! spring's U = ½ K φmax², so q̇max = θ̇max + √(2U/I) and the TCP speed l q̇max
-//! = l θ̇max + √(2U/m) (= 1 + 3.1216 m/s here).
+//! = l θ̇max + √(2U/m) (= 1 + 2.2077 = 3.2077 m/s here).
 //!
 //! The objective's regularization lowers the optimum below the speed; this test uses R = 10⁻⁴ I
-//! and ε = 10⁻⁵ (the paper's R = 0.1 I, ε = 10⁻³ cost about 0.1 of objective here, i.e. they move
-//! the speed by more than the 0.5 % tolerance), so that their effect (≈ R θ̇max² t_f / 2 ≈ 10⁻⁴)
+//! and ε = 10⁻⁵ (the paper's R = 0.1 I, ε = 10⁻³ would cost about ½ · 0.1 · 2² · 0.37 s ≈ 0.07 of objective,
+//! enough to move the optimal speed by more than the 0.5 % tolerance), so that their effect (≈ R θ̇max² t_f / 2 ≈ 10⁻⁴)
 //! is far below the tolerance.
 
 use esg_core::ocp::{verify_direction, OcpSettings};

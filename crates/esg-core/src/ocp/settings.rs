@@ -41,6 +41,7 @@ pub struct OcpSettings {
     pub(crate) max_time: f64,
     pub(crate) min_time: f64,
     pub(crate) hessian: OcpHessian,
+    pub(crate) min_speed: f64,
     pub(crate) hessian_substeps: Option<usize>,
     pub(crate) proximal: f64,
     pub(crate) substep_deflection: bool,
@@ -81,6 +82,12 @@ impl OcpSettings {
     /// The lower bound on t_f [s] (positive: the time scaling needs t_f > 0).
     pub fn min_time(&self) -> f64 {
         self.min_time
+    }
+    /// The lower bound on the terminal speed uᵀ J_v q̇(t_f) [m/s] (0: the problem's
+    /// uᵀ J_v q̇(t_f) ≥ 0). A positive bound turns the verifier into a feasibility question — can
+    /// the robot reach this speed along u? — that ends infeasible when it cannot.
+    pub fn min_speed(&self) -> f64 {
+        self.min_speed
     }
     /// The Hessian model.
     pub fn hessian(&self) -> OcpHessian {
@@ -135,6 +142,7 @@ impl OcpSettingsBuilder {
                 max_time: 3.0,
                 min_time: 0.01,
                 hessian: OcpHessian::Exact,
+                min_speed: 0.0,
                 hessian_substeps: Some(1),
                 proximal: 1e-4,
                 substep_deflection: true,
@@ -173,6 +181,11 @@ impl OcpSettingsBuilder {
     /// The lower bound on t_f (positive, below T_max).
     pub fn min_time(mut self, t: f64) -> Self {
         self.settings.min_time = t;
+        self
+    }
+    /// The lower bound on the terminal speed (non-negative, finite; see [`OcpSettings::min_speed`]).
+    pub fn min_speed(mut self, speed: f64) -> Self {
+        self.settings.min_speed = speed;
         self
     }
     /// The Hessian model.
@@ -225,6 +238,7 @@ impl OcpSettingsBuilder {
         if let Some(steps) = s.hessian_substeps {
             check("hessian_substeps", steps as f64, steps >= 1 && steps <= s.substeps, "between 1 and the sub-steps")?;
         }
+        check("min_speed", s.min_speed, non_negative(s.min_speed), "non-negative and finite")?;
         check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
         s.sqp = rebuild_exact(&s.sqp);
         Ok(s)

@@ -20,7 +20,7 @@
 //!     −φmax ≤ θ_{k+1} − q_{k+1} ≤ φmax                  node deflection                 (n)
 //!   q_N − q_d = 0                                                                       (n)
 //!   E q̇_N = 0                                           [`OcpProblem`]'s terminal rows (r)
-//!   uᵀ J_v q̇_N ≥ 0                                                                      (1)
+//!   uᵀ J_v q̇_N ≥ v_min        (v_min = 0 unless [`OcpSettings::min_speed`] is set)     (1)
 //! ```
 //!
 //! Bounds: |w_k| ≤ θ̇max, t_min ≤ T_k ≤ T_max.
@@ -195,6 +195,7 @@ impl Nlp for ShootingNlp {
         lower[t..t + n].copy_from_slice(&self.problem.q_d);
         upper[t..t + n].copy_from_slice(&self.problem.q_d);
         let last = lower.len() - 1;
+        lower[last] = self.settings.min_speed;
         upper[last] = f64::INFINITY;
     }
 
