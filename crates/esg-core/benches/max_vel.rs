@@ -9,6 +9,9 @@ use esg_core::{
 };
 use std::hint::black_box;
 
+#[path = "common/example_robots.rs"]
+mod example_robots;
+
 fn data(name: &str) -> Robot {
     Robot::from_urdf_file(format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR")), &ChainOptions::default())
         .expect("shipped URDF loads")
@@ -131,9 +134,37 @@ fn path_speed_workload(c: &mut Criterion) {
     group.finish();
 }
 
+/// `path_speed_limits` on the Panda of example-robot-data (the robot; located at run time, see
+/// `common/example_robots.rs`; skipped with a note when it is not installed): 1000 waypoints of a
+/// joint-space line, weak TMP + weak H2c (K = 500 Nm/rad, φmax = 8°), serial and on the default pool.
+fn panda_path_speed(c: &mut Criterion) {
+    let dir = match example_robots::robots_dir() {
+        Ok(dir) => dir,
+        Err(why) => {
+            eprintln!("path-speed-panda: skipped ({why})");
+            return;
+        }
+    };
+    let options = ChainOptions { tcp: Some("panda_hand_tcp".into()), ..ChainOptions::default() };
+    let robot = Robot::from_urdf_file(dir.join("panda_description/urdf/panda.urdf"), &options).unwrap();
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let options = AnalysisOptions::builder().springs(springs).build();
+    let start = [0.0, -0.3, 0.0, -2.0, 0.0, 1.8, 0.8];
+    let goal = [0.6, 0.2, 0.3, -1.6, 0.2, 2.2, 1.2];
+    let path: Vec<Vec<f64>> = (0..1000).map(|k| start.iter().zip(&goal).map(|(a, b)| a + (b - a) * k as f64 / 999.0).collect()).collect();
+    let run =
+        || black_box(esg_core::path_speed_limits(&robot, &path, &options, &[Hypothesis::Tmp, Hypothesis::H2c], &[Sense::Weak]).unwrap());
+    let mut group = c.benchmark_group("path-speed-panda");
+    group.sample_size(20);
+    group.bench_function("panda, 1000 waypoints, weak tmp + h2c, parallel", |b| b.iter(run));
+    let serial = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    group.bench_function("panda, 1000 waypoints, weak tmp + h2c, serial", |b| b.iter(|| serial.install(run)));
+    group.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default();
-    targets = planar_workload, arm_dynamics, long_chain_workload, path_speed_workload
+    targets = planar_workload, arm_dynamics, long_chain_workload, path_speed_workload, panda_path_speed
 }
 criterion_main!(benches);

@@ -23,8 +23,10 @@ use criterion::{criterion_group, criterion_main, BenchmarkGroup, Criterion};
 use esg_core::{ChainOptions, Robot, Workspace};
 use nalgebra::DMatrix;
 use std::hint::black_box;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+
+#[path = "common/example_robots.rs"]
+mod example_robots;
+use example_robots::robots_dir;
 
 // ---- The calls under test. ---------------------------------------------------------------------------
 // Two flavours, each workload one small function (switch these when the API changes):
@@ -103,27 +105,6 @@ const PEERS: [Peer; 2] = [
     // esg freezes the finger joints (off the base–TCP chain) at 0; Pinocchio's model locks them at 0.
     Peer { name: "panda", relpath: "panda_description/urdf/panda.urdf", tcp: "panda_hand_tcp" },
 ];
-
-/// The `robots` directory of example-robot-data: `$ESG_ROBOTS_DIR`, else asked of `.venv/bin/python`.
-fn robots_dir() -> Result<PathBuf, String> {
-    if let Some(dir) = std::env::var_os("ESG_ROBOTS_DIR") {
-        let dir = PathBuf::from(dir);
-        return if dir.is_dir() { Ok(dir) } else { Err(format!("ESG_ROBOTS_DIR={} is not a directory", dir.display())) };
-    }
-    let python = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../.venv/bin/python");
-    let script = "import importlib.metadata as m; \
-                  print(m.distribution('example-robot-data').locate_file('cmeel.prefix/share/example-robot-data/robots'))";
-    let out = Command::new(&python).args(["-c", script]).output().map_err(|e| format!("cannot run {}: {e}", python.display()))?;
-    if !out.status.success() {
-        return Err(format!("{} cannot locate example-robot-data: {}", python.display(), String::from_utf8_lossy(&out.stderr).trim()));
-    }
-    let dir = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    if dir.is_dir() {
-        Ok(dir)
-    } else {
-        Err(format!("example-robot-data's robots directory {} does not exist", dir.display()))
-    }
-}
 
 /// splitmix64, as in pinocchio_peer.cpp.
 struct SplitMix64(u64);
