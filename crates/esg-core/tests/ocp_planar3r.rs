@@ -40,7 +40,7 @@ fn resimulate(robot: &Robot, q_d: &[f64], solution: &OcpSolution, refine: usize)
         let qdd = robot.forward_dynamics(&q, &qd, &tau).unwrap();
         DVector::from_iterator(3 * n, w.iter().copied().chain(qd.iter().copied()).chain(qdd.iter().copied()))
     };
-    let mut x = DVector::from_iterator(3 * n, q_d.iter().chain(q_d).copied().chain(std::iter::repeat(0.0).take(n)));
+    let mut x = DVector::from_iterator(3 * n, q_d.iter().chain(q_d).copied().chain(std::iter::repeat_n(0.0, n)));
     let mut worst: f64 = 0.0;
     for w in &traj.w {
         for _ in 0..steps {
@@ -65,6 +65,9 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
     let jacobian = robot.jacobian(&q);
     let settings = match std::env::var("ESG_OCP_GN") {
         Ok(_) => OcpSettings::builder().hessian(esg_core::ocp::OcpHessian::GaussNewton).build().unwrap(),
+        Err(_) if std::env::var("ESG_OCP_EULER").is_ok() => {
+            OcpSettings::builder().hessian(esg_core::ocp::OcpHessian::EulerModel).build().unwrap()
+        }
         Err(_) => match std::env::var("ESG_OCP_HS") {
             Ok(v) => OcpSettings::builder().hessian_substeps(v.parse().unwrap()).build().unwrap(),
             Err(_) => OcpSettings::default(),

@@ -60,7 +60,7 @@ pub fn from_controls(nlp: &mut ShootingNlp, controls: &[Vec<f64>], tf: f64) -> R
     crate::error::ensure_count("control intervals", controls.len(), n_int)?;
     let mut x = vec![0.0; nlp.dims().variables];
     let mut state: Vec<f64> =
-        problem.configuration().iter().chain(problem.configuration()).copied().chain(std::iter::repeat(0.0).take(n)).collect();
+        problem.configuration().iter().chain(problem.configuration()).copied().chain(std::iter::repeat_n(0.0, n)).collect();
     for (k, w) in controls.iter().enumerate() {
         crate::error::ensure_len("motor velocities w", w, n)?;
         let w: Vec<f64> = w.iter().zip(problem.motor_limits()).map(|(v, l)| v.clamp(-l, *l)).collect();

@@ -235,6 +235,46 @@ impl ElasticDynamics {
         Ok(hessian)
     }
 
+    /// The Hessian (m × m) with respect to z = [x, w, t_f] of Σₐ αₐ F^E_a(z) for the explicit-Euler
+    /// model of the interval, F^E = x + (t_f / N) f(x, w): a cheap model of the curvature of the
+    /// RK4 map (one right-hand side per pass instead of 4S, and no passes for the pairs of
+    /// (θ, w) components, in which f is linear), by hyper-dual numbers.
+    pub fn weighted_euler_hessian(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, end_weights: &[f64]) -> Result<DMatrix<f64>> {
+        self.check(x, w, tf)?;
+        let n = self.dof();
+        let m = 4 * n + 1;
+        ensure_len("end-state weights", end_weights, 3 * n)?;
+        let scale = 1.0 / intervals as f64;
+        let inputs: Vec<f64> = x.iter().chain(w).copied().chain(std::iter::once(tf)).collect();
+        let linear = |i: usize| i < n || (3 * n..4 * n).contains(&i);
+        let mut z = vec![HyperDual64::from_re(0.0); m];
+        let mut f = vec![HyperDual64::from_re(0.0); 3 * n];
+        let mut hessian = DMatrix::zeros(m, m);
+        for i in 0..m {
+            for j in i..m {
+                if linear(i) && linear(j) {
+                    continue;
+                }
+                for (k, zk) in z.iter_mut().enumerate() {
+                    let mut v = HyperDual64::from_re(inputs[k]);
+                    if k == i {
+                        v = v.derivative1();
+                    }
+                    if k == j {
+                        v = v.derivative2();
+                    }
+                    *zk = v;
+                }
+                let h = z[m - 1] * scale;
+                rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_hyper, &z[..3 * n], &z[3 * n..4 * n], &mut f)?;
+                let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (h * *fa).eps1eps2).sum();
+                hessian[(i, j)] = value;
+                hessian[(j, i)] = value;
+            }
+        }
+        Ok(hessian)
+    }
+
     fn check(&self, x: &[f64], w: &[f64], tf: f64) -> Result<()> {
         let n = self.dof();
         ensure_len("state x = [θ, q, q̇]", x, 3 * n)?;

@@ -36,4 +36,4 @@ pub use problem::OcpProblem;
 pub use settings::{OcpHessian, OcpSettings, OcpSettingsBuilder};
 pub use shooting::ShootingNlp;
 pub use solution::{OcpSolution, Trajectory};
-pub use solve::{verify_direction, verify_direction_warm};
+pub use solve::{sweep_directions, verify_direction, verify_direction_warm};

@@ -20,9 +20,16 @@ pub enum OcpHessian {
     /// deflection constraints), per node block by second-order forward mode (hyper-dual numbers,
     /// Fike & Alonso, AIAA 2011-886): exact to rounding, m(m+1)/2 passes per interval for the
     /// m = 4n + 1 block variables. The solver convexifies it where needed
-    /// ([`HessianMode::Exact`]). Newton-type local convergence; the default.
-    #[default]
+    /// ([`HessianMode::Exact`]). Newton-type local convergence.
     Exact,
+    /// The exact Hessian of the explicit-Euler model x + (t_f/N) f(x, w) of each interval instead
+    /// of the RK4 map ([`crate::ocp::ElasticDynamics::weighted_euler_hessian`]): the same
+    /// structure and sign pattern of the curvature, O(t_f/N) wrong in its values, several times
+    /// cheaper. The default: on the paper's 3R it takes the same number of SQP iterations as
+    /// [`OcpHessian::Exact`] (25/31/14/40 against 27/28/16/43 in `tests/ocp_planar3r.rs`) at
+    /// about half the time per iteration.
+    #[default]
+    EulerModel,
     /// Gauss–Newton-type: the Hessian of the objective alone (the control-effort term
     /// ½ T wᵀRw / N is the only curved one) plus a small proximal diagonal δ on every variable, which
     /// keeps the QP bounded where the objective is linear. Cheap (no second derivatives of the
@@ -129,7 +136,7 @@ impl Default for OcpSettingsBuilder {
 impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
-    /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the exact Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
+    /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
     /// only), deflection imposed at the sub-steps too, SQP tolerance 10⁻⁶ with 150 iterations.
     pub fn new() -> Self {
         let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).max_iterations(150).build();
@@ -141,7 +148,7 @@ impl OcpSettingsBuilder {
                 time_weight: 1e-3,
                 max_time: 3.0,
                 min_time: 0.01,
-                hessian: OcpHessian::Exact,
+                hessian: OcpHessian::EulerModel,
                 min_speed: 0.0,
                 hessian_substeps: Some(1),
                 proximal: 1e-4,

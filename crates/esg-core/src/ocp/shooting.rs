@@ -401,6 +401,17 @@ impl Nlp for ShootingNlp {
                         }
                     }
                 }
+                OcpHessian::EulerModel => {
+                    let row = self.group_start(k);
+                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
+                    match self.dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights) {
+                        Ok(h) => h,
+                        Err(e) => {
+                            self.record(e);
+                            DMatrix::zeros(m, m)
+                        }
+                    }
+                }
                 OcpHessian::GaussNewton => DMatrix::from_diagonal_element(m, m, self.settings.proximal),
             };
             // ∇² of ½ (T/N) r wᵀw: (w, w) = r T / N · I, (w, T) = r w / N.

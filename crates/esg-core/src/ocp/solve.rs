@@ -144,3 +144,44 @@ fn deflection(nlp: &mut ShootingNlp, x: &[f64]) -> (f64, f64) {
     }
     worst
 }
+
+/// Solves every direction of `directions` (unit or not; in the order given, e.g. evenly around
+/// the circle) with warm starts from the neighbour, in both orders, and keeps per direction the
+/// better converged solve (lower objective). The problem is non-convex (the motor can pump once
+/// or several times, DESIGN.md §3), so one pass can stay on a worse branch; the reverse pass
+/// reaches each direction from its other neighbour. The first direction of each pass starts from
+/// the pumping guess, and a direction whose warm start does not converge is retried cold.
+///
+/// `template` gives the robot, configuration, springs, limits and sense; its own direction is
+/// ignored. Costs about two solves per direction (warm solves are the cheaper ones).
+pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings: &OcpSettings) -> Result<Vec<OcpSolution>> {
+    let problems = directions.iter().map(|u| template.with_direction(u)).collect::<Result<Vec<_>>>()?;
+    let pass = |order: &mut dyn Iterator<Item = usize>| -> Result<Vec<(usize, OcpSolution)>> {
+        let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(problems.len());
+        for i in order {
+            let previous = out.last().map(|(_, s)| s).filter(|s| s.is_converged());
+            let mut solution = solve(problems[i].clone(), settings, previous)?;
+            if !solution.is_converged() && previous.is_some() {
+                solution = solve(problems[i].clone(), settings, None)?;
+            }
+            out.push((i, solution));
+        }
+        Ok(out)
+    };
+    let forward = pass(&mut (0..problems.len()))?;
+    let backward = pass(&mut (0..problems.len()).rev())?;
+    let mut best: Vec<Option<OcpSolution>> = vec![None; problems.len()];
+    for (i, solution) in forward.into_iter().chain(backward) {
+        let better = match &best[i] {
+            None => true,
+            Some(b) => {
+                (solution.is_converged() && !b.is_converged())
+                    || (solution.is_converged() == b.is_converged() && solution.objective < b.objective)
+            }
+        };
+        if better {
+            best[i] = Some(solution);
+        }
+    }
+    Ok(best.into_iter().flatten().collect())
+}
