@@ -30,6 +30,7 @@
 //! ```
 #![warn(missing_docs)]
 
+pub mod control;
 pub mod dynamics;
 pub mod elastic;
 pub mod error;
