@@ -41,6 +41,11 @@ fn check_first_derivatives(robot: Robot, k: &[f64], d: &[f64], x: &[f64], w: &[f
     let mut dynamics = ElasticDynamics::new(Arc::new(robot), k, d).unwrap();
     let sens = dynamics.sensitivities(x, w, tf, intervals, substeps).unwrap();
     let (end, sub) = dynamics.interval(x, w, tf, intervals, substeps).unwrap();
+    // The chain rule through the stages and forward mode through the whole interval agree.
+    let reference = dynamics.sensitivities_forward_mode(x, w, tf, intervals, substeps).unwrap();
+    let scale = reference.d_end.amax().max(1.0);
+    assert!((&sens.d_end - &reference.d_end).amax() < 1e-11 * scale, "{:e}", (&sens.d_end - &reference.d_end).amax());
+    assert!((&sens.d_sub - &reference.d_sub).amax() < 1e-11 * scale, "{:e}", (&sens.d_sub - &reference.d_sub).amax());
     for (a, b) in end.iter().zip(&sens.end) {
         assert!((a - b).abs() <= 1e-13 * (1.0 + a.abs()), "dual and f64 values differ: {a} vs {b}");
     }
@@ -151,12 +156,60 @@ fn timing_per_interval() {
     }
     let first = t.elapsed().as_secs_f64() / reps as f64;
     let t = std::time::Instant::now();
+    for _ in 0..reps {
+        dynamics.sensitivities_forward_mode(&x, &[1.0, 2.0, -1.0], 0.6, 40, 4).unwrap();
+    }
+    let forward_mode = t.elapsed().as_secs_f64() / reps as f64;
+    let t = std::time::Instant::now();
+    dynamics.weighted_euler_hessian(&x, &[1.0, 2.0, -1.0], 0.6, 40, &[1.0; 9]).unwrap();
+    let euler = t.elapsed().as_secs_f64();
+    let t = std::time::Instant::now();
     dynamics.weighted_hessian(&x, &[1.0, 2.0, -1.0], 0.6, 40, 4, &[1.0; 9], &[1.0; 21]).unwrap();
     let second = t.elapsed().as_secs_f64();
     println!(
-        "3R, 4 RK4 steps: values {:.1} us, first derivatives {:.1} us, weighted Hessian {:.1} us",
+        "3R, 4 RK4 steps: values {:.1} us, first derivatives {:.1} us (forward mode through the interval {:.1} us), weighted Hessian {:.1} us, Euler-model Hessian {:.1} us",
         1e6 * value,
         1e6 * first,
-        1e6 * second
+        1e6 * forward_mode,
+        1e6 * second,
+        1e6 * euler
     );
+}
+
+/// The Euler-model Hessian ∇²(αᵀ(x + (t_f/N) f(x, w))) against central differences of its exact
+/// gradient αᵀ(∂x/∂z + ∂((t_f/N) f)/∂z), the latter from central differences of `rhs` — all by
+/// differences of f64 evaluations (fourth-order-accurate second differences would be noisier).
+#[test]
+fn euler_model_hessian_matches_finite_differences() {
+    let robot = common::planar3r();
+    let n = 3;
+    let q = common::deg(&[110.0, -70.0, -70.0]);
+    let x: Vec<f64> = q.iter().map(|v| v + 0.05).chain(q.iter().copied()).chain([0.4, -0.7, 1.1]).collect();
+    let (w, tf, intervals) = ([1.5, -2.0, 0.3], 0.8, 10);
+    let mut dynamics = ElasticDynamics::new(Arc::new(robot), &[500.0; 3], &[1.0; 3]).unwrap();
+    let alpha: Vec<f64> = (0..3 * n).map(|a| 0.3 - 0.1 * a as f64).collect();
+    let hessian = dynamics.weighted_euler_hessian(&x, &w, tf, intervals, &alpha).unwrap();
+    let z: Vec<f64> = x.iter().chain(&w).copied().chain([tf]).collect();
+    let phi = |zz: &[f64], dynamics: &mut ElasticDynamics| -> f64 {
+        let f = dynamics.rhs(&zz[..3 * n], &zz[3 * n..4 * n]).unwrap();
+        (0..3 * n).map(|a| alpha[a] * (zz[a] + zz[4 * n] / intervals as f64 * f[a])).sum()
+    };
+    let h = 1e-4;
+    for i in 0..z.len() {
+        for j in 0..z.len() {
+            let mut second = 0.0;
+            for (si, sj, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
+                let mut zz = z.clone();
+                zz[i] += si * h;
+                zz[j] += sj * h;
+                second += sign * phi(&zz, &mut dynamics);
+            }
+            second /= 4.0 * h * h;
+            assert!(
+                (second - hessian[(i, j)]).abs() < 1e-4 * (1.0 + second.abs()),
+                "H[{i},{j}]: hyper-dual {} vs differences {second}",
+                hessian[(i, j)]
+            );
+        }
+    }
 }

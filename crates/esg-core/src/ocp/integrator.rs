@@ -126,8 +126,16 @@ impl ElasticDynamics {
     }
 
     /// [`ElasticDynamics::interval`] with its first derivatives by forward-mode dual numbers
-    /// (4n + 1 passes).
-    pub fn sensitivities(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<IntervalSensitivities> {
+    /// through the whole interval (4n + 1 passes): the reference for
+    /// [`ElasticDynamics::sensitivities`], which gives the same numbers about twice as fast.
+    pub fn sensitivities_forward_mode(
+        &mut self,
+        x: &[f64],
+        w: &[f64],
+        tf: f64,
+        intervals: usize,
+        substeps: usize,
+    ) -> Result<IntervalSensitivities> {
         self.check(x, w, tf)?;
         let n = self.dof();
         let m = 4 * n + 1;
@@ -174,6 +182,140 @@ impl ElasticDynamics {
             *o = s.re;
         }
         Ok(out)
+    }
+
+    /// [`ElasticDynamics::interval`] with its first derivatives ∂F/∂z, ∂s/∂z, by the chain rule
+    /// through the RK4 stages (the discrete variational equations; Hairer et al., §II.6 — the
+    /// exact derivative of the discrete map, as forward mode gives it). With P = ∂x/∂z at the start
+    /// of a step (P = [I 0 0] at the start of the interval), dh/dz = e_{t_f}ᵀ / (N S) and
+    /// J_f = [∂f/∂x ∂f/∂w] at each stage point y_s:
+    ///
+    /// ```text
+    ///   dy₁ = P,  dy₂ = P + h/2 dk₁ + k₁/2 dh,  dy₃ = P + h/2 dk₂ + k₂/2 dh,  dy₄ = P + h dk₃ + k₃ dh
+    ///   dk_s = J_f(y_s) [dy_s; dw/dz]
+    ///   P ← P + h/6 (dk₁ + 2dk₂ + 2dk₃ + dk₄) + (k₁ + 2k₂ + 2k₃ + k₄)/6 dh
+    /// ```
+    ///
+    /// J_f: θ̇ = w and the q rows are constant; for a = q̈, ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by two
+    /// Cholesky solves per joint, ∂a/∂q and ∂a/∂q̇ by forward-mode dual numbers (2n passes of f per
+    /// stage instead of the 4n + 1 of [`ElasticDynamics::sensitivities_forward_mode`]).
+    pub fn sensitivities(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<IntervalSensitivities> {
+        self.check(x, w, tf)?;
+        let n = self.dof();
+        let dim = 3 * n;
+        let m = 4 * n + 1;
+        let ns = (2 * substeps - 1) * n;
+        let h = tf / (intervals * substeps) as f64;
+        let dh = 1.0 / (intervals * substeps) as f64;
+        let mut state = x.to_vec();
+        let mut p = DMatrix::zeros(dim, m);
+        for a in 0..dim {
+            p[(a, a)] = 1.0;
+        }
+        let mut d_sub = DMatrix::zeros(ns, m);
+        let mut sub = vec![0.0; ns];
+        let mut jf = DMatrix::zeros(dim, 4 * n);
+        let mut ks: Vec<Vec<f64>> = vec![vec![0.0; dim]; 4];
+        let mut dks: Vec<DMatrix<f64>> = vec![DMatrix::zeros(dim, m); 4];
+        let mut y = vec![0.0; dim];
+        let mut dy = DMatrix::zeros(dim, m);
+        let mut ext = DMatrix::zeros(4 * n, m);
+        for i in 0..n {
+            ext[(3 * n + i, 3 * n + i)] = 1.0;
+        }
+        for step in 0..substeps {
+            let (previous, p_previous) = (state.clone(), p.clone());
+            for s in 0..4 {
+                let (c, k_prev) = match s {
+                    0 => (0.0, None),
+                    1 | 2 => (0.5, Some(s - 1)),
+                    _ => (1.0, Some(2)),
+                };
+                y.copy_from_slice(&state);
+                dy.copy_from(&p);
+                if let Some(r) = k_prev {
+                    for a in 0..dim {
+                        y[a] += c * h * ks[r][a];
+                        for j in 0..m {
+                            dy[(a, j)] += c * h * dks[r][(a, j)];
+                        }
+                        dy[(a, m - 1)] += c * ks[r][a] * dh;
+                    }
+                }
+                ks[s] = self.stage_jacobian(&y, w, &mut jf)?;
+                ext.rows_mut(0, dim).copy_from(&dy);
+                dks[s] = &jf * &ext;
+            }
+            for a in 0..dim {
+                let k = ks[0][a] + 2.0 * ks[1][a] + 2.0 * ks[2][a] + ks[3][a];
+                state[a] += h / 6.0 * k;
+                for j in 0..m {
+                    p[(a, j)] += h / 6.0 * (dks[0][(a, j)] + 2.0 * dks[1][(a, j)] + 2.0 * dks[2][(a, j)] + dks[3][(a, j)]);
+                }
+                p[(a, m - 1)] += k / 6.0 * dh;
+            }
+            // Interior check points: the Hermite midpoint and the step end (see rk4_interval).
+            for i in 0..n {
+                let (phi0, phi1) = (previous[i] - previous[n + i], state[i] - state[n + i]);
+                let (rate0, rate1) = (w[i] - previous[2 * n + i], w[i] - state[2 * n + i]);
+                let row = 2 * step * n + i;
+                sub[row] = 0.5 * (phi0 + phi1) + 0.125 * h * (rate0 - rate1);
+                for j in 0..m {
+                    let dphi0 = p_previous[(i, j)] - p_previous[(n + i, j)];
+                    let dphi1 = p[(i, j)] - p[(n + i, j)];
+                    let dw = if j == 3 * n + i { 1.0 } else { 0.0 };
+                    let drate0 = dw - p_previous[(2 * n + i, j)];
+                    let drate1 = dw - p[(2 * n + i, j)];
+                    d_sub[(row, j)] = 0.5 * (dphi0 + dphi1) + 0.125 * h * (drate0 - drate1);
+                }
+                d_sub[(row, m - 1)] += 0.125 * dh * (rate0 - rate1);
+                if step + 1 < substeps {
+                    let row = (2 * step + 1) * n + i;
+                    sub[row] = phi1;
+                    for j in 0..m {
+                        d_sub[(row, j)] = p[(i, j)] - p[(n + i, j)];
+                    }
+                }
+            }
+        }
+        Ok(IntervalSensitivities { end: state, d_end: p, sub, d_sub })
+    }
+
+    /// f(y, w) and J_f = [∂f/∂x ∂f/∂w] (3n × 4n) at one stage point.
+    fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>) -> Result<Vec<f64>> {
+        let n = self.dof();
+        let mut f = vec![0.0; 3 * n];
+        rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws, y, w, &mut f)?;
+        jf.fill(0.0);
+        for i in 0..n {
+            jf[(i, 3 * n + i)] = 1.0;
+            jf[(n + i, 2 * n + i)] = 1.0;
+        }
+        // M⁻¹ K e_i and M⁻¹ D e_i from the Cholesky factor of the f64 evaluation.
+        if let Some(l) = self.ws.cholesky_factor() {
+            let l = l.clone();
+            for i in 0..n {
+                let mut e = nalgebra::DVector::zeros(n);
+                e[i] = 1.0;
+                crate::dynamics::cholesky::cholesky_solve_in_place(&l, &mut e);
+                for r in 0..n {
+                    jf[(2 * n + r, i)] = self.stiffness[i] * e[r];
+                    jf[(2 * n + r, 3 * n + i)] = self.damping[i] * e[r];
+                }
+            }
+        }
+        let mut yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
+        let wd: Vec<Dual64> = w.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut fd = vec![Dual64::from_re(0.0); 3 * n];
+        for j in n..3 * n {
+            yd[j] = Dual64::from_re(y[j]).derivative();
+            rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_dual, &yd, &wd, &mut fd)?;
+            yd[j] = Dual64::from_re(y[j]);
+            for r in 0..n {
+                jf[(2 * n + r, j)] = fd[2 * n + r].eps;
+            }
+        }
+        Ok(f)
     }
 
     /// The Hessian (m × m, m = 4n + 1, full symmetric) with respect to z = [x, w, t_f] of the
