@@ -14,6 +14,11 @@ use crate::workspace::Workspace;
 /// motor velocity past its limit.
 const BOX_MARGIN: f64 = 1e-9;
 
+/// The largest modal damping ratio the controller's model uses. The 1-DOF theory is for underdamped
+/// joints (D < 1); a mode damped more strongly (e.g. a light wrist mode, m_j small, under
+/// stiffness-proportional damping: D_j = d_j / (2√m_j)) is braked with the law of this ratio.
+pub const MAX_MODAL_DAMPING_RATIO: f64 = 0.95;
+
 /// One control step of the braking controller, with reusable storage: build once per robot, then call
 /// [`BrakingController::step`] every control period (default 1 ms).
 ///
@@ -25,7 +30,8 @@ const BOX_MARGIN: f64 = 1e-9;
 /// 3. the modal boxes (Algorithm 1, hypercube shape; [`box_scale`]):
 ///    u_Q,max = min_i θ̇max_i / Σ_j |Q_ij| and φ_Q,max = min_i φmax_i / Σ_j |Q_ij|, both reduced by a
 ///    relative 1e-9;
-/// 4. per mode the 1-DOF joint of inertia m_j, stiffness 1, damping coefficient d_j = (QᵀDQ)_jj,
+/// 4. per mode the 1-DOF joint of inertia m_j, stiffness 1, damping coefficient d_j = (QᵀDQ)_jj (ratio
+///    capped at [`MAX_MODAL_DAMPING_RATIO`]; the off-diagonal part of QᵀDQ is neglected, exact for D ∝ K),
 ///    deflection limit φ_Q,max and motor limit u_Q,max ([`ViscoElasticJoint`]), and its time-optimal
 ///    braking input for the sampled loop, u_Q,j = [`ViscoElasticJoint::braking_control_sampled`](x_j, dt);
 /// 5. the motor velocity command θ̇ = Q u_Q (from θ = Q θ_Q).
@@ -56,6 +62,7 @@ pub struct BrakingController {
     input_bound: f64,
     deflection_bound: f64,
     unbrakable_modes: usize,
+    overdamped_modes: usize,
 }
 
 impl BrakingController {
@@ -102,6 +109,7 @@ impl BrakingController {
             input_bound: 0.0,
             deflection_bound: 0.0,
             unbrakable_modes: 0,
+            overdamped_modes: 0,
         })
     }
 
@@ -142,27 +150,31 @@ impl BrakingController {
         self.unbrakable_modes
     }
 
-    /// The 1-DOF joint of mode j at the last step.
+    /// How many modes had a damping ratio ≥ [`MAX_MODAL_DAMPING_RATIO`] at the last step (braked with
+    /// the law of that ratio).
+    pub fn overdamped_modes(&self) -> usize {
+        self.overdamped_modes
+    }
+
+    /// The 1-DOF joint of mode j at the last step: inertia m_j, stiffness 1, damping ratio
+    /// min(d_j / (2√m_j), [`MAX_MODAL_DAMPING_RATIO`]) with d_j = (QᵀDQ)_jj, deflection limit φ_Q,max,
+    /// motor limit u_Q,max.
     pub fn modal_joint(&self, mode: usize) -> Result<ViscoElasticJoint> {
         let n = self.decoupling.dof();
         if mode >= n {
             return Err(Error::OutOfRange { what: "mode index".into(), requirement: format!("below {n}"), value: mode as f64 });
         }
-        ViscoElasticJoint::new(
-            self.decoupling.modal_inertia()[mode],
-            1.0,
-            JointDamping::Coefficient(self.decoupling.modal_damping(&self.damping, mode)),
-            self.deflection_bound,
-            self.input_bound,
-        )
+        let m = self.decoupling.modal_inertia()[mode];
+        let ratio = self.decoupling.modal_damping(&self.damping, mode) / (2.0 * m.sqrt());
+        ViscoElasticJoint::new(m, 1.0, JointDamping::Ratio(ratio.min(MAX_MODAL_DAMPING_RATIO)), self.deflection_bound, self.input_bound)
     }
 
     /// One control step at the state (q, q̇, θ): the motor velocity command θ̇ (see the type's
     /// documentation), also kept in [`BrakingController::command`].
     ///
-    /// Errors: [`Error::WrongLength`] / [`Error::NotFinite`] for bad states,
-    /// [`Error::SingularMassMatrix`]-like failures of the decoupling, and [`Error::OutOfRange`] when a
-    /// mode is overdamped (modal damping ratio ≥ 1: the 1-DOF theory is for underdamped joints).
+    /// Errors: [`Error::WrongLength`] / [`Error::NotFinite`] for bad states, [`Error::OutOfRange`] for a
+    /// mass matrix that is not positive definite or a modal joint outside the 1-DOF model's range (e.g.
+    /// √e_SL outside [1e-6, 1e6]).
     pub fn step(&mut self, robot: &Robot, q: &[f64], qd: &[f64], theta: &[f64]) -> Result<&[f64]> {
         let n = self.decoupling.dof();
         ensure_len("joint velocities", qd, n)?;
@@ -182,7 +194,12 @@ impl BrakingController {
         self.input_bound = box_scale(qm, &self.ones, &self.motor_limits) * (1.0 - BOX_MARGIN);
         self.deflection_bound = box_scale(qm, &self.ones, &self.phi_max) * (1.0 - BOX_MARGIN);
         self.unbrakable_modes = 0;
+        self.overdamped_modes = 0;
         for j in 0..n {
+            let m = self.decoupling.modal_inertia()[j];
+            if self.decoupling.modal_damping(&self.damping, j) / (2.0 * m.sqrt()) >= MAX_MODAL_DAMPING_RATIO {
+                self.overdamped_modes += 1;
+            }
             let joint = self.modal_joint(j)?;
             let x = [self.modal_speed[j], self.modal_deflection[j]];
             if !joint.is_brakable(x) {

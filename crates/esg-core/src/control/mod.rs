@@ -23,7 +23,7 @@ mod control_box;
 mod decoupling;
 mod simulation;
 
-pub use braking::BrakingController;
+pub use braking::{BrakingController, MAX_MODAL_DAMPING_RATIO};
 pub use control_box::{algorithm1_corners, box_scale};
 pub use decoupling::Decoupling;
 pub use simulation::{simulate_braking, simulate_holding, BrakingOutcome, BrakingStatus, SimulationSettings, TrajectorySample};
