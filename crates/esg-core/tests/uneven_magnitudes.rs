@@ -8,10 +8,11 @@
 //! - weak box sets (TMP, H2a, H2b) equal an exact reference in rational arithmetic
 //!   (`common/exact_rational.rs`) to 1e-10 relative;
 //! - it equals the exact cone program (Clarabel) wherever that solves, to 1e-6 relative with an
-//!   absolute floor of 1e-9 of the extent of the weak set of the same hypothesis (its largest support
-//!   value over ±eᵢ; H2c for H2c-simple): the program's data are those generators, in either sense,
-//!   and its tolerances are relative to them — a needle-shaped zonotope (a 668 m/s generator, ρ =
-//!   5.9e-3 m/s across it) came back 1.4e-6 relative off from Clarabel, 6e-15 from the exact value;
+//!   absolute floor of 1e-9 of the program's data: the larger of the extent of the weak set of the
+//!   same hypothesis (its largest support value over ±eᵢ; H2c for H2c-simple) and the scale the
+//!   program itself uses (`program_scale`, with the angular rows in the strong sense). Its tolerances
+//!   are relative to that data — a needle-shaped zonotope (a 668 m/s generator, ρ = 5.9e-3 m/s across
+//!   it) came back 1.4e-6 relative off from Clarabel, 6e-15 from the exact value;
 //! - strong H1a/H1b equal their closed form (`strong_ellipsoid_closed_form`, an exact null space of
 //!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5;
 //! - the orderings of docs/design.md §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
@@ -72,6 +73,28 @@ fn arb_uneven_robot() -> impl Strategy<Value = (RandomRobot, Vec<f64>)> {
                 (RandomRobot { chain: ChainSpec { joints, tcp_xyz: tcp }, energies, q, planar: false }, limits)
             })
     })
+}
+
+/// The size of the cone program's data, as the program scales itself (`geometry/socp_radial.rs`): the
+/// box part Σ_j ‖T_j‖ l_j and the ellipsoid part √(2V) ‖L⁻¹Tᵀ‖_F, with T the task rows, and in the
+/// strong sense (but for H2c-simple, which constrains the null space instead) the angular rows too. A
+/// strong set can be far smaller than its data: a segment along one joint's task column beside a
+/// 965 rad/s joint that only turns the TCP (Clarabel: 4.6e-7 m/s, 4.7e-10 of this scale, across a
+/// segment of exact radial value 0).
+fn program_scale(analysis: &VelocityAnalysis, h: Hypothesis, sense: Sense) -> esg_core::Result<f64> {
+    let t = if sense == Sense::Strong && h != Hypothesis::H2cSimple { analysis.combined_jacobian() } else { analysis.task_jacobian() };
+    let box_part = match h {
+        Hypothesis::H1a | Hypothesis::H1b => 0.0,
+        _ => analysis.box_limits(h)?.iter().enumerate().map(|(j, l)| t.column(j).norm() * l).sum(),
+    };
+    let ellipsoid_part = match h {
+        Hypothesis::H1a | Hypothesis::H1b | Hypothesis::H2c | Hypothesis::H2cSimple => {
+            let x = analysis.cholesky_l().solve_lower_triangular(&t.transpose()).expect("a Cholesky factor has a positive diagonal");
+            (2.0 * analysis.ellipsoid_energy(h)?).sqrt() * x.norm()
+        }
+        _ => 0.0,
+    };
+    Ok(box_part.max(ellipsoid_part))
 }
 
 fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str, u: &[f64]) -> Result<(), TestCaseError> {
@@ -147,8 +170,8 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
             e
         };
         let weak = if h == Hypothesis::H2cSimple { Hypothesis::H2c } else { h };
-        let scale = extent[&weak];
-        prop_assert!(close(r, e, 1e-6, 1e-9 * scale + 1e-15), "{sense} {h} u = {u:?}: geometric {r} vs exact {e} (weak extent {scale})");
+        let scale = extent[&weak].max(ok(program_scale(&analysis, h, sense))?);
+        prop_assert!(close(r, e, 1e-6, 1e-9 * scale + 1e-15), "{sense} {h} u = {u:?}: geometric {r} vs exact {e} (data scale {scale})");
     }
     let le = |a: (f64, f64), b: (f64, f64)| a.0 <= b.0 + 1e-8 * a.0.max(a.1).max(b.1);
     let get = |s: Sense, h: Hypothesis| rho[&(s, h)];

@@ -17,6 +17,9 @@ use super::ConvexPolytope;
 
 /// Enumerations above this many candidates are left to the GJK–Newton method.
 const MAX_CANDIDATES: usize = 20_000;
+/// Steps of the certified fast path before the full enumeration (each O(m) for a zonotope; the
+/// enumeration is O(2^m m)).
+const FAST_PATH_STEPS: usize = 8;
 /// Generators or vertices handled on the stack.
 const MAX_POINTS: usize = 24;
 
@@ -152,15 +155,16 @@ impl LowDimensionalSum {
 }
 
 impl LowDimensionalSum {
-    /// The fast path: follow "stationary point of the piece active at the current point" from y = 0,
-    /// and try each stationary point, and the kink flats it crosses on the way, as the minimizer. A
+    /// The fast path: from y = 0, jump towards the stationary point of the piece active at the current
+    /// point (a descent step along that segment, `descent_step`), and try each stationary point, and
+    /// the kink flats crossed on the way, as the minimizer. A
     /// candidate is accepted only with the optimality certificate 0 ∈ ∂f(y) ([`Self::is_minimizer`]),
     /// so the answer is exact; without one the caller enumerates.
     fn certified_cell_minimum(&self, alpha: &[f64], beta: &[P2], objective: &impl Fn(P2) -> f64) -> Option<f64> {
         let p = self.r - 1;
         let accept = |y: P2| (y[0].is_finite() && y[1].is_finite() && self.is_minimizer(alpha, beta, y)).then(|| objective(y));
         let mut y = [0.0; 2];
-        for _ in 0..4 {
+        for _ in 0..FAST_PATH_STEPS {
             let (c, id) = self.active_piece(alpha, beta, y);
             let next = stationary_in_flat([0.0; 2], None, c);
             if let Some(value) = accept(next) {
@@ -199,9 +203,46 @@ impl LowDimensionalSum {
                     }
                 }
             }
-            y = next;
+            y = self.descent_step(alpha, beta, objective, y, next);
         }
         None
+    }
+
+    /// The best point of the segment from `y` to `next` among `next` and the kinks the segment
+    /// crosses (f is convex along it, smooth between kinks): a descent step, so that the iteration
+    /// does not cycle between neighbouring cells as the bare jump to the stationary point can.
+    fn descent_step(&self, alpha: &[f64], beta: &[P2], objective: &impl Fn(P2) -> f64, y: P2, next: P2) -> P2 {
+        let d = sub(next, y);
+        let at = |t: f64| [y[0] + t * d[0], y[1] + t * d[1]];
+        let mut best = (objective(next), next);
+        let mut consider = |t: f64| {
+            if t > 0.0 && t < 1.0 {
+                let point = at(t);
+                let value = objective(point);
+                if value < best.0 {
+                    best = (value, point);
+                }
+            }
+        };
+        if self.zonotope {
+            for (a, b) in alpha.iter().zip(beta) {
+                let slope = dot(*b, d);
+                if slope != 0.0 {
+                    consider(-(a + dot(*b, y)) / slope);
+                }
+            }
+        } else {
+            for j in 0..alpha.len() {
+                for l in j + 1..alpha.len() {
+                    let (da, db) = (alpha[j] - alpha[l], sub(beta[j], beta[l]));
+                    let slope = dot(db, d);
+                    if slope != 0.0 {
+                        consider(-(da + dot(db, y)) / slope);
+                    }
+                }
+            }
+        }
+        best.1
     }
 
     /// The piece of h_P active at y: its gradient and an identifier (sign mask, or vertex index).
