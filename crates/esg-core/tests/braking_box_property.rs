@@ -1,7 +1,7 @@
 //! Decoupling and the modal control box of paper 001 Sec. IV, Algorithm 1, over random inputs.
 //!
 //! References: the definitions themselves — QᵀKQ = I and QᵀMQ = diag(m) (generalized eigenproblem
-//! (31)); for the box, every one of its 2ⁿ corners mapped back by Q lies in the original box |u_i| ≤
+//! (31)), also when the Jacobi iteration starts warm from another matrix's eigenvectors; for the box, every one of its 2ⁿ corners mapped back by Q lies in the original box |u_i| ≤
 //! u_max,i, one of them on its boundary (largest box), and the closed form equals the printed
 //! corner-by-corner Algorithm 1.
 
@@ -28,6 +28,9 @@ proptest! {
     fn decoupling_is_k_orthonormal_and_diagonalizes_m((m, k, _u) in problem()) {
         let n = k.len();
         let mut dec = Decoupling::new(n);
+        // A first, different matrix, so that the decoupling of M starts warm from its eigenvectors.
+        let previous = &m + DMatrix::from_fn(n, n, |i, j| if i == j { 0.1 * (i + 1) as f64 } else { 0.0 });
+        dec.compute(&previous, &k).unwrap();
         dec.compute(&m, &k).unwrap();
         let q = dec.q();
         let kmat = DMatrix::from_diagonal(&esg_core::nalgebra::DVector::from_vec(k.clone()));

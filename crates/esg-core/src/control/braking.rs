@@ -61,7 +61,6 @@ pub struct BrakingController {
     command: Vec<f64>,
     input_bound: f64,
     deflection_bound: f64,
-    unbrakable_modes: usize,
     overdamped_modes: usize,
 }
 
@@ -108,7 +107,6 @@ impl BrakingController {
             command: vec![0.0; n],
             input_bound: 0.0,
             deflection_bound: 0.0,
-            unbrakable_modes: 0,
             overdamped_modes: 0,
         })
     }
@@ -143,11 +141,17 @@ impl BrakingController {
         (self.input_bound, self.deflection_bound)
     }
 
-    /// How many modes were outside their brakable set at the last step (0: every mode can be braked
-    /// without leaving its deflection box, in the linearized model). Their input is still the braking
-    /// law's, within the box.
-    pub fn unbrakable_modes(&self) -> usize {
-        self.unbrakable_modes
+    /// How many modes are outside their brakable set at the last step (0: every mode can be braked
+    /// without leaving its deflection box, in the linearized model); their input is still the braking
+    /// law's, within the box. Computed on demand (~0.5 µs per mode), not by [`BrakingController::step`].
+    pub fn unbrakable_modes(&self) -> Result<usize> {
+        let mut count = 0;
+        for j in 0..self.decoupling.dof() {
+            if !self.modal_joint(j)?.is_brakable([self.modal_speed[j], self.modal_deflection[j]]) {
+                count += 1;
+            }
+        }
+        Ok(count)
     }
 
     /// How many modes had a damping ratio ≥ [`MAX_MODAL_DAMPING_RATIO`] at the last step (braked with
@@ -193,7 +197,6 @@ impl BrakingController {
         let qm: &DMatrix<f64> = self.decoupling.q();
         self.input_bound = box_scale(qm, &self.ones, &self.motor_limits) * (1.0 - BOX_MARGIN);
         self.deflection_bound = box_scale(qm, &self.ones, &self.phi_max) * (1.0 - BOX_MARGIN);
-        self.unbrakable_modes = 0;
         self.overdamped_modes = 0;
         for j in 0..n {
             let m = self.decoupling.modal_inertia()[j];
@@ -202,9 +205,6 @@ impl BrakingController {
             }
             let joint = self.modal_joint(j)?;
             let x = [self.modal_speed[j], self.modal_deflection[j]];
-            if !joint.is_brakable(x) {
-                self.unbrakable_modes += 1;
-            }
             self.modal_input[j] = joint.braking_control_sampled(x, self.dt);
         }
         self.decoupling.from_modal(&self.modal_input, &mut self.command);

@@ -20,7 +20,10 @@ use crate::error::{Error, Result};
 /// a diagonal joint damping D the modal damping QᵀDQ is not diagonal in general; the controller keeps
 /// its diagonal d_i = Σ_k Q_ki² D_k (exact for D ∝ K) and neglects the rest.
 ///
-/// [`Decoupling::compute`] makes no heap allocation: all storage is sized in [`Decoupling::new`].
+/// [`Decoupling::compute`] makes no heap allocation: all storage is sized in [`Decoupling::new`]. It
+/// starts warm from the previous call's V (a controller's consecutive M(q) differ little): the Jacobi
+/// rotations then diagonalize Vᵀ (K^{-1/2} M K^{-1/2}) V, which is nearly diagonal already, and
+/// accumulate onto V (every 1000 calls it starts from V = I). [`Decoupling::reset`] forces a cold start.
 #[derive(Clone, Debug)]
 pub struct Decoupling {
     /// Scratch for K^{-1/2} M K^{-1/2}, diagonalized in place.
@@ -33,7 +36,15 @@ pub struct Decoupling {
     modal_inertia: Vec<f64>,
     /// K_i, the diagonal of K (for Q⁻¹ = QᵀK).
     stiffness: Vec<f64>,
+    /// Scratch for the warm start.
+    tmp: DMatrix<f64>,
+    /// Warm starts since the last cold start (`None`: no valid V yet).
+    warm_starts: Option<usize>,
 }
+
+/// After this many warm starts the next [`Decoupling::compute`] starts cold (V = I), so that rounding
+/// in the product of rotations cannot accumulate.
+const COLD_START_EVERY: usize = 1000;
 
 /// Jacobi sweeps before giving up (a symmetric 7×7 matrix needs 6–10).
 const MAX_SWEEPS: usize = 60;
@@ -47,6 +58,8 @@ impl Decoupling {
             q: DMatrix::identity(n, n),
             modal_inertia: vec![1.0; n],
             stiffness: vec![1.0; n],
+            tmp: DMatrix::zeros(n, n),
+            warm_starts: None,
         }
     }
 
@@ -80,6 +93,15 @@ impl Decoupling {
                 self.work[(i, j)] = mij / (stiffness[i] * stiffness[j]).sqrt();
             }
         }
+        let previous = self.warm_starts.take();
+        let warm = matches!(previous, Some(w) if w < COLD_START_EVERY);
+        if warm {
+            // work ← Vᵀ work V
+            self.tmp.gemm(1.0, &self.work, &self.v, 0.0);
+            self.work.gemm_tr(1.0, &self.v, &self.tmp, 0.0);
+        } else {
+            self.v.fill_with_identity();
+        }
         if !jacobi_eigen(&mut self.work, &mut self.v) {
             return Err(Error::Internal { what: format!("Jacobi eigenvalue iteration did not converge in {MAX_SWEEPS} sweeps") });
         }
@@ -97,7 +119,13 @@ impl Decoupling {
                 self.q[(i, j)] = self.v[(i, j)] / k.sqrt();
             }
         }
+        self.warm_starts = Some(if warm { previous.map_or(0, |w| w + 1) } else { 0 });
         Ok(())
+    }
+
+    /// Forgets the previous eigenvectors: the next [`Decoupling::compute`] starts from V = I.
+    pub fn reset(&mut self) {
+        self.warm_starts = None;
     }
 
     /// The modal matrix Q (column j is mode j), QᵀKQ = I.
@@ -131,11 +159,11 @@ impl Decoupling {
 }
 
 /// Cyclic Jacobi eigenvalue iteration: diagonalizes the symmetric `a` in place (its diagonal becomes
-/// the eigenvalues) and writes the orthogonal eigenvectors to the columns of `v`. Returns whether the
-/// off-diagonal part fell below 1e-15 of the matrix's norm. No allocation.
+/// the eigenvalues) and multiplies `v` from the right by every rotation (start with v = I for the
+/// eigenvectors of `a`). Returns whether the off-diagonal part fell below 1e-15 of the matrix's norm.
+/// No allocation.
 fn jacobi_eigen(a: &mut DMatrix<f64>, v: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
-    v.fill_with_identity();
     let norm2: f64 = a.iter().map(|x| x * x).sum();
     for _ in 0..MAX_SWEEPS {
         let mut off = 0.0;

@@ -123,9 +123,10 @@ pub fn simulate_braking(
     check(robot, q0, qd0, theta0, settings)?;
     let mut controller = BrakingController::new(robot, springs, motor_limits, settings.dt)?;
     controller.step(robot, q0, qd0, theta0)?;
-    if controller.unbrakable_modes() > 0 {
+    let unbrakable = controller.unbrakable_modes()?;
+    if unbrakable > 0 {
         let plant = Plant::new(robot, springs, q0, qd0, theta0)?;
-        let mut out = plant.outcome(BrakingStatus::NotBrakable { modes: controller.unbrakable_modes() });
+        let mut out = plant.outcome(BrakingStatus::NotBrakable { modes: unbrakable });
         plant.record(&mut out, 0.0, &vec![0.0; robot.dof()], settings, motor_limits);
         return Ok(out);
     }
@@ -204,7 +205,7 @@ fn run(
             Some(c) => {
                 let (q, qd, theta) = plant.split();
                 let w = c.step(robot, q, qd, theta)?.to_vec();
-                if c.unbrakable_modes() > 0 {
+                if c.unbrakable_modes()? > 0 {
                     out.unbrakable_steps += 1;
                 }
                 w
