@@ -82,15 +82,15 @@ impl OcpSettings {
     pub fn time_weight(&self) -> f64 {
         self.time_weight
     }
-    /// The upper bound T_max on t_f [s].
+    /// The upper bound T_max on t_f (s).
     pub fn max_time(&self) -> f64 {
         self.max_time
     }
-    /// The lower bound on t_f [s] (positive: the time scaling needs t_f > 0).
+    /// The lower bound on t_f (s) (positive: the time scaling needs t_f > 0).
     pub fn min_time(&self) -> f64 {
         self.min_time
     }
-    /// The lower bound on the terminal speed uᵀ J_v q̇(t_f) [m/s] (0: the problem's
+    /// The lower bound on the terminal speed uᵀ J_v q̇(t_f) (m/s) (0: the problem's
     /// uᵀ J_v q̇(t_f) ≥ 0). A positive bound turns the verifier into a feasibility question — can
     /// the robot reach this speed along u? — that ends infeasible when it cannot.
     pub fn min_speed(&self) -> f64 {

@@ -61,6 +61,8 @@ pub struct ShootingNlp {
     /// The first error of an evaluation (an integration that failed, e.g. a singular mass matrix):
     /// the values are then NaN and the SQP rejects the point.
     error: Option<crate::Error>,
+    /// Wall-clock seconds spent in the evaluations (values, derivatives, Hessians).
+    evaluation_seconds: f64,
 }
 
 impl ShootingNlp {
@@ -69,7 +71,7 @@ impl ShootingNlp {
         let n = problem.dof();
         let dynamics = ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
         let sub_rows = if settings.substep_deflection { (2 * settings.substeps - 1) * n } else { 0 };
-        Ok(Self { problem, settings, dynamics, n, sub_rows, error: None })
+        Ok(Self { problem, settings, dynamics, n, sub_rows, error: None, evaluation_seconds: 0.0 })
     }
 
     /// The problem.
@@ -87,6 +89,12 @@ impl ShootingNlp {
     /// The first evaluation error since the NLP was made, if any.
     pub fn evaluation_error(&self) -> Option<&crate::Error> {
         self.error.as_ref()
+    }
+
+    /// Wall-clock seconds spent in [`Nlp::constraints`], [`Nlp::jacobian_values`] and
+    /// [`Nlp::hessian_values`] so far (the rest of a solve is the SQP's own work, mostly the QPs).
+    pub fn evaluation_seconds(&self) -> f64 {
+        self.evaluation_seconds
     }
 
     /// Shooting intervals N.
@@ -132,6 +140,162 @@ impl ShootingNlp {
     fn record(&mut self, error: crate::Error) {
         if self.error.is_none() {
             self.error = Some(error);
+        }
+    }
+
+    fn eval_constraints(&mut self, x: &[f64], c: &mut [f64]) {
+        let n = self.n;
+        let (n_int, steps) = (self.intervals(), self.settings.substeps);
+        c[..3 * n].copy_from_slice(&x[..3 * n]);
+        for k in 0..n_int {
+            let (xs, w, t) = self.block(x, k);
+            let mut row = self.group_start(k);
+            let next = self.state_index(k + 1);
+            match self.dynamics.interval(xs, w, t, n_int, steps) {
+                Ok((end, sub)) => {
+                    for a in 0..3 * n {
+                        c[row + a] = x[next + a] - end[a];
+                    }
+                    row += 3 * n;
+                    if k + 1 < n_int {
+                        c[row] = x[self.time_index(k + 1)] - t;
+                        row += 1;
+                    }
+                    c[row..row + self.sub_rows].copy_from_slice(&sub[..self.sub_rows]);
+                    row += self.sub_rows;
+                }
+                Err(e) => {
+                    self.record(e);
+                    let rows = self.group_rows(k) - n;
+                    c[row..row + rows].fill(f64::NAN);
+                    row += rows;
+                }
+            }
+            for i in 0..n {
+                c[row + i] = x[next + i] - x[next + n + i];
+            }
+        }
+        let t = self.terminal_start();
+        let xn = self.state_index(n_int);
+        c[t..t + n].copy_from_slice(&x[xn + n..xn + 2 * n]);
+        let qd_n = &x[xn + 2 * n..xn + 3 * n];
+        let e = &self.problem.terminal_rows;
+        for r in 0..e.nrows() {
+            c[t + n + r] = (0..n).map(|j| e[(r, j)] * qd_n[j]).sum();
+        }
+        let last = c.len() - 1;
+        c[last] = self.problem.speed_along(qd_n);
+    }
+
+    fn eval_jacobian(&mut self, x: &[f64], v: &mut [f64]) {
+        let n = self.n;
+        let m = self.block_size();
+        let n_int = self.intervals();
+        let sens = self.all_sensitivities(x);
+        v[..3 * n].fill(1.0);
+        let mut p = 3 * n;
+        for (k, s) in sens.iter().enumerate() {
+            for a in 0..3 * n {
+                v[p] = 1.0;
+                p += 1;
+                for j in 0..m {
+                    v[p] = s.as_ref().map_or(f64::NAN, |s| -s.d_end[(a, j)]);
+                    p += 1;
+                }
+            }
+            if k + 1 < n_int {
+                v[p] = 1.0;
+                v[p + 1] = -1.0;
+                p += 2;
+            }
+            for b in 0..self.sub_rows {
+                for j in 0..m {
+                    v[p] = s.as_ref().map_or(f64::NAN, |s| s.d_sub[(b, j)]);
+                    p += 1;
+                }
+            }
+            for _ in 0..n {
+                v[p] = 1.0;
+                v[p + 1] = -1.0;
+                p += 2;
+            }
+        }
+        v[p..p + n].fill(1.0);
+        p += n;
+        let e = &self.problem.terminal_rows;
+        for r in 0..e.nrows() {
+            for j in 0..n {
+                v[p] = e[(r, j)];
+                p += 1;
+            }
+        }
+        for j in 0..n {
+            v[p] = self.problem.speed_row[j];
+            p += 1;
+        }
+        debug_assert_eq!(p, v.len());
+    }
+
+    fn eval_hessian(&mut self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
+        let n = self.n;
+        let m = self.block_size();
+        let n_int = self.intervals();
+        let r = self.settings.regularization;
+        let steps = self.settings.substeps;
+        v.fill(0.0);
+        let mut p = 0;
+        for k in 0..n_int {
+            let (xs, w, t) = self.block(x, k);
+            let mut h = match self.settings.hessian {
+                OcpHessian::Exact => {
+                    let row = self.group_start(k);
+                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
+                    let sub_start = row + 3 * n + usize::from(k + 1 < n_int);
+                    let hessian_steps = self.settings.hessian_substeps();
+                    let mut full_sub = vec![0.0; (2 * hessian_steps - 1) * n];
+                    if hessian_steps == steps {
+                        full_sub[..self.sub_rows].copy_from_slice(&lambda[sub_start..sub_start + self.sub_rows]);
+                    }
+                    match self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub) {
+                        Ok(h) => h,
+                        Err(e) => {
+                            self.record(e);
+                            DMatrix::zeros(m, m)
+                        }
+                    }
+                }
+                OcpHessian::EulerModel => {
+                    let row = self.group_start(k);
+                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
+                    match self.dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights) {
+                        Ok(h) => h,
+                        Err(e) => {
+                            self.record(e);
+                            DMatrix::zeros(m, m)
+                        }
+                    }
+                }
+                OcpHessian::GaussNewton => DMatrix::from_diagonal_element(m, m, self.settings.proximal),
+            };
+            // ∇² of ½ (T/N) r wᵀw: (w, w) = r T / N · I, (w, T) = r w / N.
+            for i in 0..n {
+                h[(3 * n + i, 3 * n + i)] += r * t / n_int as f64;
+                h[(3 * n + i, 4 * n)] += r * w[i] / n_int as f64;
+                h[(4 * n, 3 * n + i)] += r * w[i] / n_int as f64;
+            }
+            for i in 0..m {
+                for j in i..m {
+                    v[p] = h[(i, j)];
+                    p += 1;
+                }
+            }
+        }
+        let delta = if self.settings.hessian == OcpHessian::GaussNewton { self.settings.proximal } else { 0.0 };
+        for i in 0..3 * n {
+            for j in i..3 * n {
+                v[p] = if i == j { delta } else { 0.0 };
+                p += 1;
+            }
         }
     }
 
@@ -232,50 +396,6 @@ impl Nlp for ShootingNlp {
         }
     }
 
-    fn constraints(&mut self, x: &[f64], c: &mut [f64]) {
-        let n = self.n;
-        let (n_int, steps) = (self.intervals(), self.settings.substeps);
-        c[..3 * n].copy_from_slice(&x[..3 * n]);
-        for k in 0..n_int {
-            let (xs, w, t) = self.block(x, k);
-            let mut row = self.group_start(k);
-            let next = self.state_index(k + 1);
-            match self.dynamics.interval(xs, w, t, n_int, steps) {
-                Ok((end, sub)) => {
-                    for a in 0..3 * n {
-                        c[row + a] = x[next + a] - end[a];
-                    }
-                    row += 3 * n;
-                    if k + 1 < n_int {
-                        c[row] = x[self.time_index(k + 1)] - t;
-                        row += 1;
-                    }
-                    c[row..row + self.sub_rows].copy_from_slice(&sub[..self.sub_rows]);
-                    row += self.sub_rows;
-                }
-                Err(e) => {
-                    self.record(e);
-                    let rows = self.group_rows(k) - n;
-                    c[row..row + rows].fill(f64::NAN);
-                    row += rows;
-                }
-            }
-            for i in 0..n {
-                c[row + i] = x[next + i] - x[next + n + i];
-            }
-        }
-        let t = self.terminal_start();
-        let xn = self.state_index(n_int);
-        c[t..t + n].copy_from_slice(&x[xn + n..xn + 2 * n]);
-        let qd_n = &x[xn + 2 * n..xn + 3 * n];
-        let e = &self.problem.terminal_rows;
-        for r in 0..e.nrows() {
-            c[t + n + r] = (0..n).map(|j| e[(r, j)] * qd_n[j]).sum();
-        }
-        let last = c.len() - 1;
-        c[last] = self.problem.speed_along(qd_n);
-    }
-
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
         let n = self.n;
         let m = self.block_size();
@@ -314,55 +434,6 @@ impl Nlp for ShootingNlp {
         e
     }
 
-    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) {
-        let n = self.n;
-        let m = self.block_size();
-        let n_int = self.intervals();
-        let sens = self.all_sensitivities(x);
-        v[..3 * n].fill(1.0);
-        let mut p = 3 * n;
-        for (k, s) in sens.iter().enumerate() {
-            for a in 0..3 * n {
-                v[p] = 1.0;
-                p += 1;
-                for j in 0..m {
-                    v[p] = s.as_ref().map_or(f64::NAN, |s| -s.d_end[(a, j)]);
-                    p += 1;
-                }
-            }
-            if k + 1 < n_int {
-                v[p] = 1.0;
-                v[p + 1] = -1.0;
-                p += 2;
-            }
-            for b in 0..self.sub_rows {
-                for j in 0..m {
-                    v[p] = s.as_ref().map_or(f64::NAN, |s| s.d_sub[(b, j)]);
-                    p += 1;
-                }
-            }
-            for _ in 0..n {
-                v[p] = 1.0;
-                v[p + 1] = -1.0;
-                p += 2;
-            }
-        }
-        v[p..p + n].fill(1.0);
-        p += n;
-        let e = &self.problem.terminal_rows;
-        for r in 0..e.nrows() {
-            for j in 0..n {
-                v[p] = e[(r, j)];
-                p += 1;
-            }
-        }
-        for j in 0..n {
-            v[p] = self.problem.speed_row[j];
-            p += 1;
-        }
-        debug_assert_eq!(p, v.len());
-    }
-
     fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
         let mut e = Vec::new();
         for block in self.hessian_blocks()? {
@@ -373,67 +444,22 @@ impl Nlp for ShootingNlp {
         Some(e)
     }
 
+    fn constraints(&mut self, x: &[f64], c: &mut [f64]) {
+        let start = std::time::Instant::now();
+        self.eval_constraints(x, c);
+        self.evaluation_seconds += start.elapsed().as_secs_f64();
+    }
+
+    fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) {
+        let start = std::time::Instant::now();
+        self.eval_jacobian(x, v);
+        self.evaluation_seconds += start.elapsed().as_secs_f64();
+    }
+
     fn hessian_values(&mut self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
-        let n = self.n;
-        let m = self.block_size();
-        let n_int = self.intervals();
-        let r = self.settings.regularization;
-        let steps = self.settings.substeps;
-        v.fill(0.0);
-        let mut p = 0;
-        for k in 0..n_int {
-            let (xs, w, t) = self.block(x, k);
-            let mut h = match self.settings.hessian {
-                OcpHessian::Exact => {
-                    let row = self.group_start(k);
-                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
-                    let sub_start = row + 3 * n + usize::from(k + 1 < n_int);
-                    let hessian_steps = self.settings.hessian_substeps();
-                    let mut full_sub = vec![0.0; (2 * hessian_steps - 1) * n];
-                    if hessian_steps == steps {
-                        full_sub[..self.sub_rows].copy_from_slice(&lambda[sub_start..sub_start + self.sub_rows]);
-                    }
-                    match self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub) {
-                        Ok(h) => h,
-                        Err(e) => {
-                            self.record(e);
-                            DMatrix::zeros(m, m)
-                        }
-                    }
-                }
-                OcpHessian::EulerModel => {
-                    let row = self.group_start(k);
-                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
-                    match self.dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights) {
-                        Ok(h) => h,
-                        Err(e) => {
-                            self.record(e);
-                            DMatrix::zeros(m, m)
-                        }
-                    }
-                }
-                OcpHessian::GaussNewton => DMatrix::from_diagonal_element(m, m, self.settings.proximal),
-            };
-            // ∇² of ½ (T/N) r wᵀw: (w, w) = r T / N · I, (w, T) = r w / N.
-            for i in 0..n {
-                h[(3 * n + i, 3 * n + i)] += r * t / n_int as f64;
-                h[(3 * n + i, 4 * n)] += r * w[i] / n_int as f64;
-                h[(4 * n, 3 * n + i)] += r * w[i] / n_int as f64;
-            }
-            for i in 0..m {
-                for j in i..m {
-                    v[p] = h[(i, j)];
-                    p += 1;
-                }
-            }
-        }
-        let delta = if self.settings.hessian == OcpHessian::GaussNewton { self.settings.proximal } else { 0.0 };
-        for i in 0..3 * n {
-            for j in i..3 * n {
-                v[p] = if i == j { delta } else { 0.0 };
-                p += 1;
-            }
-        }
+        let start = std::time::Instant::now();
+        self.eval_hessian(x, lambda, v);
+        self.evaluation_seconds += start.elapsed().as_secs_f64();
     }
 
     fn hessian_blocks(&self) -> Option<Vec<Range<usize>>> {

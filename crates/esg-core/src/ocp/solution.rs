@@ -1,7 +1,7 @@
 //! The result of one optimal-control solve.
 
 use crate::error::Result;
-use crate::optim::{KktResiduals, SqpStatus};
+use crate::optim::{KktResiduals, SqpCounts, SqpStatus};
 use crate::sets::Sense;
 
 /// The trajectory at the shooting nodes: node k at t_k = k t_f / N (N + 1 nodes), the motor
@@ -10,7 +10,7 @@ use crate::sets::Sense;
 /// tolerance); a finer integrator gives them to its own accuracy.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Trajectory {
-    /// Node times t_k [s] (N + 1).
+    /// Node times t_k (s) (N + 1).
     pub t: Vec<f64>,
     /// Motor positions θ(t_k) (N + 1 rows of n).
     pub theta: Vec<Vec<f64>>,
@@ -34,17 +34,22 @@ pub struct OcpSolution {
     pub iterations: usize,
     /// Wall-clock seconds of the solve (the SQP and the evaluations it made).
     pub seconds: f64,
+    /// Seconds of `seconds` spent evaluating the shooting NLP (integration, sensitivities,
+    /// Hessians); the rest is the SQP's own work, mostly its QP subproblems.
+    pub evaluation_seconds: f64,
+    /// The SQP's work counts (QP solves and their interior-point iterations, evaluations).
+    pub counts: SqpCounts,
     /// The objective −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ wᵀRw dt at the last iterate.
     pub objective: f64,
     /// KKT residuals at the last iterate: `feasibility` is the primal residual (largest constraint
     /// violation), `stationarity` the (scaled) dual residual.
     pub residuals: KktResiduals,
-    /// t_f of the last iterate [s].
+    /// t_f of the last iterate (s).
     pub final_time: f64,
     /// The largest deflection |θᵢ − qᵢ| / φmax,ᵢ over the nodes and interior sub-steps of the
     /// transcription (1 = at the bound).
     pub max_deflection_ratio: f64,
-    /// The largest deflection |θᵢ − qᵢ| [rad or m] over the same points.
+    /// The largest deflection |θᵢ − qᵢ| (rad or m) over the same points.
     pub max_deflection: f64,
     /// The trajectory of the last iterate.
     pub trajectory: Trajectory,
@@ -60,7 +65,7 @@ pub struct OcpSolution {
 }
 
 impl OcpSolution {
-    /// The TCP speed uᵀ J_v(q_d) q̇(t_f) [m/s] of the optimal trajectory, or the
+    /// The TCP speed uᵀ J_v(q_d) q̇(t_f) (m/s) of the optimal trajectory, or the
     /// [`crate::Error::NotConverged`] of the SQP status when it did not converge.
     pub fn speed(&self) -> Result<f64> {
         match self.status.error(self.iterations) {

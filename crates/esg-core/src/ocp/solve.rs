@@ -84,6 +84,8 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
         status: sqp.status,
         iterations: sqp.iterations,
         seconds: start.elapsed().as_secs_f64(),
+        evaluation_seconds: nlp.evaluation_seconds(),
+        counts: sqp.counts,
         objective: sqp.objective,
         residuals: sqp.residuals,
         final_time,

@@ -1,0 +1,79 @@
+//! A measurement, not a check (ignored by default): the optimal-control verifier on the paper's 3R
+//! (K = 500 Nm/rad, φmax = 8°, θ̇max = 2 rad/s, axes xy, default `OcpSettings`: N = 40, 6 RK4
+//! sub-steps, R = 0.1 I, ε = 10⁻³) at `ESG_OCP_DIRECTIONS` (default 4) evenly spaced directions,
+//! both senses, a chain of warm starts around the circle (`sweep_directions`, both orders).
+//! Prints per solve the status, iterations, seconds, the OC speed beside every hypothesis, and the
+//! median seconds and iterations.
+//!
+//! `cargo test --release -p esg-core --test ocp_benchmark -- --ignored --nocapture`
+//! (`ESG_OCP_CONFIG=140,-100,-100` for another configuration, in degrees).
+
+mod common;
+
+use esg_core::ocp::{sweep_directions, OcpProblem, OcpSettings};
+use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Sense, VelocityAnalysis};
+
+#[test]
+#[ignore]
+fn planar3r_directions() {
+    let robot = common::planar3r();
+    let q_deg: Vec<f64> = std::env::var("ESG_OCP_CONFIG")
+        .map(|s| s.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .unwrap_or_else(|_| vec![110.0, -70.0, -70.0]);
+    let q = common::deg(&q_deg);
+    let count: usize = std::env::var("ESG_OCP_DIRECTIONS").ok().and_then(|v| v.parse().ok()).unwrap_or(4);
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let axes: esg_core::TaskAxes = "xy".parse().unwrap();
+    let analysis =
+        VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build()).unwrap();
+    let settings = OcpSettings::default();
+    let directions: Vec<Vec<f64>> = (0..count)
+        .map(|d| {
+            let a = 2.0 * std::f64::consts::PI * d as f64 / count as f64;
+            vec![a.cos(), a.sin()]
+        })
+        .collect();
+    for sense in Sense::ALL {
+        let template = OcpProblem::new(&robot, &q, &springs, &[2.0; 3], &axes, &[1.0, 0.0], sense).unwrap();
+        let start = std::time::Instant::now();
+        let solutions = sweep_directions(&template, &directions, &settings).unwrap();
+        let total = start.elapsed().as_secs_f64();
+        let hypotheses: Vec<Hypothesis> = Hypothesis::ALL.iter().copied().filter(|h| h.is_defined_in(sense)).collect();
+        println!("{q_deg:?} {sense:?}: sweep of {count} directions in {total:.1} s (both orders); hypotheses {hypotheses:?}");
+        let mut seconds = Vec::new();
+        let mut iterations = Vec::new();
+        let mut errors = vec![Vec::new(); hypotheses.len()];
+        for (u, s) in directions.iter().zip(&solutions) {
+            let speeds: Vec<f64> =
+                hypotheses.iter().map(|&h| analysis.velocity_set(h, sense).unwrap().radial_speed(u, Method::Geometric).unwrap()).collect();
+            seconds.push(s.seconds);
+            iterations.push(s.iterations as f64);
+            let oc = s.speed().ok();
+            if let Some(oc) = oc {
+                for (e, v) in errors.iter_mut().zip(&speeds) {
+                    e.push(100.0 * (v - oc).abs() / oc);
+                }
+            }
+            println!(
+                "  {:6.1}°: {:?} {:3} it {:.3} s ({:.3} s evaluations, {} QP iterations) t_f {:.3} OC {} | {}",
+                u[1].atan2(u[0]).to_degrees(),
+                s.status,
+                s.iterations,
+                s.seconds,
+                s.evaluation_seconds,
+                s.counts.qp_iterations,
+                s.final_time,
+                oc.map_or("  --  ".into(), |v| format!("{v:.4}")),
+                speeds.iter().map(|v| format!("{v:.4}")).collect::<Vec<_>>().join(" ")
+            );
+        }
+        let median = |v: &mut Vec<f64>| {
+            v.sort_by(f64::total_cmp);
+            v[v.len() / 2]
+        };
+        println!("  median {:.3} s, {} iterations (of the kept solves)", median(&mut seconds), median(&mut iterations));
+        for (h, e) in hypotheses.iter().zip(&errors) {
+            println!("  MAPE {h:?}: {:.1} % over {} converged directions", e.iter().sum::<f64>() / e.len().max(1) as f64, e.len());
+        }
+    }
+}
