@@ -97,8 +97,17 @@ impl Decoupling {
         let warm = matches!(previous, Some(w) if w < COLD_START_EVERY);
         if warm {
             // work ← Vᵀ work V
-            self.tmp.gemm(1.0, &self.work, &self.v, 0.0);
-            self.work.gemm_tr(1.0, &self.v, &self.tmp, 0.0);
+            // (explicit loops: nalgebra's gemm_tr allocates on dynamic matrices)
+            for i in 0..n {
+                for j in 0..n {
+                    self.tmp[(i, j)] = (0..n).map(|k| self.work[(i, k)] * self.v[(k, j)]).sum();
+                }
+            }
+            for i in 0..n {
+                for j in 0..n {
+                    self.work[(i, j)] = (0..n).map(|k| self.v[(k, i)] * self.tmp[(k, j)]).sum();
+                }
+            }
         } else {
             self.v.fill_with_identity();
         }
