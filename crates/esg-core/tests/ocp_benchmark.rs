@@ -6,7 +6,8 @@
 //! median seconds and iterations.
 //!
 //! `cargo test --release -p esg-core --test ocp_benchmark -- --ignored --nocapture`
-//! (`ESG_OCP_CONFIG=140,-100,-100` for another configuration, in degrees).
+//! (`ESG_OCP_CONFIG=140,-100,-100` for another configuration, in degrees; `ESG_OCP_NODES_ONLY=1`
+//! imposes the deflection bound at the nodes only, to see what the interior check points cost).
 
 mod common;
 
@@ -26,7 +27,7 @@ fn planar3r_directions() {
     let axes: esg_core::TaskAxes = "xy".parse().unwrap();
     let analysis =
         VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build()).unwrap();
-    let settings = OcpSettings::default();
+    let settings = OcpSettings::builder().substep_deflection(std::env::var("ESG_OCP_NODES_ONLY").is_err()).build().unwrap();
     let directions: Vec<Vec<f64>> = (0..count)
         .map(|d| {
             let a = 2.0 * std::f64::consts::PI * d as f64 / count as f64;

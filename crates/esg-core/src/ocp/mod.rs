@@ -19,6 +19,36 @@
 //! The entry point is [`verify_direction`] ([`solve`]); it returns an [`OcpSolution`] whose speed is
 //! reachable only through [`OcpSolution::speed`], which fails unless the SQP converged.
 //!
+//! # Choices
+//!
+//! - **Derivatives.** Exact first derivatives of the RK4 interval map by the chain rule through its
+//!   stages, the stage Jacobians from dual numbers and Cholesky solves
+//!   ([`ElasticDynamics::sensitivities`], checked against forward mode through the whole interval
+//!   and against central differences in `tests/ocp_integrator.rs`).
+//! - **Hessian.** Damped BFGS does not converge on shooting problems (see
+//!   `tests/optim_shooting.rs`); the default [`OcpHessian::EulerModel`] gives the SQP the exact
+//!   Hessian of the Lagrangian of an explicit-Euler model of each interval (same iterations as the
+//!   exact RK4 Hessian on the 3R at a fraction of the cost); [`OcpHessian::Exact`] is the exact
+//!   one; either is made positive definite on the null space of the equality constraints by the
+//!   SQP ([`crate::optim::HessianMode::Exact`]). Gauss–Newton-type ([`OcpHessian::GaussNewton`])
+//!   did not converge within 150 iterations on the 3R.
+//! - **Deflection between nodes.** |θ − q| ≤ φmax is imposed at the nodes and at 2S − 1 interior
+//!   check points per interval (step ends and Hermite-interpolated step midpoints), so that a fine
+//!   re-simulation exceeds φmax by less than 0.5 % (`tests/ocp_planar3r.rs`; with step ends only
+//!   at S = 4 it exceeded it by 0.72 %).
+//! - **Non-convexity.** The motor can pump the springs once or several times; different starts
+//!   reach different local optima (on the 3R at [110, −70, −70]°, 45°, weak: 4.365 m/s with
+//!   t_f = 0.30 s from the pumping guess, 4.370 m/s with t_f = 1.08 s in a warm-started sweep).
+//!   [`sweep_directions`] runs warm-started passes in both orders and keeps the better.
+//!
+//! # Cost (release build, 2-core machine, the 3R with the default settings)
+//!
+//! 15–150 SQP iterations per cold solve (median about 40), 40–80 ms per iteration, of which about
+//! 30 % is the evaluations and 70 % the QP subproblems (Clarabel, about 20 interior-point
+//! iterations per QP); most QP rows are the interior deflection check points (with the bound at
+//! the nodes only a solve is 2–3× faster but overshoots φmax between nodes). A warm start from a
+//! direction 4° away: 9 iterations instead of 58.
+//!
 //! Layout: [`problem`] (the data, validated), [`settings`] (the numerical choices), [`integrator`]
 //! (RK4 and its exact sensitivities by dual numbers), [`shooting`] (the [`crate::optim::Nlp`]),
 //! [`initial_guess`], [`solution`], [`solve`].

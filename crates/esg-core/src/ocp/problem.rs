@@ -192,8 +192,9 @@ impl OcpProblem {
     pub fn speed_along(&self, qd: &[f64]) -> f64 {
         self.speed_row.iter().zip(qd).map(|(c, v)| c * v).sum()
     }
-    /// The largest violation of the terminal velocity conditions E q̇ = 0 and uᵀ J_v q̇ ≥ 0 [m/s or
-    /// rad/s] (the rows of E are unit-free combinations of J_v and J_ω, see the module docs).
+    /// The largest violation of the terminal velocity conditions: |E q̇|∞ (the rows of E are an
+    /// orthonormal basis in joint space, see the module docs, so this is in rad/s or m/s of joint
+    /// velocity) and max(−uᵀ J_v q̇, 0) (m/s).
     pub fn terminal_velocity_violation(&self, qd: &[f64]) -> f64 {
         let v = DVector::from_column_slice(qd);
         let e = &self.terminal_rows * &v;
