@@ -80,3 +80,30 @@ fn undamped_holding_never_stops() {
     println!("undamped: braking {:?} s, max |θ̇|/θ̇max {:.4}", brake.braking_time, brake.max_motor_velocity_ratio);
     assert_eq!(brake.status, BrakingStatus::Stopped);
 }
+
+/// Non-proportional damping D_i = 2ζ√(K M_ii(q0)) (the known limitation of the control module's
+/// documentation: the modal laws neglect the off-diagonal QᵀDQ): whether or not the run stops, the
+/// motor bound holds at every step and the outcome says how it ended.
+#[test]
+fn non_proportional_damping_keeps_the_motor_bound() {
+    let robot = robot();
+    let limits = robot.motor_velocity_limits(None).unwrap();
+    let q0 = [0.3, -0.5, 0.8];
+    let mut ws: Workspace = Workspace::new(&robot);
+    ws.update(&robot, &q0).unwrap();
+    let d: Vec<f64> = (0..3).map(|i| 2.0 * 0.1 * (500.0 * ws.mass_matrix()[(i, i)]).sqrt()).collect();
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap().with_damping(&robot, &d).unwrap();
+    let settings = SimulationSettings { max_time: 1.0, ..SimulationSettings::default() };
+    let brake = simulate_braking(&robot, &springs, &limits, &q0, &[1.0, 0.0, 0.0], &q0, &settings).unwrap();
+    println!(
+        "non-proportional damping: {:?}, {:?} s, max |θ̇|/θ̇max {:.4}",
+        brake.status, brake.braking_time, brake.max_motor_velocity_ratio
+    );
+    assert!(matches!(brake.status, BrakingStatus::Stopped | BrakingStatus::TimeLimit));
+    assert_eq!(brake.braking_time.is_some(), brake.status == BrakingStatus::Stopped);
+    for s in &brake.trajectory {
+        for (w, l) in s.theta_dot.iter().zip(&limits) {
+            assert!(w.abs() <= *l * (1.0 + 1e-12));
+        }
+    }
+}

@@ -15,6 +15,16 @@
 //! 4. brakes every mode with the time-optimal 1-DOF law of [`crate::joint`] and maps the modal inputs
 //!    back, θ̇ = Q u_Q.
 //!
+//! # Damping
+//!
+//! The decoupling diagonalizes M and K only. A joint damping D decouples with them when it is
+//! stiffness-proportional, D = β K (then QᵀDQ = β I; the tests use it); otherwise the controller keeps
+//! the diagonal of QᵀDQ and neglects the rest. Known limitation: with non-proportional damping, e.g.
+//! D_i = 2ζ √(K_i M_ii(q0)), the time-optimal (bang-bang, deadbeat near rest) modal laws meet the
+//! neglected coupling D (θ̇ − q̇) and the closed loop ends in a limit cycle instead of at rest: observed
+//! on the 3R (ζ = 0.01 … 0.1) and on the 7-DOF arm (ζ = 0.05, 0.1), status
+//! [`BrakingStatus::TimeLimit`].
+//!
 //! simulation.rs runs it on the full nonlinear robot (Coriolis included, RK4) and, for comparison, the
 //! same robot with the motors held still ([`simulate_braking`], [`simulate_holding`]).
 
