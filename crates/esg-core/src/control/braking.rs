@@ -33,7 +33,8 @@ pub const MAX_MODAL_DAMPING_RATIO: f64 = 0.95;
 /// 4. per mode the 1-DOF joint of inertia m_j, stiffness 1, damping coefficient d_j = (QᵀDQ)_jj (ratio
 ///    capped at [`MAX_MODAL_DAMPING_RATIO`]; the off-diagonal part of QᵀDQ is neglected, exact for D ∝ K),
 ///    deflection limit φ_Q,max and motor limit u_Q,max ([`ViscoElasticJoint`]), and its time-optimal
-///    braking input for the sampled loop, u_Q,j = [`ViscoElasticJoint::braking_control_sampled`](x_j, dt);
+///    braking input for the sampled loop, u_Q,j = braking_control_sampled(x_j, dt)
+///    ([`ViscoElasticJoint::braking_control_sampled`]);
 /// 5. the motor velocity command θ̇ = Q u_Q (from θ = Q θ_Q).
 ///
 /// The command needs no clipping: |θ̇_i| = |Σ_j Q_ij u_Q,j| ≤ u_Q,max Σ_j |Q_ij| ≤ θ̇max_i by step 3.
@@ -67,7 +68,7 @@ pub struct BrakingController {
 impl BrakingController {
     /// A controller for `robot` with linear springs `springs` (stiffness K_i > 0 and maximum deflection
     /// φmax_i > 0 per joint, optional damping D_i ≥ 0; [`ElasticJoints::from_stiffness`]), motor velocity
-    /// limits θ̇max_i > 0 (`motor_limits`, one per joint) and control period `dt` > 0 [s].
+    /// limits θ̇max_i > 0 (`motor_limits`, one per joint) and control period `dt` > 0 (s).
     ///
     /// Errors: [`Error::MissingElastic`] for springs given by energy only; [`Error::WrongLength`],
     /// [`Error::NotFinite`], [`Error::OutOfRange`] for bad values.
@@ -111,7 +112,7 @@ impl BrakingController {
         })
     }
 
-    /// The control period dt [s].
+    /// The control period dt (s).
     pub fn dt(&self) -> f64 {
         self.dt
     }

@@ -21,15 +21,15 @@ use crate::workspace::Workspace;
 /// Step and stopping parameters of [`simulate_braking`] and [`simulate_holding`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationSettings {
-    /// Control period dt [s] (default 1 ms).
+    /// Control period dt (s) (default 1 ms).
     pub dt: f64,
     /// RK4 steps per control period (default 4).
     pub substeps: usize,
-    /// Simulated time after which the run ends as [`BrakingStatus::TimeLimit`] [s] (default 5 s).
+    /// Simulated time after which the run ends as [`BrakingStatus::TimeLimit`] (s) (default 5 s).
     pub max_time: f64,
-    /// Stopped when every |q̇_i| ≤ this [rad/s or m/s] (default 1e-3) ...
+    /// Stopped when every |q̇_i| ≤ this (rad/s or m/s) (default 1e-3) ...
     pub speed_tolerance: f64,
-    /// ... and every |φ_i| = |θ_i − q_i| ≤ this [rad or m] (default 1e-4).
+    /// ... and every |φ_i| = |θ_i − q_i| ≤ this (rad or m) (default 1e-4).
     pub deflection_tolerance: f64,
     /// Whether to keep every control step's state in [`BrakingOutcome::trajectory`] (default true).
     pub record_trajectory: bool,
@@ -72,7 +72,7 @@ impl BrakingStatus {
 /// The state at the start of a control step and the motor velocity held over it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TrajectorySample {
-    /// Time [s].
+    /// Time (s).
     pub t: f64,
     /// Link positions q.
     pub q: Vec<f64>,
@@ -91,11 +91,11 @@ pub struct BrakingOutcome {
     pub status: BrakingStatus,
     /// The first control instant at which the robot is stopped ([`BrakingStatus::Stopped`]), else `None`.
     pub braking_time: Option<f64>,
-    /// max over the control instants and joints of |φ_i| [rad or m].
+    /// max over the control instants and joints of |φ_i| (rad or m).
     pub max_deflection: f64,
     /// max over the run of |φ_i| / φmax_i.
     pub max_deflection_ratio: f64,
-    /// max over the run and joints of |θ̇_i| [rad/s or m/s].
+    /// max over the run and joints of |θ̇_i| (rad/s or m/s).
     pub max_motor_velocity: f64,
     /// max over the run of |θ̇_i| / θ̇max_i (≤ 1 for the braking controller).
     pub max_motor_velocity_ratio: f64,
