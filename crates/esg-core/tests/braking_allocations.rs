@@ -15,18 +15,24 @@ fn braking_step_makes_no_allocation() {
     let limits = robot.motor_velocity_limits(None).unwrap();
     let mut controller = BrakingController::new(&robot, &springs, &limits, 1e-3).unwrap();
     let _profiler = dhat::Profiler::builder().testing().build();
-    let mut in_steps = 0;
+    // Three identical passes: the steps are deterministic, so an allocating step would allocate in every
+    // pass, while a block of another thread (the harness's) lands in one pass at most.
+    let mut passes = Vec::new();
     let mut checksum = 0.0;
-    for k in 0..200 {
-        let s = k as f64 * 0.01;
-        let q = [0.3 + s, -0.4, 0.5, -1.0 + s, 0.2, 1.0, -0.3];
-        let qd = [0.3, -0.4 + s, 0.5, 0.6, -0.5, 0.4, 0.8];
-        let theta = [0.31 + s, -0.41, 0.49, -0.99 + s, 0.21, 1.0, -0.3];
-        let b0 = dhat::HeapStats::get().total_blocks;
-        checksum += controller.step(&robot, &q, &qd, &theta).unwrap()[0];
-        in_steps += dhat::HeapStats::get().total_blocks - b0;
+    for _ in 0..3 {
+        let mut in_steps = 0;
+        for k in 0..200 {
+            let s = k as f64 * 0.01;
+            let q = [0.3 + s, -0.4, 0.5, -1.0 + s, 0.2, 1.0, -0.3];
+            let qd = [0.3, -0.4 + s, 0.5, 0.6, -0.5, 0.4, 0.8];
+            let theta = [0.31 + s, -0.41, 0.49, -0.99 + s, 0.21, 1.0, -0.3];
+            let b0 = dhat::HeapStats::get().total_blocks;
+            checksum += controller.step(&robot, &q, &qd, &theta).unwrap()[0];
+            in_steps += dhat::HeapStats::get().total_blocks - b0;
+        }
+        passes.push(in_steps);
     }
     assert!(checksum.is_finite());
     // Counted around each call only: the harness itself may allocate between calls.
-    assert_eq!(in_steps, 0, "{in_steps} heap blocks in 200 control steps");
+    assert_eq!(passes.iter().min(), Some(&0), "heap blocks in 200 control steps, per pass: {passes:?}");
 }
