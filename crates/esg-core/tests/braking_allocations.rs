@@ -1,6 +1,6 @@
 //! One control step of the n-DOF braking controller (paper 001 Sec. IV) makes no heap allocation after
-//! `BrakingController::new`. Reference: dhat's counting global allocator (this binary has this one test,
-//! so no other thread allocates while it counts).
+//! `BrakingController::new`. Reference: dhat's counting global allocator (this binary has this one test;
+//! the harness's own thread can still allocate now and then, hence the three passes below).
 
 use esg_core::control::BrakingController;
 use esg_core::{ChainOptions, ElasticJoints, Robot};
