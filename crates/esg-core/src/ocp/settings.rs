@@ -137,9 +137,9 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too, SQP tolerance 10⁻⁶ with 150 iterations.
+    /// only), deflection imposed at the sub-steps too, SQP tolerance 10⁻⁶ with at most 300 iterations (cold solves on the 3R took 14–150).
     pub fn new() -> Self {
-        let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).max_iterations(150).build();
+        let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).max_iterations(300).build();
         Self {
             settings: OcpSettings {
                 intervals: 40,
