@@ -32,6 +32,9 @@ pub enum Command {
     /// One visco-elastic joint (paper 001): maximum speeds, reaching and braking cases, design region,
     /// and for a state whether it can be reached from rest or braked to rest, and how fast.
     Joint(JointArgs),
+    /// Brake an elastic-joint robot from a moving state in near-minimum time (paper 001 Sec. IV),
+    /// simulated on the full dynamics; compared with holding the motors still.
+    Brake(BrakeArgs),
 }
 
 /// Which part of the URDF is the chain.
@@ -193,6 +196,53 @@ pub struct JointArgs {
     /// Draw the design chart (case boundaries over √e_SL and D, this joint marked) into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot_design: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct BrakeArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    /// Joint positions q, base to TCP [rad, or degrees with --deg; m for prismatic joints].
+    #[arg(long, value_name = "Q1,Q2,...", value_delimiter = ',', allow_hyphen_values = true, required = true, num_args = 1)]
+    pub q: Vec<f64>,
+    /// Joint velocities q̇ [rad/s, or deg/s with --deg].
+    #[arg(long, value_name = "QD1,QD2,...", value_delimiter = ',', allow_hyphen_values = true, required = true, num_args = 1)]
+    pub qd: Vec<f64>,
+    /// Motor positions θ (default θ = q: springs relaxed) [rad, or degrees with --deg].
+    #[arg(long, value_name = "T1,T2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub theta: Option<Vec<f64>>,
+    /// --q, --theta and --phi-max in degrees, --qd in deg/s.
+    #[arg(long)]
+    pub deg: bool,
+    /// Motor velocity limits θ̇max [rad/s]: one value or one per joint (default: URDF <limit velocity>).
+    #[arg(long, value_name = "V|V1,V2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub motor_velocity: Option<Vec<f64>>,
+    /// Joint stiffness K_i [Nm/rad]: one value or one per joint.
+    #[arg(long, value_name = "K|K1,K2,...", value_delimiter = ',', allow_hyphen_values = true, required = true, num_args = 1)]
+    pub stiffness: Vec<f64>,
+    /// Maximum deflection φmax_i [rad, or degrees with --deg].
+    #[arg(long, value_name = "P|P1,P2,...", value_delimiter = ',', allow_hyphen_values = true, required = true, num_args = 1)]
+    pub phi_max: Vec<f64>,
+    /// Stiffness-proportional joint damping D = β K with β chosen so that the fastest vibration mode at
+    /// --q has this damping ratio (the others less); default 0 (undamped).
+    #[arg(long, value_name = "D", allow_hyphen_values = true, conflicts_with = "damping")]
+    pub damping_ratio: Option<f64>,
+    /// Joint damping coefficients D_i [Nms/rad] (one value or one per joint). Damping that is not
+    /// proportional to the stiffness is not decoupled by the controller (see README).
+    #[arg(long, value_name = "DJ|DJ1,DJ2,...", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub damping: Option<Vec<f64>>,
+    /// Control period [s].
+    #[arg(long, default_value_t = 1e-3, value_name = "S", allow_hyphen_values = true)]
+    pub dt: f64,
+    /// Simulated time after which a run that has not stopped ends [s].
+    #[arg(long, default_value_t = 5.0, value_name = "T", allow_hyphen_values = true)]
+    pub max_time: f64,
+    /// Output format (table or json).
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Write the braking trajectory (t, q, qd, theta, theta_dot per control step) as CSV.
+    #[arg(long, value_name = "FILE.csv")]
+    pub trajectory: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

@@ -10,6 +10,9 @@ const BRAKABLE: RGBColor = RGBColor(214, 39, 40);
 const TRAJECTORY: RGBColor = RGBColor(44, 160, 44);
 const BRAKING_TRAJECTORY: RGBColor = RGBColor(255, 127, 14);
 
+/// √e_SL of a case boundary as a function of the damping ratio D (`None` where it does not exist).
+type BoundaryCurve = Box<dyn Fn(f64) -> Option<f64>>;
+
 fn plot_error(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!("drawing the plot: {e}")
 }
@@ -139,7 +142,7 @@ pub fn render_design_chart(joint: &ViscoElasticJoint) -> Result<String> {
             .build_cartesian_2d(0.0..e_max, 0.0..1.0)
             .map_err(plot_error)?;
         chart.configure_mesh().x_desc("√e_SL = ω φmax / u_max").y_desc("damping ratio D").draw().map_err(plot_error)?;
-        let curves: [(&str, RGBColor, Box<dyn Fn(f64) -> Option<f64>>); 4] = [
+        let curves: [(&str, RGBColor, BoundaryCurve); 4] = [
             ("(25) r1 | r2", RGBColor(31, 119, 180), Box::new(|d| Some(sqrt_esl_r12(d)))),
             ("(27) r2 | r3", RGBColor(44, 160, 44), Box::new(|d| Some(sqrt_esl_r23(d)))),
             ("(28) b1 | b2", RGBColor(214, 39, 40), Box::new(|d| Some(sqrt_esl_b12(d)))),

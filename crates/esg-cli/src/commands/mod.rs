@@ -1,5 +1,6 @@
 //! The subcommands, and what they share: loading the robot and evaluating it at a configuration.
 
+mod brake;
 mod info;
 mod joint;
 mod max_vel;
@@ -26,6 +27,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::Polytope(args) => polytope::run(&args, &mut out),
         Command::PathSpeed(args) => path_speed::run(&args, &mut out),
         Command::Joint(args) => joint::run(&args, &mut out),
+        Command::Brake(args) => brake::run(&args, &mut out),
     };
     out.finish(result)
 }
