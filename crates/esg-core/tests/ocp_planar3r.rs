@@ -84,14 +84,16 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
             let rigid = tmp.radial_speed(&u, Method::Geometric).unwrap();
             let hypothesis = h2c.radial_speed(&u, Method::Geometric).unwrap();
             lines.push(format!(
-                "{q_deg:?} {sense:?} {:6.1}°: {:?} {} it {:.2} s, t_f {:.3} s, OC {:.4} m/s, TMP {rigid:.4}, H2c {hypothesis:.4}, max defl {:.4}",
+                "{q_deg:?} {sense:?} {:6.1}°: {:?} {} it {:.2} s, t_f {:.3} s, OC {:.4} m/s, TMP {rigid:.4}, H2c {hypothesis:.4}, max defl {:.4}, RK4 steps/interval {}, discretization error {:.1e}",
                 angle.to_degrees(),
                 solution.status,
                 solution.iterations,
                 solution.seconds,
                 solution.final_time,
                 solution.speed_at_last_iterate(),
-                solution.max_deflection_ratio
+                solution.max_deflection_ratio,
+                solution.trajectory.substeps,
+                solution.discretization_error
             ));
             println!("{}", lines.last().unwrap());
             let speed = solution.speed().unwrap_or_else(|e| panic!("{sense:?} {angle}: {e}; {}", lines.last().unwrap()));
@@ -117,4 +119,15 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
 fn planar3r_converges_beats_tmp_and_resimulates() {
     let count = if std::env::var("ESG_OCP_LONG").is_ok() { 12 } else { 2 };
     check_configuration([110.0, -70.0, -70.0], count);
+}
+
+/// The paper's two other configurations, 4 directions per sense (behind `ESG_OCP_LONG=1`: about a
+/// minute in a release build).
+#[test]
+fn other_paper_configurations() {
+    if std::env::var("ESG_OCP_LONG").is_err() {
+        return;
+    }
+    check_configuration([140.0, -100.0, -100.0], 4);
+    check_configuration([70.0, 30.0, 30.0], 4);
 }

@@ -49,6 +49,8 @@ pub struct OcpSettings {
     pub(crate) min_time: f64,
     pub(crate) hessian: OcpHessian,
     pub(crate) min_speed: f64,
+    pub(crate) discretization_tolerance: f64,
+    pub(crate) max_refinements: usize,
     pub(crate) hessian_substeps: Option<usize>,
     pub(crate) proximal: f64,
     pub(crate) substep_deflection: bool,
@@ -96,6 +98,15 @@ impl OcpSettings {
     pub fn min_speed(&self) -> f64 {
         self.min_speed
     }
+    /// The largest accepted difference of the terminal states simulated with S and 2S sub-steps
+    /// (see [`crate::ocp::solve::solve`]).
+    pub fn discretization_tolerance(&self) -> f64 {
+        self.discretization_tolerance
+    }
+    /// How often the sub-steps may be doubled to meet the discretization tolerance.
+    pub fn max_refinements(&self) -> usize {
+        self.max_refinements
+    }
     /// The Hessian model.
     pub fn hessian(&self) -> OcpHessian {
         self.hessian
@@ -137,7 +148,7 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too, SQP tolerance 10⁻⁶ with at most 300 iterations (cold solves on the 3R took 14–150).
+    /// only), deflection imposed at the sub-steps too, terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerance 10⁻⁶ with at most 300 iterations (cold solves on the 3R took 14–150).
     pub fn new() -> Self {
         let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).max_iterations(300).build();
         Self {
@@ -150,6 +161,8 @@ impl OcpSettingsBuilder {
                 min_time: 0.01,
                 hessian: OcpHessian::EulerModel,
                 min_speed: 0.0,
+                discretization_tolerance: 2e-4,
+                max_refinements: 2,
                 hessian_substeps: Some(1),
                 proximal: 1e-4,
                 substep_deflection: true,
@@ -193,6 +206,16 @@ impl OcpSettingsBuilder {
     /// The lower bound on the terminal speed (non-negative, finite; see [`OcpSettings::min_speed`]).
     pub fn min_speed(mut self, speed: f64) -> Self {
         self.settings.min_speed = speed;
+        self
+    }
+    /// The discretization tolerance (positive, finite).
+    pub fn discretization_tolerance(mut self, tol: f64) -> Self {
+        self.settings.discretization_tolerance = tol;
+        self
+    }
+    /// The largest number of sub-step doublings (0: none).
+    pub fn max_refinements(mut self, refinements: usize) -> Self {
+        self.settings.max_refinements = refinements;
         self
     }
     /// The Hessian model.
@@ -246,6 +269,13 @@ impl OcpSettingsBuilder {
             check("hessian_substeps", steps as f64, steps >= 1 && steps <= s.substeps, "between 1 and the sub-steps")?;
         }
         check("min_speed", s.min_speed, non_negative(s.min_speed), "non-negative and finite")?;
+        check(
+            "discretization_tolerance",
+            s.discretization_tolerance,
+            s.discretization_tolerance.is_finite() && s.discretization_tolerance > 0.0,
+            "positive and finite",
+        )?;
+        check("max_refinements", s.max_refinements as f64, s.max_refinements <= 4, "at most 4")?;
         check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
         s.sqp = rebuild_exact(&s.sqp);
         Ok(s)

@@ -46,6 +46,9 @@ pub struct OcpSolution {
     pub residuals: KktResiduals,
     /// t_f of the last iterate (s).
     pub final_time: f64,
+    /// The transcription's integration error estimate: |x_N^(S) − x_N^(2S)|∞, the terminal states
+    /// re-simulated from the controls with S and 2S RK4 sub-steps (NaN when not converged).
+    pub discretization_error: f64,
     /// The largest deflection |θᵢ − qᵢ| / φmax,ᵢ over the nodes and interior sub-steps of the
     /// transcription (1 = at the bound).
     pub max_deflection_ratio: f64,

@@ -57,8 +57,59 @@ pub fn verify_direction_warm(problem: OcpProblem, settings: &OcpSettings, previo
     solve(problem, settings, Some(previous))
 }
 
-/// Solves `problem` from `warm` if it fits, else from the pumping guess.
+/// Solves `problem` from `warm` if it fits, else from the pumping guess; then checks the
+/// transcription: the controls of a converged solve are re-simulated with twice the RK4 sub-steps,
+/// and if the terminal state differs from the one with the transcription's sub-steps by more than
+/// [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse one is 16/15 of that
+/// difference, Richardson), the problem is solved again with twice the sub-steps, warm-started
+/// from the coarse solution — at most [`OcpSettings::max_refinements`] times. The iterations and
+/// seconds of the result count every solve.
 pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
+    let start = Instant::now();
+    let mut current = settings.clone();
+    let mut solution = solve_once(problem.clone(), &current, warm)?;
+    let (mut iterations, mut evaluation) = (solution.iterations, solution.evaluation_seconds);
+    for refinement in 0..=settings.max_refinements {
+        if !solution.is_converged() {
+            break;
+        }
+        solution.discretization_error = discretization_error(&problem, &current, &solution)?;
+        if solution.discretization_error <= settings.discretization_tolerance || refinement == settings.max_refinements {
+            break;
+        }
+        current.substeps *= 2;
+        let refined = solve_once(problem.clone(), &current, Some(&solution))?;
+        iterations += refined.iterations;
+        evaluation += refined.evaluation_seconds;
+        solution = refined;
+    }
+    solution.iterations = iterations;
+    solution.evaluation_seconds = evaluation;
+    solution.seconds = start.elapsed().as_secs_f64();
+    Ok(solution)
+}
+
+/// The largest difference |x_N^(S) − x_N^(2S)|∞ of the terminal states simulated from the
+/// solution's controls with S and 2S RK4 sub-steps per interval.
+fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<f64> {
+    let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
+    let n = problem.dof();
+    let start: Vec<f64> = problem.q_d.iter().chain(&problem.q_d).copied().chain(std::iter::repeat_n(0.0, n)).collect();
+    let n_int = solution.trajectory.w.len();
+    let simulate = |steps: usize, dynamics: &mut super::integrator::ElasticDynamics| -> Result<Vec<f64>> {
+        let mut x = start.clone();
+        for w in &solution.trajectory.w {
+            x = dynamics.interval(&x, w, solution.final_time, n_int, steps)?.0;
+        }
+        Ok(x)
+    };
+    let coarse = simulate(settings.substeps, &mut dynamics)?;
+    let fine = simulate(2 * settings.substeps, &mut dynamics)?;
+    Ok(coarse.iter().zip(&fine).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max))
+}
+
+/// One SQP solve of `problem` with `settings` (no refinement).
+fn solve_once(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
     let start = Instant::now();
     let mut nlp = ShootingNlp::new(problem, settings.clone())?;
     let dims = nlp.dims();
@@ -89,6 +140,7 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
         objective: sqp.objective,
         residuals: sqp.residuals,
         final_time,
+        discretization_error: f64::NAN,
         max_deflection_ratio,
         max_deflection,
         trajectory,
