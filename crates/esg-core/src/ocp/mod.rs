@@ -36,6 +36,11 @@
 //!   check points per interval (step ends and Hermite-interpolated step midpoints), so that a fine
 //!   re-simulation exceeds φmax by less than 0.5 % (`tests/ocp_planar3r.rs`; with step ends only
 //!   at S = 4 it exceeded it by 0.72 %).
+//! - **Integration accuracy.** After a converged solve the controls are re-simulated with twice
+//!   the sub-steps; if the terminal state moves by more than 2·10⁻⁴ the problem is solved again
+//!   with doubled sub-steps, warm-started ([`solve::solve`]). On the paper's configurations long
+//!   trajectories (t_f ≈ 1–1.4 s at [70, 30, 30]°) needed 12 or 24 steps per interval; at 6 a
+//!   fine re-simulation missed ω_z(t_f) = 0 by 2.4·10⁻³.
 //! - **Non-convexity.** The motor can pump the springs once or several times; different starts
 //!   reach different local optima (on the 3R at [110, −70, −70]°, 45°, weak: 4.365 m/s with
 //!   t_f = 0.30 s from the pumping guess, 4.370 m/s with t_f = 1.08 s in a warm-started sweep).
@@ -43,7 +48,9 @@
 //!
 //! # Cost (release build, 2-core machine, the 3R with the default settings)
 //!
-//! 15–150 SQP iterations per cold solve (median about 40), 40–80 ms per iteration, of which about
+//! 14–150 SQP iterations per cold solve (median 60 over 24 cold solves at [110, −70, −70]°, up to
+//! 243 with refinements at [70, 30, 30]°), 1–14 s per solve (median 5 s on a loaded machine),
+//! 40–90 ms per iteration, of which about
 //! 30 % is the evaluations and 70 % the QP subproblems (Clarabel, about 20 interior-point
 //! iterations per QP); most QP rows are the interior deflection check points (with the bound at
 //! the nodes only a solve is 2–3× faster but overshoots φmax between nodes). A warm start from a
