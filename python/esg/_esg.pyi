@@ -19,6 +19,7 @@ __all__ = [
     "Polytope",
     "Robot",
     "__version__",
+    "brake",
     "directions",
     "max_speed",
     "path_speed_limits",
@@ -270,6 +271,30 @@ def path_speed_limits(
     "status": [str] * N, "speeds": {sense: {hypothesis: (N,) array}}}``; where the TCP does not move
     (status "stationary: ...") or the analysis failed (status "failed: ..."), the tangent and the
     speeds are NaN. A row with the wrong length or a NaN raises ``EsgError`` naming the row."""
+
+def brake(
+    robot: Robot,
+    q: _ArrayLike,
+    qd: _ArrayLike,
+    stiffness: _PerJoint,
+    phi_max: _PerJoint,
+    *,
+    theta: Optional[_ArrayLike] = None,
+    motor_velocity: Optional[_PerJoint] = None,
+    damping_ratio: Optional[float] = None,
+    damping: Optional[_PerJoint] = None,
+    dt: float = 1e-3,
+    max_time: float = 5.0,
+) -> Dict[str, object]:
+    """Near-time-optimal braking of the elastic-joint robot from (q, qd) with θ = q (springs relaxed)
+    unless ``theta`` is given (paper 001 Sec. IV) — ``esg brake``: decoupling at every control step of
+    ``dt`` seconds, Algorithm 1, the 1-DOF time-optimal law per mode, simulated on the full dynamics;
+    and the same robot with the motors held still. SI units (rad, rad/s). ``damping_ratio``: stiffness-
+    proportional damping with the fastest mode at that ratio; ``damping``: coefficients D_i (not
+    proportional damping is only partly decoupled). Returns ``{"status": "stopped" | "time_limit" |
+    "not_brakable", "braking_time", "holding_time" (None if not stopped within max_time),
+    "holding_status", "max_deflection", "max_deflection_ratio", "max_motor_velocity",
+    "max_motor_velocity_ratio", "trajectory": {"t": (T,), "q", "qd", "theta", "theta_dot": (T, n)}}``."""
 
 def directions(dim: SupportsIndex, count: SupportsIndex) -> _FloatArray:
     """(count, dim) evenly spread unit directions: for dim 2, u_k = (cos 2πk/N, sin 2πk/N); for dim

@@ -2,6 +2,7 @@
 //! numpy arrays in (any real dtype, converted to float64), float64 arrays out; every computation is
 //! esg-core's, and batched calls release the GIL.
 
+mod brake;
 mod convert;
 mod errors;
 mod joint;
@@ -24,5 +25,6 @@ fn _esg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sets::velocity_polytope, m)?)?;
     m.add_function(wrap_pyfunction!(sets::directions, m)?)?;
     m.add_function(wrap_pyfunction!(path_speed::path_speed_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(brake::brake, m)?)?;
     Ok(())
 }

@@ -4,7 +4,7 @@
 use std::io::Write;
 
 use anyhow::{bail, Context, Result};
-use esg_core::control::{simulate_braking, simulate_holding, BrakingOutcome, Decoupling, SimulationSettings};
+use esg_core::control::{proportional_damping, simulate_braking, simulate_holding, BrakingOutcome, SimulationSettings};
 use esg_core::{ElasticJoints, Robot};
 use serde_json::json;
 
@@ -51,17 +51,7 @@ pub fn run(args: &BrakeArgs, out: &mut dyn Write) -> Result<()> {
     let springs = match (&args.damping, args.damping_ratio) {
         (Some(d), _) => springs.with_damping(&robot, &per_joint("--damping", d, n)?).context("--damping")?,
         (None, Some(zeta)) => {
-            if !(zeta.is_finite() && (0.0..1.0).contains(&zeta)) {
-                bail!("--damping-ratio must be in [0, 1), got {zeta}");
-            }
-            // D = β K decouples with M and K (QᵀDQ = β I); mode j then has the damping ratio
-            // β / (2 √m_j), largest for the smallest modal inertia.
-            robot.check_configuration(&q).context("--q")?;
-            let mut decoupling = Decoupling::new(n);
-            decoupling.compute(&robot.mass_matrix(&q), &stiffness).context("decoupling M and K at --q")?;
-            let m_min = decoupling.modal_inertia().iter().copied().fold(f64::INFINITY, f64::min);
-            let beta = 2.0 * zeta * m_min.sqrt();
-            let damping: Vec<f64> = stiffness.iter().map(|k| beta * k).collect();
+            let damping = proportional_damping(&robot, &q, &stiffness, zeta).context("--damping-ratio")?;
             springs.with_damping(&robot, &damping).context("--damping-ratio")?
         }
         (None, None) => springs,

@@ -31,9 +31,11 @@
 mod braking;
 mod control_box;
 mod decoupling;
+mod proportional_damping;
 mod simulation;
 
 pub use braking::{BrakingController, MAX_MODAL_DAMPING_RATIO};
 pub use control_box::{algorithm1_corners, box_scale};
 pub use decoupling::Decoupling;
+pub use proportional_damping::proportional_damping;
 pub use simulation::{simulate_braking, simulate_holding, BrakingOutcome, BrakingStatus, SimulationSettings, TrajectorySample};
