@@ -78,3 +78,38 @@ fn planar3r_directions() {
         }
     }
 }
+
+/// The 7-DOF arm of `data/arm7.urdf` (K = 500 Nm/rad, φmax = 8° on every joint, its URDF motor
+/// limits, axes xyz) at a configuration away from singularities, one direction per sense: status,
+/// iterations, seconds (a measurement; ignored by default). Measured (release, loaded 2-core
+/// machine): weak sense not converged after 300 iterations, 146 s (0.49 s per iteration, 37 %
+/// of it evaluations), last iterate 5.87 m/s (TMP 1.20, H2c 7.74).
+#[test]
+#[ignore]
+fn arm7_one_direction() {
+    let robot = common::arm7();
+    let q = vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let limits = robot.motor_velocity_limits(None).unwrap();
+    let axes = esg_core::TaskAxes::xyz();
+    let settings = OcpSettings::default();
+    let analysis =
+        VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build()).unwrap();
+    let u = [0.6, 0.0, 0.8];
+    for sense in Sense::ALL {
+        let solution = esg_core::ocp::verify_direction(&robot, &q, &springs, &limits, &axes, &u, sense, &settings).unwrap();
+        let tmp = analysis.velocity_set(Hypothesis::Tmp, sense).unwrap().radial_speed(&u, Method::Geometric).unwrap();
+        let h2c = analysis.velocity_set(Hypothesis::H2c, sense).unwrap().radial_speed(&u, Method::Geometric).unwrap();
+        println!(
+            "arm7 {sense:?}: {:?}, {} iterations, {:.2} s ({:.2} s evaluations), t_f {:.3} s, speed {:.4} m/s (TMP {tmp:.4}, H2c {h2c:.4}), RK4 steps {}, discretization error {:.1e}",
+            solution.status,
+            solution.iterations,
+            solution.seconds,
+            solution.evaluation_seconds,
+            solution.final_time,
+            solution.speed_at_last_iterate(),
+            solution.trajectory.substeps,
+            solution.discretization_error
+        );
+    }
+}
