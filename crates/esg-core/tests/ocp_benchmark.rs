@@ -83,7 +83,8 @@ fn planar3r_directions() {
 /// limits, axes xyz) at a configuration away from singularities, one direction per sense: status,
 /// iterations, seconds (a measurement; ignored by default). Measured (release, loaded 2-core
 /// machine): weak sense not converged after 300 iterations, 146 s (0.49 s per iteration, 37 %
-/// of it evaluations), last iterate 5.87 m/s (TMP 1.20, H2c 7.74).
+/// of it evaluations), last iterate 5.87 m/s (TMP 1.20, H2c 7.74); strong sense likewise not
+/// converged, 145 s, last iterate 0.83 m/s (TMP 0.71, H2c 3.47).
 #[test]
 #[ignore]
 fn arm7_one_direction() {
