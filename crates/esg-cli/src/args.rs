@@ -243,6 +243,9 @@ pub struct BrakeArgs {
     /// Write the braking trajectory (t, q, qd, theta, theta_dot per control step) as CSV.
     #[arg(long, value_name = "FILE.csv")]
     pub trajectory: Option<PathBuf>,
+    /// Draw joint speeds, deflections and motor velocities over time (limits dashed) into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

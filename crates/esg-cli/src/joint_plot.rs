@@ -176,3 +176,76 @@ pub fn render_design_chart(joint: &ViscoElasticJoint) -> Result<String> {
     }
     Ok(svg)
 }
+
+/// `esg brake --plot`: joint speeds q̇_i(t), deflections φ_i(t) = θ_i − q_i and motor velocities θ̇_i(t)
+/// of the braking run, one panel each, with the limits ±θ̇max_i and ±φmax_i dashed.
+pub fn render_braking(
+    joint_names: &[String],
+    outcome: &esg_core::control::BrakingOutcome,
+    phi_max: &[f64],
+    motor_limits: &[f64],
+) -> Result<String> {
+    let samples = &outcome.trajectory;
+    let t_end = samples.last().map_or(1e-3, |s| s.t).max(1e-3);
+    let palette = [
+        RGBColor(31, 119, 180),
+        RGBColor(214, 39, 40),
+        RGBColor(44, 160, 44),
+        RGBColor(255, 127, 14),
+        RGBColor(148, 103, 189),
+        RGBColor(140, 86, 75),
+        RGBColor(23, 190, 207),
+    ];
+    type Series = fn(&esg_core::control::TrajectorySample, usize) -> f64;
+    let panels: [(&str, Series, &[f64]); 3] = [
+        ("joint speed q̇ [rad/s]", |s, i| s.qd[i], &[]),
+        ("deflection φ = θ − q [rad]", |s, i| s.theta[i] - s.q[i], phi_max),
+        ("motor velocity θ̇ [rad/s]", |s, i| s.theta_dot[i], motor_limits),
+    ];
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 900)).into_drawing_area();
+        root.fill(&WHITE).map_err(plot_error)?;
+        for ((label, value, limits), area) in panels.into_iter().zip(root.split_evenly((3, 1))) {
+            let extent = samples
+                .iter()
+                .flat_map(|s| (0..joint_names.len()).map(move |i| value(s, i).abs()))
+                .chain(limits.iter().copied())
+                .fold(1e-9, f64::max)
+                * 1.1;
+            let mut chart = ChartBuilder::on(&area)
+                .margin(10)
+                .x_label_area_size(35)
+                .y_label_area_size(60)
+                .build_cartesian_2d(0.0..t_end, -extent..extent)
+                .map_err(plot_error)?;
+            chart.configure_mesh().x_desc("t [s]").y_desc(label).draw().map_err(plot_error)?;
+            for (i, name) in joint_names.iter().enumerate() {
+                let colour = palette[i % palette.len()];
+                let style = ShapeStyle::from(&colour).stroke_width(2);
+                let points: Vec<(f64, f64)> = samples.iter().map(|s| (s.t, value(s, i))).collect();
+                chart
+                    .draw_series(LineSeries::new(points, style))
+                    .map_err(plot_error)?
+                    .label(name.clone())
+                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                if let Some(&limit) = limits.get(i) {
+                    for y in [limit, -limit] {
+                        chart
+                            .draw_series(DashedLineSeries::new([(0.0, y), (t_end, y)], 5, 4, colour.mix(0.5).into()))
+                            .map_err(plot_error)?;
+                    }
+                }
+            }
+            chart
+                .configure_series_labels()
+                .position(SeriesLabelPosition::UpperRight)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .draw()
+                .map_err(plot_error)?;
+        }
+        root.present().map_err(plot_error)?;
+    }
+    Ok(svg)
+}

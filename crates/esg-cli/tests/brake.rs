@@ -21,11 +21,12 @@ fn run_json(args: &[&str]) -> Value {
 
 /// The paper's 3R, damped: the trajectory file's last row is at rest with relaxed springs, every
 /// row's motor velocity is within 2 rad/s and its deflection within φmax (+1 %, the law's sampled
-/// deflection clamp); the reported maxima are those of the file.
+/// deflection clamp); the reported maxima are those of the file; --plot writes the three panels.
 #[test]
 fn planar3r_brakes_within_its_limits() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("traj.csv");
+    let plot = dir.path().join("brake.svg");
     let robot = data("planar3r.urdf");
     let v = run_json(&[
         "brake",
@@ -45,7 +46,11 @@ fn planar3r_brakes_within_its_limits() {
         "0.1",
         "--trajectory",
         path.to_str().unwrap(),
+        "--plot",
+        plot.to_str().unwrap(),
     ]);
+    let svg = std::fs::read_to_string(&plot).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("motor velocity") && svg.contains("joint3"), "the plot has its panels and legend");
     assert_eq!(v["status"], "stopped", "{v}");
     let braking = v["braking_time"].as_f64().unwrap();
     let mut reader = csv::Reader::from_path(&path).unwrap();

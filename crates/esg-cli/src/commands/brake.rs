@@ -10,7 +10,9 @@ use serde_json::json;
 
 use super::{angle_scale, load_robot};
 use crate::args::{BrakeArgs, Format};
+use crate::joint_plot::render_braking;
 use crate::output::{csv_writer, fmt_vector, write_json};
+use crate::plot::PlotFile;
 
 /// Joint values in SI units: with --deg, degrees (or deg/s) converted for rotational joints only.
 fn si(robot: &Robot, values: &[f64], deg: bool) -> Vec<f64> {
@@ -41,6 +43,7 @@ pub fn run(args: &BrakeArgs, out: &mut dyn Write) -> Result<()> {
         }
         None => None,
     };
+    let mut plot = args.plot.as_deref().map(PlotFile::open).transpose()?;
     let q = si(&robot, &args.q, args.deg);
     let qd = si(&robot, &args.qd, args.deg);
     let theta = args.theta.as_deref().map_or_else(|| q.clone(), |t| si(&robot, t, args.deg));
@@ -60,6 +63,10 @@ pub fn run(args: &BrakeArgs, out: &mut dyn Write) -> Result<()> {
     let braking = simulate_braking(&robot, &springs, &limits, &q, &qd, &theta, &settings).context("braking")?;
     let holding = simulate_holding(&robot, &springs, &q, &qd, &theta, &SimulationSettings { record_trajectory: false, ..settings })
         .context("holding the motors")?;
+    if let Some(file) = plot.as_mut() {
+        let names: Vec<String> = robot.joints().iter().map(|j| j.name.clone()).collect();
+        file.write(&render_braking(&names, &braking, &phi_max, &limits)?)?;
+    }
     if let Some((path, file)) = trajectory_file.as_mut() {
         write_trajectory(file, &robot, &braking).with_context(|| format!("writing {}", path.display()))?;
     }
