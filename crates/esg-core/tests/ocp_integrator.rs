@@ -14,21 +14,7 @@ use std::sync::Arc;
 use esg_core::ocp::ElasticDynamics;
 use esg_core::{ChainOptions, Robot};
 
-const ONE_JOINT: &str = r#"<?xml version="1.0"?>
-<robot name="one_joint">
-  <link name="base"/>
-  <joint name="joint1" type="revolute">
-    <parent link="base"/><child link="arm"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
-    <limit lower="-3.1416" upper="3.1416" effort="100" velocity="2.0"/>
-  </joint>
-  <link name="arm">
-    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="2.0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
-  </link>
-  <joint name="tcp_joint" type="fixed"><parent link="arm"/><child link="tcp"/><origin xyz="0.5 0 0" rpy="0 0 0"/></joint>
-  <link name="tcp"/>
-</robot>"#;
+use common::ONE_JOINT_URDF as ONE_JOINT;
 
 fn one_joint() -> Robot {
     Robot::from_urdf_str(ONE_JOINT, &ChainOptions::default()).unwrap()

@@ -8,23 +8,14 @@ use esg_core::control::{proportional_damping, simulate_braking, simulate_holding
 use esg_core::{ElasticJoints, Robot};
 use serde_json::json;
 
-use super::{angle_scale, load_robot};
+use super::{angle_scale, joint_values_si, load_robot};
 use crate::args::{BrakeArgs, Format};
 use crate::joint_plot::render_braking;
 use crate::output::{csv_writer, fmt_vector, write_json};
 use crate::plot::PlotFile;
 
-/// Joint values in SI units: with --deg, degrees (or deg/s) converted for rotational joints only.
-fn si(robot: &Robot, values: &[f64], deg: bool) -> Vec<f64> {
-    let scale = angle_scale(deg);
-    values
-        .iter()
-        .enumerate()
-        .map(|(i, &v)| if robot.joints().get(i).is_some_and(|j| !j.kind.is_rotational()) { v } else { v * scale })
-        .collect()
-}
-
-/// One value for every joint, or one per joint.
+/// One value for every joint, or one per joint (the CLI needs the per-joint vector before esg-core
+/// sees it: for the damping ratio's mapping and the plot's limits).
 fn per_joint(what: &str, values: &[f64], n: usize) -> Result<Vec<f64>> {
     match values.len() {
         1 => Ok(vec![values[0]; n]),
@@ -44,9 +35,9 @@ pub fn run(args: &BrakeArgs, out: &mut dyn Write) -> Result<()> {
         None => None,
     };
     let mut plot = args.plot.as_deref().map(PlotFile::open).transpose()?;
-    let q = si(&robot, &args.q, args.deg);
-    let qd = si(&robot, &args.qd, args.deg);
-    let theta = args.theta.as_deref().map_or_else(|| q.clone(), |t| si(&robot, t, args.deg));
+    let q = joint_values_si(&robot, &args.q, args.deg);
+    let qd = joint_values_si(&robot, &args.qd, args.deg);
+    let theta = args.theta.as_deref().map_or_else(|| q.clone(), |t| joint_values_si(&robot, t, args.deg));
     let limits = robot.motor_velocity_limits(args.motor_velocity.as_deref()).context("--motor-velocity")?;
     let stiffness = per_joint("--stiffness", &args.stiffness, n)?;
     let phi_max: Vec<f64> = per_joint("--phi-max", &args.phi_max, n)?.iter().map(|p| p * angle_scale(args.deg)).collect();

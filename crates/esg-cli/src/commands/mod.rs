@@ -52,14 +52,19 @@ fn angle_scale(deg: bool) -> f64 {
 
 /// Joint positions in SI units: degrees converted for rotational joints only.
 fn configuration(robot: &Robot, state: &StateArgs) -> Vec<f64> {
-    let scale = angle_scale(state.deg);
-    state
-        .q
+    joint_values_si(robot, &state.q, state.deg)
+}
+
+/// Per-joint values (positions, or velocities per second) in SI units: with `deg`, degrees converted
+/// for rotational joints only.
+fn joint_values_si(robot: &Robot, values: &[f64], deg: bool) -> Vec<f64> {
+    let scale = angle_scale(deg);
+    values
         .iter()
         .enumerate()
-        .map(|(i, &q)| match robot.joints().get(i) {
-            Some(j) if !j.kind.is_rotational() => q,
-            _ => q * scale,
+        .map(|(i, &v)| match robot.joints().get(i) {
+            Some(j) if !j.kind.is_rotational() => v,
+            _ => v * scale,
         })
         .collect()
 }

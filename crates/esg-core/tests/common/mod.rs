@@ -18,6 +18,24 @@ pub fn data_path(name: &str) -> String {
     format!("{}/../../data/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
+/// One revolute joint about z carrying a 2 kg point mass 0.5 m out (link inertia 0.5 kg m²), velocity
+/// limit 2 rad/s, TCP 1 m out: the optimal-control tests' exact case.
+pub const ONE_JOINT_URDF: &str = r#"<?xml version="1.0"?>
+<robot name="one_joint">
+  <link name="base"/>
+  <joint name="joint1" type="revolute">
+    <parent link="base"/><child link="arm"/>
+    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-3.1416" upper="3.1416" effort="100" velocity="2.0"/>
+  </joint>
+  <link name="arm">
+    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="2.0"/>
+      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
+  </link>
+  <joint name="tcp_joint" type="fixed"><parent link="arm"/><child link="tcp"/><origin xyz="0.5 0 0" rpy="0 0 0"/></joint>
+  <link name="tcp"/>
+</robot>"#;
+
 /// The paper's 3R planar robot (data/planar3r.urdf).
 pub fn planar3r() -> Robot {
     Robot::from_urdf_file(data_path("planar3r.urdf"), &ChainOptions::default()).expect("planar3r.urdf loads")
