@@ -3,6 +3,7 @@
 
 use anyhow::{anyhow, Result};
 use esg_core::joint::{sqrt_esl_b12, sqrt_esl_r12, sqrt_esl_r23, sqrt_esl_subset_boundary, SwitchingCurve, ViscoElasticJoint};
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 const REACHABLE: RGBColor = RGBColor(31, 119, 180);
@@ -15,6 +16,18 @@ type BoundaryCurve = Box<dyn Fn(f64) -> Option<f64>>;
 
 fn plot_error(e: impl std::fmt::Display) -> anyhow::Error {
     anyhow!("drawing the plot: {e}")
+}
+
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// A legend entry: a short line in the series' style.
+fn legend_line(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
+    move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style)
+}
+
+/// The legend box of every panel: white, framed, at `position`.
+fn draw_legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, position: SeriesLabelPosition) -> Result<()> {
+    chart.configure_series_labels().position(position).background_style(WHITE.mix(0.85)).border_style(BLACK).draw().map_err(plot_error)
 }
 
 /// The phase plane (q̇, φ): the boundaries of the reachable set R (from rest) and of the brakable set B
@@ -76,22 +89,20 @@ pub fn render_phase_plane(joint: &ViscoElasticJoint, state: Option<[f64; 2]>, de
             .draw_series(LineSeries::new(closed(reachable), reach_style))
             .map_err(plot_error)?
             .label("boundary of R (reachable from rest)")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], reach_style));
+            .legend(legend_line(reach_style));
         let brake_style = ShapeStyle::from(&BRAKABLE).stroke_width(2);
         chart
             .draw_series(LineSeries::new(closed(brakable), brake_style))
             .map_err(plot_error)?
             .label("boundary of B (brakable to rest)")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], brake_style));
+            .legend(legend_line(brake_style));
         for (which, colour, name) in [(SwitchingCurve::Reaching, REACHABLE, "S_r"), (SwitchingCurve::Braking, BRAKABLE, "S_b")] {
             let style = ShapeStyle::from(&colour.mix(0.7)).stroke_width(1);
             for (k, branch) in joint.switching_curve(which, 6, 80).iter().enumerate() {
                 let points: Vec<(f64, f64)> = branch.iter().map(scaled).filter(|(x, y)| x.abs() <= x_max && y.abs() <= y_max).collect();
                 let series = chart.draw_series(DashedLineSeries::new(points, 6, 4, style)).map_err(plot_error)?;
                 if k == 0 {
-                    series
-                        .label(format!("switching curve {name}"))
-                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                    series.label(format!("switching curve {name}")).legend(legend_line(style));
                 }
             }
         }
@@ -110,16 +121,10 @@ pub fn render_phase_plane(joint: &ViscoElasticJoint, state: Option<[f64; 2]>, de
                     .draw_series(LineSeries::new(points, style))
                     .map_err(plot_error)?
                     .label(format!("{name} ({:.4} s)", trajectory.time))
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                    .legend(legend_line(style));
             }
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperLeft)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_error)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
         root.present().map_err(plot_error)?;
     }
     Ok(svg)
@@ -153,11 +158,7 @@ pub fn render_design_chart(joint: &ViscoElasticJoint) -> Result<String> {
             let points: Vec<(f64, f64)> =
                 damping.iter().filter_map(|&d| curve(d).filter(|e| e.is_finite() && *e <= e_max).map(|e| (e, d))).collect();
             let style = ShapeStyle::from(&colour).stroke_width(2);
-            chart
-                .draw_series(LineSeries::new(points, style))
-                .map_err(plot_error)?
-                .label(name)
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+            chart.draw_series(LineSeries::new(points, style)).map_err(plot_error)?.label(name).legend(legend_line(style));
         }
         let mark = (joint.sqrt_esl(), joint.damping_ratio());
         chart
@@ -165,13 +166,7 @@ pub fn render_design_chart(joint: &ViscoElasticJoint) -> Result<String> {
             .map_err(plot_error)?
             .label(format!("this joint (region {})", joint.design_region()))
             .legend(|(x, y)| Circle::new((x + 10, y), 5, BLACK.filled()));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .draw()
-            .map_err(plot_error)?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(plot_error)?;
     }
     Ok(svg)
@@ -224,11 +219,7 @@ pub fn render_braking(
                 let colour = palette[i % palette.len()];
                 let style = ShapeStyle::from(&colour).stroke_width(2);
                 let points: Vec<(f64, f64)> = samples.iter().map(|s| (s.t, value(s, i))).collect();
-                chart
-                    .draw_series(LineSeries::new(points, style))
-                    .map_err(plot_error)?
-                    .label(name.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
+                chart.draw_series(LineSeries::new(points, style)).map_err(plot_error)?.label(name.clone()).legend(legend_line(style));
                 if let Some(&limit) = limits.get(i) {
                     for y in [limit, -limit] {
                         chart
@@ -237,13 +228,7 @@ pub fn render_braking(
                     }
                 }
             }
-            chart
-                .configure_series_labels()
-                .position(SeriesLabelPosition::UpperRight)
-                .background_style(WHITE.mix(0.85))
-                .border_style(BLACK)
-                .draw()
-                .map_err(plot_error)?;
+            draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         }
         root.present().map_err(plot_error)?;
     }
