@@ -58,7 +58,8 @@
 //!
 //! Layout: [`problem`] (the data, validated), [`settings`] (the numerical choices), [`integrator`]
 //! (RK4 and its exact sensitivities by dual numbers), [`shooting`] (the [`crate::optim::Nlp`]),
-//! [`initial_guess`], [`solution`], [`solve`].
+//! [`initial_guess`], [`solution`], [`solve`] (one direction), [`verification`] (many directions,
+//! both sweeps, the MAPE of the hypotheses).
 
 pub mod initial_guess;
 pub mod integrator;
@@ -67,10 +68,12 @@ pub mod settings;
 pub mod shooting;
 pub mod solution;
 pub mod solve;
+pub mod verification;
 
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
 pub use problem::OcpProblem;
 pub use settings::{OcpHessian, OcpSettings, OcpSettingsBuilder};
 pub use shooting::ShootingNlp;
 pub use solution::{OcpSolution, Trajectory};
-pub use solve::{sweep_directions, verify_direction, verify_direction_warm};
+pub use solve::{verify_direction, verify_direction_warm};
+pub use verification::{mean_absolute_percentage_error, sweep_directions, verify_directions, Mape, Verification};

@@ -1,0 +1,194 @@
+//! Verifying the hypotheses over many directions (paper 000, Sec. IV, Fig. 5): the optimal-control
+//! speed per direction and sense, the hypotheses' radial speeds at the same directions, and the
+//! mean absolute percentage error (MAPE) of every hypothesis against the converged OC speeds.
+//!
+//! ```no_run
+//! use esg_core::ocp::{verify_directions, OcpSettings};
+//! use esg_core::{directions, AnalysisOptions, ChainOptions, ElasticJoints, Hypothesis, Robot, Sense, VelocityAnalysis};
+//!
+//! let robot = Robot::from_urdf_file("data/planar3r.urdf", &ChainOptions::default())?;
+//! let q = [110f64.to_radians(), -70f64.to_radians(), -70f64.to_radians()];
+//! let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()])?;
+//! let options = AnalysisOptions::builder().springs(springs).axes("xy".parse()?).build();
+//! let analysis = VelocityAnalysis::new(&robot, &q, &options)?;
+//! let report = verify_directions(&analysis, &Sense::ALL, &directions(2, 8)?, &Hypothesis::ALL, &OcpSettings::default(), &|| {})?;
+//! for (sense, errors) in report.mape() {
+//!     println!("{sense:?}: {errors:?}");
+//! }
+//! # Ok::<(), esg_core::Error>(())
+//! ```
+
+use super::problem::OcpProblem;
+use super::settings::OcpSettings;
+use super::solution::OcpSolution;
+use super::solve::solve;
+use crate::error::{Error, Result};
+use crate::parallel::try_map;
+use crate::sets::{max_speeds, Hypothesis, Method, Sense, SpeedTable, VelocityAnalysis};
+
+/// The mean absolute percentage error of one hypothesis against the optimal-control speeds.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mape {
+    /// 100 / D · Σ_d |ρ_h(u_d) − v_OC(u_d)| / v_OC(u_d) over the D directions whose solve converged
+    /// (percent); `None` when none did.
+    pub percent: Option<f64>,
+    /// The number D of directions it averages over.
+    pub directions: usize,
+    /// How many of them the hypothesis overestimates (ρ_h > v_OC): a hypothesis is conservative
+    /// for safety when it never underestimates (`overestimates == directions`).
+    pub overestimates: usize,
+}
+
+/// The result of [`verify_directions`].
+#[derive(Clone, Debug)]
+pub struct Verification {
+    /// The unit task directions, in the order asked for.
+    pub directions: Vec<Vec<f64>>,
+    /// Per sense, one solve per direction (in the order of `directions`): the better of the two
+    /// warm-started sweeps of [`sweep_directions`].
+    pub solves: Vec<(Sense, Vec<OcpSolution>)>,
+    /// The hypotheses' radial speeds at the same directions ([`Method::Geometric`]).
+    pub speeds: SpeedTable,
+}
+
+impl Verification {
+    /// The solves of one sense, if it was asked for.
+    pub fn solves(&self, sense: Sense) -> Option<&[OcpSolution]> {
+        self.solves.iter().find(|(s, _)| *s == sense).map(|(_, v)| v.as_slice())
+    }
+
+    /// The MAPE of `hypothesis` in `sense` against the converged OC speeds (`None` if either was not
+    /// computed).
+    pub fn mape_of(&self, sense: Sense, hypothesis: Hypothesis) -> Option<Mape> {
+        let solves = self.solves(sense)?;
+        let speeds = self.speeds.get(sense, hypothesis)?;
+        Some(mean_absolute_percentage_error(solves, speeds))
+    }
+
+    /// Per sense, per hypothesis (in the order of [`Verification::speeds`]), its [`Mape`].
+    pub fn mape(&self) -> Vec<(Sense, Vec<(Hypothesis, Mape)>)> {
+        self.speeds
+            .speeds
+            .iter()
+            .filter_map(|(sense, sets)| {
+                let solves = self.solves(*sense)?;
+                Some((*sense, sets.iter().map(|(h, v)| (*h, mean_absolute_percentage_error(solves, v))).collect()))
+            })
+            .collect()
+    }
+}
+
+/// The [`Mape`] of the estimates `speeds` (one per solve) against the solves that converged.
+pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) -> Mape {
+    let pairs: Vec<(f64, f64)> = solves.iter().zip(speeds).filter_map(|(s, &h)| s.speed().ok().map(|oc| (h, oc))).collect();
+    let percent = (!pairs.is_empty()).then(|| 100.0 * pairs.iter().map(|(h, oc)| (h - oc).abs() / oc).sum::<f64>() / pairs.len() as f64);
+    Mape { percent, directions: pairs.len(), overestimates: pairs.iter().filter(|(h, oc)| h > oc).count() }
+}
+
+/// The optimal-control speed along every direction of `directions`, in every sense of `senses`,
+/// for the robot, configuration, springs, motor limits and task axes of `analysis`, beside the
+/// radial speeds of `hypotheses` (those defined in a sense) at the same directions.
+///
+/// Per sense, [`sweep_directions`]: two chains of warm starts, one in the given order and one in
+/// the reverse order; the 2 × |senses| chains run in parallel (rayon, `parallel` feature).
+/// `progress` is called once after every solve (2 |senses| |directions| calls, or |senses| for one
+/// direction). The springs of `analysis` must be linear (stiffness and maximum deflection).
+pub fn verify_directions(
+    analysis: &VelocityAnalysis,
+    senses: &[Sense],
+    directions: &[Vec<f64>],
+    hypotheses: &[Hypothesis],
+    settings: &OcpSettings,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Verification> {
+    let springs = analysis.elastic().ok_or_else(|| Error::OutOfRange {
+        what: "springs of the optimal-control problem".into(),
+        requirement: "given (stiffness and maximum deflection)".into(),
+        value: f64::NAN,
+    })?;
+    let Some(first) = directions.first() else {
+        return Err(Error::OutOfRange {
+            what: "number of directions to verify".into(),
+            requirement: "at least one".into(),
+            value: 0.0,
+        });
+    };
+    let template = |sense: Sense| {
+        OcpProblem::with_shared_robot(
+            analysis.shared_robot().clone(),
+            analysis.q(),
+            springs,
+            analysis.motor_limits(),
+            analysis.axes(),
+            first,
+            sense,
+        )
+    };
+    let templates = senses.iter().map(|&s| template(s)).collect::<Result<Vec<_>>>()?;
+    let problems: Vec<Vec<OcpProblem>> =
+        templates.iter().map(|t| directions.iter().map(|u| t.with_direction(u)).collect::<Result<Vec<_>>>()).collect::<Result<_>>()?;
+    let unit: Vec<Vec<f64>> = problems[0].iter().map(|p| p.direction().to_vec()).collect();
+    let passes = if directions.len() > 1 { 2 } else { 1 };
+    let jobs: Vec<(usize, bool)> = (0..senses.len()).flat_map(|s| (0..passes).map(move |p| (s, p == 1))).collect();
+    let chains = try_map(&jobs, |&(s, reverse)| sweep_pass(&problems[s], reverse, settings, progress))?;
+    let mut solves = Vec::with_capacity(senses.len());
+    for (s, &sense) in senses.iter().enumerate() {
+        let mine = jobs.iter().zip(&chains).filter(|((js, _), _)| *js == s).flat_map(|(_, c)| c.iter().cloned());
+        solves.push((sense, keep_best(directions.len(), mine)));
+    }
+    let speeds = max_speeds(analysis, hypotheses, senses, &unit, Method::Geometric)?;
+    Ok(Verification { directions: unit, solves, speeds })
+}
+
+/// Solves every direction of `directions` (unit or not; in the order given, e.g. evenly around
+/// the circle) with warm starts from the neighbour, in both orders, and keeps per direction the
+/// better converged solve (lower objective). The problem is non-convex (the motor can pump once
+/// or several times, DESIGN.md §3), so one pass can stay on a worse branch; the reverse pass
+/// reaches each direction from its other neighbour. The first direction of each pass starts from
+/// the pumping guess, and a direction whose warm start does not converge is retried cold. The two
+/// passes run in parallel (rayon, `parallel` feature).
+///
+/// `template` gives the robot, configuration, springs, limits and sense; its own direction is
+/// ignored. Costs about two solves per direction (warm solves are the cheaper ones).
+pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings: &OcpSettings) -> Result<Vec<OcpSolution>> {
+    let problems = directions.iter().map(|u| template.with_direction(u)).collect::<Result<Vec<_>>>()?;
+    let passes: &[bool] = if problems.len() > 1 { &[false, true] } else { &[false] };
+    let chains = try_map(passes, |&reverse| sweep_pass(&problems, reverse, settings, &|| {}))?;
+    Ok(keep_best(problems.len(), chains.into_iter().flatten()))
+}
+
+/// One chain of warm starts over `problems`, forwards or in reverse; (index, solution) pairs in
+/// the order solved.
+fn sweep_pass(problems: &[OcpProblem], reverse: bool, settings: &OcpSettings, progress: &(dyn Fn() + Sync)) -> Result<Vec<(usize, OcpSolution)>> {
+    let order: Vec<usize> = if reverse { (0..problems.len()).rev().collect() } else { (0..problems.len()).collect() };
+    let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(problems.len());
+    for i in order {
+        let previous = out.last().map(|(_, s)| s).filter(|s| s.is_converged());
+        let mut solution = solve(problems[i].clone(), settings, previous)?;
+        if !solution.is_converged() && previous.is_some() {
+            solution = solve(problems[i].clone(), settings, None)?;
+        }
+        out.push((i, solution));
+        progress();
+    }
+    Ok(out)
+}
+
+/// Per index in 0..count, the best of the candidate solves: converged before not converged, then
+/// the lower objective.
+fn keep_best(count: usize, candidates: impl Iterator<Item = (usize, OcpSolution)>) -> Vec<OcpSolution> {
+    let mut best: Vec<Option<OcpSolution>> = vec![None; count];
+    for (i, solution) in candidates {
+        let better = match &best[i] {
+            None => true,
+            Some(b) => {
+                (solution.is_converged() && !b.is_converged())
+                    || (solution.is_converged() == b.is_converged() && solution.objective < b.objective)
+            }
+        };
+        if better {
+            best[i] = Some(solution);
+        }
+    }
+    best.into_iter().flatten().collect()
+}
