@@ -30,6 +30,7 @@ from ._esg import (
     max_speed,
     path_speed_limits,
     velocity_polytope,
+    verify,
 )
 
 __all__ = [
@@ -44,4 +45,5 @@ __all__ = [
     "max_speed",
     "path_speed_limits",
     "velocity_polytope",
+    "verify",
 ]

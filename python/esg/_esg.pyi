@@ -24,6 +24,7 @@ __all__ = [
     "max_speed",
     "path_speed_limits",
     "velocity_polytope",
+    "verify",
 ]
 
 __version__: str
@@ -47,6 +48,63 @@ class _ForwardDynamicsDerivatives(TypedDict):
     d_q: _FloatArray
     d_qd: _FloatArray
     d_tau: _FloatArray
+
+class _OcpTrajectory(TypedDict):
+    """The trajectory of one optimal-control solve at its N + 1 shooting nodes (a plain ``dict``)."""
+
+    t: _FloatArray
+    theta: _FloatArray
+    q: _FloatArray
+    qd: _FloatArray
+    w: _FloatArray
+
+class _OcpSolve(TypedDict):
+    """One optimal-control solve of :func:`verify` (a plain ``dict`` at run time)."""
+
+    direction: int
+    speed: Optional[float]
+    status: Literal[
+        "converged",
+        "iteration_limit",
+        "time_limit",
+        "locally_infeasible",
+        "line_search_failed",
+        "qp_failed",
+        "diverged",
+    ]
+    iterations: int
+    seconds: float
+    final_time: Optional[float]
+    substeps: int
+    max_deflection: Optional[float]
+    max_deflection_ratio: Optional[float]
+    discretization_error: Optional[float]
+    trajectory: _OcpTrajectory
+
+class _Mape(TypedDict):
+    """The MAPE of one hypothesis against the converged optimal-control speeds (a plain ``dict``)."""
+
+    percent: Optional[float]
+    directions: int
+    overestimates: int
+
+class _OcpSettings(TypedDict):
+    """The numerical settings a :func:`verify` call used (a plain ``dict`` at run time)."""
+
+    intervals: int
+    substeps: int
+    regularization: float
+    time_weight: float
+    max_time: float
+
+class _Verification(TypedDict):
+    """What :func:`verify` returns (a plain ``dict`` at run time), the layout of ``esg verify``'s JSON."""
+
+    directions: _FloatArray
+    settings: _OcpSettings
+    solves: Dict[str, List[_OcpSolve]]
+    speeds: Dict[str, Dict[str, _FloatArray]]
+    mape: Dict[str, Dict[str, _Mape]]
 
 class EsgError(Exception):
     """An error reported by esg-core (bad URDF, unknown link, missing velocity limit, non-finite
@@ -295,6 +353,53 @@ def brake(
     "not_brakable", "braking_time", "holding_time" (None if not stopped within max_time),
     "holding_status", "max_deflection", "max_deflection_ratio", "max_motor_velocity",
     "max_motor_velocity_ratio", "trajectory": {"t": (T,), "q", "qd", "theta", "theta_dot": (T, n)}}``."""
+
+def verify(
+    robot: Robot,
+    q: _ArrayLike,
+    directions: Union[_ArrayLike, int],
+    *,
+    stiffness: _PerJoint,
+    phi_max: _PerJoint,
+    sense: Literal["weak", "strong", "both"] = "both",
+    hypothesis: str = "all",
+    motor_velocity: Optional[_PerJoint] = None,
+    axes: str = "xyz",
+    intervals: int = 40,
+    substeps: Optional[int] = None,
+    regularization: float = 0.1,
+    time_weight: float = 1e-3,
+    max_time: float = 3.0,
+) -> _Verification:
+    """Verifies the speed hypotheses by optimal control (paper 000 Sec. IV) — ``esg verify``: per sense
+    and direction u the largest TCP speed the undamped elastic-joint robot reaches along u, starting at
+    rest in equilibrium at ``q`` and returning to ``q`` at the final time t_f (direct multiple shooting,
+    RK4, SQP with Clarabel QPs; per sense two warm-started sweeps over the directions, in parallel, the
+    better solve kept), beside the hypotheses' radial speeds at the same directions and their mean
+    absolute percentage error (MAPE) against the converged OC speeds. The objective
+    −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ r |w|² dt depends on ``regularization`` r and ``time_weight`` ε: report
+    them with every figure. Computed with the GIL released; each solve takes from milliseconds (one
+    joint) to seconds (the 3R).
+
+    q: (n,). directions: (D, d) (one unit or non-unit direction per row), one direction (d,), or an
+    int D for esg's D evenly spread directions (:func:`directions`); d = ``len(axes)``. stiffness K and
+    phi_max φmax: one number or one per joint (linear springs). motor_velocity: overrides the URDF
+    limits. hypothesis: "all", one of ``HYPOTHESES`` or a comma-separated list. intervals N: shooting
+    intervals (2..10000); substeps: RK4 steps per interval (default 6; doubled when the discretization
+    error needs it); max_time: the bound T_max on t_f (s).
+
+    Returns ``{"directions": (D, d) unit directions, "settings": {"intervals", "substeps",
+    "regularization", "time_weight", "max_time"}, "solves": {sense: [one dict per direction:
+    "direction" (its row), "speed" (m/s), "status", "iterations", "seconds", "final_time" (s),
+    "substeps", "max_deflection", "max_deflection_ratio", "discretization_error", "trajectory": {"t":
+    (N+1,), "theta", "q", "qd": (N+1, n), "w": (N, n)}]}, "speeds": {sense: {hypothesis: (D,)}},
+    "mape": {sense: {hypothesis: {"percent", "directions", "overestimates"}}}}`` — the layout of
+    ``esg verify --format json`` plus the trajectories. "speed", "final_time", the deflections and
+    "discretization_error" are None unless "status" is "converged"; the trajectory is then the last
+    iterate's (a diagnostic). "percent" averages over the directions whose solve converged (None if
+    none did); "overestimates" counts those where the hypothesis is above the OC speed. A zero or
+    non-finite direction, invalid springs or limits, or a setting out of range raise ``EsgError``; a
+    direction with the wrong number of components or a negative count ``ValueError``."""
 
 def directions(dim: SupportsIndex, count: SupportsIndex) -> _FloatArray:
     """(count, dim) evenly spread unit directions: for dim 2, u_k = (cos 2πk/N, sin 2πk/N); for dim

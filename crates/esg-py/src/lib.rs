@@ -9,6 +9,7 @@ mod joint;
 mod path_speed;
 mod robot;
 mod sets;
+mod verify;
 
 use pyo3::prelude::*;
 
@@ -26,5 +27,6 @@ fn _esg(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sets::directions, m)?)?;
     m.add_function(wrap_pyfunction!(path_speed::path_speed_limits, m)?)?;
     m.add_function(wrap_pyfunction!(brake::brake, m)?)?;
+    m.add_function(wrap_pyfunction!(verify::verify, m)?)?;
     Ok(())
 }

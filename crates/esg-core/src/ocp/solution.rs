@@ -77,6 +77,21 @@ impl OcpSolution {
         }
     }
 
+    /// The SQP status as a snake_case name for machine-readable output (the CLI's JSON, the Python
+    /// dicts): "converged", "iteration_limit", "time_limit", "locally_infeasible",
+    /// "line_search_failed", "qp_failed" or "diverged".
+    pub fn status_name(&self) -> &'static str {
+        match self.status {
+            SqpStatus::Converged => "converged",
+            SqpStatus::IterationLimit => "iteration_limit",
+            SqpStatus::TimeLimit => "time_limit",
+            SqpStatus::LocallyInfeasible => "locally_infeasible",
+            SqpStatus::LineSearchFailed => "line_search_failed",
+            SqpStatus::QpFailed(_) => "qp_failed",
+            SqpStatus::Diverged => "diverged",
+        }
+    }
+
     /// Whether the SQP converged.
     pub fn is_converged(&self) -> bool {
         self.status.is_converged()
