@@ -35,6 +35,10 @@ pub enum Command {
     /// Brake an elastic-joint robot from a moving state in near-minimum time (paper 001 Sec. IV),
     /// simulated on the full dynamics; compared with holding the motors still.
     Brake(BrakeArgs),
+    /// Verify the hypotheses by optimal control (paper 000 Sec. IV): the largest TCP speed along each
+    /// direction from rest, by direct multiple shooting and SQP, beside every hypothesis, with the
+    /// mean absolute percentage error of each.
+    Verify(VerifyArgs),
 }
 
 /// Which part of the URDF is the chain.
@@ -246,6 +250,55 @@ pub struct BrakeArgs {
     /// Draw joint speeds, deflections and motor velocities over time (limits dashed) into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
+}
+
+#[derive(Debug, Args)]
+pub struct VerifyArgs {
+    #[command(flatten)]
+    pub chain: ChainArgs,
+    #[command(flatten)]
+    pub state: StateArgs,
+    /// The springs; the optimal-control problem needs them linear: --stiffness K with --phi-max P (or a
+    /// --springs file with stiffness and phi_max), not --energy alone.
+    #[command(flatten)]
+    pub springs: SpringArgs,
+    /// Velocity sets compared with optimal control: all, or a comma-separated list of tmp, h1a, h1b,
+    /// h2a, h2b, h2c, h2c-simple.
+    #[arg(long, default_value = "all", value_name = "all|tmp|h1a|...", value_delimiter = ',', num_args = 1)]
+    pub hypothesis: Vec<String>,
+    /// Weak sense (angular velocity free), strong sense (angular velocity zero), or both.
+    #[arg(long, value_enum, default_value_t = SenseArg::Both)]
+    pub sense: SenseArg,
+    /// Number of evenly spread directions (circle in 2-D, Fibonacci sphere in 3-D); every direction
+    /// costs about two optimal-control solves per sense (seconds each on a 3R).
+    #[arg(long, value_name = "N", default_value_t = 8, allow_hyphen_values = true, conflicts_with = "direction")]
+    pub directions: usize,
+    /// One direction instead (normalized), with one component per task axis.
+    #[arg(long, value_name = "UX,UY[,UZ]", value_delimiter = ',', allow_hyphen_values = true, num_args = 1)]
+    pub direction: Option<Vec<f64>>,
+    /// Shooting intervals N (the motor velocity is constant on each).
+    #[arg(long, value_name = "N", default_value_t = 40, allow_hyphen_values = true)]
+    pub intervals: usize,
+    /// Control weight r of R = r I in the objective's ∫ ½ wᵀRw dt; the optimal speed depends on it.
+    #[arg(long, value_name = "R", default_value_t = 0.1, allow_hyphen_values = true)]
+    pub regularization: f64,
+    /// Weight ε of the final time t_f in the objective.
+    #[arg(long, value_name = "E", default_value_t = 1e-3, allow_hyphen_values = true)]
+    pub time_weight: f64,
+    /// Upper bound on the final time t_f [s].
+    #[arg(long, value_name = "T", default_value_t = 3.0, allow_hyphen_values = true)]
+    pub max_time: f64,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = Format::Table)]
+    pub format: Format,
+    /// Draw the optimal-control speed and the hypotheses over the direction (angle for two task axes,
+    /// index for three), one panel per sense, into this SVG file.
+    #[arg(long, value_name = "FILE.svg")]
+    pub plot: Option<PathBuf>,
+    /// Write the optimal trajectories as CSV: per sense, direction and shooting node the time, θ, q, q̇
+    /// and the motor velocity w of the interval that starts there.
+    #[arg(long, value_name = "FILE.csv")]
+    pub trajectory: Option<PathBuf>,
 }
 
 #[derive(Debug, Args)]

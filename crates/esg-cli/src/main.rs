@@ -6,6 +6,7 @@ mod joint_plot;
 mod output;
 mod plot;
 mod stdout;
+mod verify_plot;
 
 use std::io::Write;
 use std::process::ExitCode;

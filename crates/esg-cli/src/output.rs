@@ -24,8 +24,9 @@ pub fn ordered_vertices(vertices: &DMatrix<f64>) -> Vec<Vec<f64>> {
     rows
 }
 
-/// The `--format json` document of `max-vel` (keys as documented in the README).
-pub fn speeds_json(analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Value {
+/// The `"speeds"` block of `max-vel` and `verify`: `{"weak": {"tmp": [...], ...}, "strong": {...}}`,
+/// one speed per direction in m/s.
+pub fn speeds_block(table: &SpeedTable) -> Value {
     let mut speeds = Map::new();
     for (sense, sets) in &table.speeds {
         let mut per_set = Map::new();
@@ -34,6 +35,11 @@ pub fn speeds_json(analysis: &VelocityAnalysis, table: &SpeedTable, method: Meth
         }
         speeds.insert(sense.name().to_owned(), Value::Object(per_set));
     }
+    Value::Object(speeds)
+}
+
+/// The `--format json` document of `max-vel` (keys as documented in the README).
+pub fn speeds_json(analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Value {
     json!({
         "robot": analysis.robot().name(),
         "tcp": analysis.robot().tcp_link(),
@@ -44,7 +50,7 @@ pub fn speeds_json(analysis: &VelocityAnalysis, table: &SpeedTable, method: Meth
         "spring_energy": analysis.elastic().map(|e| e.energy().to_vec()),
         "method": method.name(),
         "directions": table.directions,
-        "speeds": Value::Object(speeds),
+        "speeds": speeds_block(table),
     })
 }
 

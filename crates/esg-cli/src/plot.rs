@@ -8,7 +8,8 @@ use anyhow::{anyhow, bail, Context, Result};
 use esg_core::{Hypothesis, SpeedTable, VelocityAnalysis};
 use plotters::prelude::*;
 
-fn colour(h: Hypothesis) -> RGBColor {
+/// The colour of a velocity set in every plot.
+pub fn colour(h: Hypothesis) -> RGBColor {
     match h {
         Hypothesis::Tmp => RGBColor(0, 0, 0),
         Hypothesis::H1a => RGBColor(31, 119, 180),

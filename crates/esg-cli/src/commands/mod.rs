@@ -6,6 +6,7 @@ mod joint;
 mod max_vel;
 mod path_speed;
 mod polytope;
+mod verify;
 
 use std::ops::Range;
 use std::path::Path;
@@ -28,6 +29,7 @@ pub fn run(cli: Cli) -> Result<()> {
         Command::PathSpeed(args) => path_speed::run(&args, &mut out),
         Command::Joint(args) => joint::run(&args, &mut out),
         Command::Brake(args) => brake::run(&args, &mut out),
+        Command::Verify(args) => verify::run(&args, &mut out),
     };
     out.finish(result)
 }
