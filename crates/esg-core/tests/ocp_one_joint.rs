@@ -41,3 +41,23 @@ fn one_undamped_joint_reaches_the_hand_derived_speed() {
     assert!((speed - exact).abs() <= 5e-3 * exact, "OC speed {speed} vs hand-derived {exact}");
     assert!(solution.max_deflection_ratio <= 1.0 + 1e-6);
 }
+
+/// Away from q = 0 the TCP tangent (−sin q, cos q) has components on both task axes, and the
+/// terminal condition (I − uuᵀ) J_v q̇ = 0 is rounding error only: a row of ~10⁻¹⁷ that must not be
+/// normalized into q̇(t_f) = 0 (it was, and the solve "converged" to a speed of 10⁻¹⁶ at t_f = 10 ms).
+/// Same hand-derived speed as at q = 0; the reverse tangent too.
+#[test]
+fn the_tangent_away_from_zero_reaches_the_hand_derived_speed() {
+    let robot = Robot::from_urdf_str(ONE_JOINT, &ChainOptions::default()).unwrap();
+    let (k, phi, limit, m, l) = (500.0, 8f64.to_radians(), 2.0, 2.0, 0.5);
+    let springs = ElasticJoints::from_stiffness(&robot, &[k], &[phi]).unwrap();
+    let exact = l * limit + (2.0 * 0.5 * k * phi * phi / m).sqrt();
+    let settings = OcpSettings::builder().intervals(20).regularization(1e-4).time_weight(1e-5).max_time(2.0).build().unwrap();
+    let q = 0.3f64;
+    for sign in [1.0, -1.0] {
+        let u = [-sign * q.sin(), sign * q.cos()];
+        let solution = verify_direction(&robot, &[q], &springs, &[limit], &"xy".parse().unwrap(), &u, Sense::Weak, &settings).unwrap();
+        let speed = solution.speed().expect("the one-joint problem converges");
+        assert!((speed - exact).abs() <= 5e-3 * exact, "direction {u:?}: OC speed {speed} vs hand-derived {exact}");
+    }
+}

@@ -7,7 +7,7 @@ mod dual_hull_vertices;
 mod ellipsoid;
 mod gjk_distance;
 mod halfspaces;
-mod jacobi_svd;
+pub(crate) mod jacobi_svd;
 mod minkowski_radial;
 mod polytope;
 mod socp_radial;

@@ -132,7 +132,7 @@ impl OcpProblem {
             let jw = jacobian.rows(3, 3).into_owned();
             rows.extend((0..3).map(|r| jw.row(r).transpose()));
         }
-        let terminal_rows = row_space_basis(&rows, n);
+        let terminal_rows = row_space_basis(&rows, n, jacobian.norm())?;
         Ok(Self {
             robot,
             q_d: q_d.to_vec(),
@@ -216,17 +216,20 @@ impl OcpProblem {
 }
 
 /// An orthonormal basis (as rows, r×n) of the span of `rows` (each of length n): the right singular
-/// vectors of the stacked matrix whose singular values exceed 10⁻⁹ times the largest.
-fn row_space_basis(rows: &[DVector<f64>], n: usize) -> DMatrix<f64> {
+/// vectors of the stacked matrix whose singular values exceed 10⁻⁹ times `scale` (the Frobenius
+/// norm of the robot's Jacobian, of which the rows are combinations). Relative to the Jacobian and
+/// not to the largest row: a row that is rounding error only — J_vᵀb for b ⊥ u when u is the only
+/// direction the TCP can move in, as for one joint — must not be normalized into a constraint
+/// q̇(t_f) = 0.
+fn row_space_basis(rows: &[DVector<f64>], n: usize, scale: f64) -> Result<DMatrix<f64>> {
     if rows.is_empty() {
-        return DMatrix::zeros(0, n);
+        return Ok(DMatrix::zeros(0, n));
     }
-    let a = DMatrix::from_fn(rows.len(), n, |i, j| rows[i][j]);
-    // The SVD of the n×n Gram matrix AᵀA = V Σ² Vᵀ (A may have fewer rows than columns).
-    let svd = (a.transpose() * &a).svd(false, true);
-    let sigma_max = svd.singular_values.max();
-    let Some(v_t) = svd.v_t else { return DMatrix::zeros(0, n) };
-    let keep: Vec<usize> =
-        (0..svd.singular_values.len()).filter(|&i| sigma_max > 0.0 && svd.singular_values[i] > 1e-18 * sigma_max).collect();
-    DMatrix::from_fn(keep.len(), n, |r, j| v_t[(keep[r], j)])
+    // The columns of Aᵀ (n × r) orthogonalized by one-sided Jacobi (`geometry::jacobi_svd`, not
+    // nalgebra's SVD, see there): Aᵀ V = W, w_j = σ_j u_j with u_j the right singular vectors of A.
+    let a_t = DMatrix::from_fn(n, rows.len(), |j, i| rows[i][j]);
+    let columns = crate::geometry::jacobi_svd::orthogonalize_columns(a_t)?;
+    let sigma = columns.singular_values();
+    let keep: Vec<usize> = (0..sigma.len()).filter(|&i| sigma[i] > 1e-9 * scale).collect();
+    Ok(DMatrix::from_fn(keep.len(), n, |r, j| columns.w[(j, keep[r])] / sigma[keep[r]]))
 }

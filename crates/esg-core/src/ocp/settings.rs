@@ -54,6 +54,7 @@ pub struct OcpSettings {
     pub(crate) hessian_substeps: Option<usize>,
     pub(crate) proximal: f64,
     pub(crate) substep_deflection: bool,
+    pub(crate) adaptive_check_points: bool,
     pub(crate) sqp: SqpSettings,
 }
 
@@ -126,6 +127,12 @@ impl OcpSettings {
     pub fn substep_deflection(&self) -> bool {
         self.substep_deflection
     }
+    /// Whether the interior check points are imposed only on the intervals that need them
+    /// (constraint generation, see [`crate::ocp::solve::solve`]) rather than on every interval
+    /// from the start (only with [`OcpSettings::substep_deflection`]).
+    pub fn adaptive_check_points(&self) -> bool {
+        self.adaptive_check_points
+    }
     /// The SQP settings.
     pub fn sqp(&self) -> &SqpSettings {
         &self.sqp
@@ -148,7 +155,7 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too, terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerance 10⁻⁶ with at most 300 iterations (cold solves on the 3R took 14–150).
+    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerance 10⁻⁶ with at most 300 iterations (cold solves on the 3R took 14–150).
     pub fn new() -> Self {
         let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).max_iterations(300).build();
         Self {
@@ -166,6 +173,7 @@ impl OcpSettingsBuilder {
                 hessian_substeps: Some(1),
                 proximal: 1e-4,
                 substep_deflection: true,
+                adaptive_check_points: true,
                 sqp: sqp.unwrap_or_default(),
             },
         }
@@ -237,6 +245,12 @@ impl OcpSettingsBuilder {
     /// Whether the deflection bound is imposed at the interior sub-steps too.
     pub fn substep_deflection(mut self, on: bool) -> Self {
         self.settings.substep_deflection = on;
+        self
+    }
+    /// Whether the interior check points are generated where needed (see
+    /// [`OcpSettings::adaptive_check_points`]).
+    pub fn adaptive_check_points(mut self, on: bool) -> Self {
+        self.settings.adaptive_check_points = on;
         self
     }
     /// The SQP settings (their Hessian mode is replaced by [`HessianMode::Exact`]: the problem

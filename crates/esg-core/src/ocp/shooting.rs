@@ -56,8 +56,12 @@ pub struct ShootingNlp {
     settings: OcpSettings,
     dynamics: ElasticDynamics,
     n: usize,
-    /// Interior deflection rows per interval ((2S − 1) n, or 0 when disabled).
+    /// Interior deflection rows of a checked interval ((2S − 1) n).
     sub_rows: usize,
+    /// Per interval: whether |θ − q| ≤ φmax is imposed at its interior check points.
+    checked: Vec<bool>,
+    /// Per interval k: the first row of its group; then the first terminal row.
+    group_starts: Vec<usize>,
     /// The first error of an evaluation (an integration that failed, e.g. a singular mass matrix):
     /// the values are then NaN and the SQP rejects the point.
     error: Option<crate::Error>,
@@ -68,10 +72,77 @@ pub struct ShootingNlp {
 impl ShootingNlp {
     /// The NLP of `problem` with `settings`.
     pub fn new(problem: OcpProblem, settings: OcpSettings) -> Result<Self> {
+        let checked = vec![settings.substep_deflection; settings.intervals];
+        Self::with_checked_intervals(problem, settings, checked)
+    }
+
+    /// The NLP with the interior deflection check points imposed on the intervals k with
+    /// `checked[k]` only (the nodes are always checked): the device of [`crate::ocp::solve`]'s
+    /// constraint generation.
+    pub fn with_checked_intervals(problem: OcpProblem, settings: OcpSettings, checked: Vec<bool>) -> Result<Self> {
         let n = problem.dof();
+        crate::error::ensure_count("checked intervals", checked.len(), settings.intervals)?;
         let dynamics = ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-        let sub_rows = if settings.substep_deflection { (2 * settings.substeps - 1) * n } else { 0 };
-        Ok(Self { problem, settings, dynamics, n, sub_rows, error: None, evaluation_seconds: 0.0 })
+        let sub_rows = (2 * settings.substeps - 1) * n;
+        let n_int = settings.intervals;
+        let mut group_starts = Vec::with_capacity(n_int + 1);
+        let mut row = 3 * n;
+        for (k, &on) in checked.iter().enumerate() {
+            group_starts.push(row);
+            row += 3 * n + usize::from(k + 1 < n_int) + if on { sub_rows } else { 0 } + n;
+        }
+        group_starts.push(row);
+        Ok(Self { problem, settings, dynamics, n, sub_rows, checked, group_starts, error: None, evaluation_seconds: 0.0 })
+    }
+
+    /// Per interval, whether its interior check points are imposed.
+    pub fn checked_intervals(&self) -> &[bool] {
+        &self.checked
+    }
+
+    /// Constraint multipliers `lambda` of an NLP of the same problem with the checked intervals
+    /// `from` and `from_sub_rows` interior rows per checked interval, lifted to this NLP's rows:
+    /// every row both have keeps its multiplier, interior rows new to this one start at 0.
+    pub fn lift_multipliers(&self, from: &[bool], from_sub_rows: usize, lambda: &[f64]) -> Option<Vec<f64>> {
+        let n = self.n;
+        let n_int = self.intervals();
+        if from.len() != n_int {
+            return None;
+        }
+        let mut out = vec![0.0; self.dims().constraints];
+        out[..3 * n].copy_from_slice(lambda.get(..3 * n)?);
+        let mut old = 3 * n;
+        for (k, &was) in from.iter().enumerate() {
+            let new = self.group_start(k);
+            let head = 3 * n + usize::from(k + 1 < n_int);
+            out[new..new + head].copy_from_slice(lambda.get(old..old + head)?);
+            let old_sub = if was { from_sub_rows } else { 0 };
+            let new_sub = self.sub_rows_of(k);
+            if old_sub == new_sub {
+                out[new + head..new + head + new_sub].copy_from_slice(lambda.get(old + head..old + head + old_sub)?);
+            }
+            out[new + head + new_sub..new + head + new_sub + n]
+                .copy_from_slice(lambda.get(old + head + old_sub..old + head + old_sub + n)?);
+            old += head + old_sub + n;
+        }
+        let t = self.terminal_start();
+        let tail = out.len() - t;
+        out[t..].copy_from_slice(lambda.get(old..old + tail)?);
+        (old + tail == lambda.len()).then_some(out)
+    }
+
+    /// Interior deflection rows of a checked interval, (2S − 1) n.
+    pub fn interior_rows(&self) -> usize {
+        self.sub_rows
+    }
+
+    /// Interior deflection rows of interval k.
+    fn sub_rows_of(&self, k: usize) -> usize {
+        if self.checked[k] {
+            self.sub_rows
+        } else {
+            0
+        }
     }
 
     /// The problem.
@@ -119,12 +190,11 @@ impl ShootingNlp {
     }
     /// Number of constraint rows of interval k's group.
     fn group_rows(&self, k: usize) -> usize {
-        3 * self.n + usize::from(k + 1 < self.intervals()) + self.sub_rows + self.n
+        3 * self.n + usize::from(k + 1 < self.intervals()) + self.sub_rows_of(k) + self.n
     }
     /// First row of interval k's group.
     fn group_start(&self, k: usize) -> usize {
-        // Every group has the same size except the last (no T row).
-        3 * self.n + k * (4 * self.n + 1 + self.sub_rows)
+        self.group_starts[k]
     }
     /// First terminal row.
     fn terminal_start(&self) -> usize {
@@ -161,8 +231,9 @@ impl ShootingNlp {
                         c[row] = x[self.time_index(k + 1)] - t;
                         row += 1;
                     }
-                    c[row..row + self.sub_rows].copy_from_slice(&sub[..self.sub_rows]);
-                    row += self.sub_rows;
+                    let rows = self.sub_rows_of(k);
+                    c[row..row + rows].copy_from_slice(&sub[..rows]);
+                    row += rows;
                 }
                 Err(e) => {
                     self.record(e);
@@ -208,7 +279,7 @@ impl ShootingNlp {
                 v[p + 1] = -1.0;
                 p += 2;
             }
-            for b in 0..self.sub_rows {
+            for b in 0..self.sub_rows_of(k) {
                 for j in 0..m {
                     v[p] = s.as_ref().map_or(f64::NAN, |s| s.d_sub[(b, j)]);
                     p += 1;
@@ -254,7 +325,8 @@ impl ShootingNlp {
                     let hessian_steps = self.settings.hessian_substeps();
                     let mut full_sub = vec![0.0; (2 * hessian_steps - 1) * n];
                     if hessian_steps == steps {
-                        full_sub[..self.sub_rows].copy_from_slice(&lambda[sub_start..sub_start + self.sub_rows]);
+                        let rows = self.sub_rows_of(k);
+                        full_sub[..rows].copy_from_slice(&lambda[sub_start..sub_start + rows]);
                     }
                     match self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub) {
                         Ok(h) => h,
@@ -347,7 +419,7 @@ impl Nlp for ShootingNlp {
         upper[..2 * n].copy_from_slice(&lower[..2 * n]);
         for k in 0..self.intervals() {
             let mut row = self.group_start(k) + 3 * n + usize::from(k + 1 < self.intervals());
-            for _ in 0..self.sub_rows / n.max(1) + 1 {
+            for _ in 0..self.sub_rows_of(k) / n.max(1) + 1 {
                 for i in 0..n {
                     lower[row + i] = -self.problem.max_deflection[i];
                     upper[row + i] = self.problem.max_deflection[i];
@@ -414,10 +486,10 @@ impl Nlp for ShootingNlp {
                 e.push((row, self.time_index(k)));
                 row += 1;
             }
-            for b in 0..self.sub_rows {
+            for b in 0..self.sub_rows_of(k) {
                 e.extend((0..m).map(|j| (row + b, zk + j)));
             }
-            row += self.sub_rows;
+            row += self.sub_rows_of(k);
             for i in 0..n {
                 e.push((row + i, next + i));
                 e.push((row + i, next + n + i));

@@ -65,6 +65,10 @@ pub struct OcpSolution {
     pub(crate) variables: Vec<f64>,
     pub(crate) constraint_multipliers: Vec<f64>,
     pub(crate) bound_multipliers: Vec<f64>,
+    /// The intervals whose interior check points the NLP imposed.
+    pub(crate) checked: Vec<bool>,
+    /// Interior rows per checked interval of that NLP.
+    pub(crate) interior_rows: usize,
 }
 
 impl OcpSolution {

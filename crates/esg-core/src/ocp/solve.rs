@@ -57,36 +57,84 @@ pub fn verify_direction_warm(problem: OcpProblem, settings: &OcpSettings, previo
     solve(problem, settings, Some(previous))
 }
 
+/// A check point counts as violated when |θᵢ − qᵢ| exceeds φmax,ᵢ by more than this fraction.
+const CHECK_POINT_SLACK: f64 = 1e-4;
+
+/// At most this many rounds of check-point generation per solve.
+const MAX_GENERATION_ROUNDS: usize = 8;
+
 /// Solves `problem` from `warm` if it fits, else from the pumping guess; then checks the
-/// transcription: the controls of a converged solve are re-simulated with twice the RK4 sub-steps,
-/// and if the terminal state differs from the one with the transcription's sub-steps by more than
-/// [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse one is 16/15 of that
-/// difference, Richardson), the problem is solved again with twice the sub-steps, warm-started
-/// from the coarse solution — at most [`OcpSettings::max_refinements`] times. The iterations and
-/// seconds of the result count every solve.
+/// transcription, and solves again, warm-started, until it passes:
+///
+/// - **Check points between the nodes** (constraint generation, the exchange method of
+///   semi-infinite programming: Hettich & Kortanek, *Semi-infinite programming*, SIAM Review 35,
+///   1993, §7). With [`OcpSettings::adaptive_check_points`], |θ − q| ≤ φmax is imposed at the
+///   interior check points of an interval only once a solve has violated it there (by more than
+///   10⁻⁴ φmax): the trajectory touches the bound on a few intervals, and every imposed interval
+///   adds (2S − 1) n dense rows to each QP. A warm start begins with the intervals its solution
+///   needed.
+/// - **Integration accuracy**: the controls of a converged solve are re-simulated with twice the
+///   RK4 sub-steps, and if the terminal state differs from the one with the transcription's
+///   sub-steps by more than [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse
+///   one is 16/15 of that difference, Richardson), the sub-steps are doubled — at most
+///   [`OcpSettings::max_refinements`] times.
+///
+/// The iterations and seconds of the result count every solve.
 pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
     let start = Instant::now();
     let mut current = settings.clone();
-    let mut solution = solve_once(problem.clone(), &current, warm)?;
+    let n_int = settings.intervals;
+    let adaptive = settings.substep_deflection && settings.adaptive_check_points;
+    let mut checked = match warm {
+        Some(w) if adaptive && w.checked.len() == n_int => w.checked.clone(),
+        _ => vec![settings.substep_deflection && !adaptive; n_int],
+    };
+    let mut solution = solve_once(problem.clone(), &current, checked.clone(), warm)?;
     let (mut iterations, mut evaluation) = (solution.iterations, solution.evaluation_seconds);
-    for refinement in 0..=settings.max_refinements {
-        if !solution.is_converged() {
-            break;
+    let (mut refinements, mut rounds) = (0, 0);
+    while solution.is_converged() {
+        let violated = if adaptive { violated_intervals(&problem, &current, &solution)? } else { Vec::new() };
+        let fresh: Vec<usize> = violated.into_iter().filter(|&k| !checked[k]).collect();
+        if !fresh.is_empty() && rounds < MAX_GENERATION_ROUNDS {
+            rounds += 1;
+            for k in fresh {
+                checked[k] = true;
+            }
+        } else {
+            solution.discretization_error = discretization_error(&problem, &current, &solution)?;
+            if solution.discretization_error <= settings.discretization_tolerance || refinements == settings.max_refinements {
+                break;
+            }
+            refinements += 1;
+            current.substeps *= 2;
         }
-        solution.discretization_error = discretization_error(&problem, &current, &solution)?;
-        if solution.discretization_error <= settings.discretization_tolerance || refinement == settings.max_refinements {
-            break;
-        }
-        current.substeps *= 2;
-        let refined = solve_once(problem.clone(), &current, Some(&solution))?;
-        iterations += refined.iterations;
-        evaluation += refined.evaluation_seconds;
-        solution = refined;
+        let next = solve_once(problem.clone(), &current, checked.clone(), Some(&solution))?;
+        iterations += next.iterations;
+        evaluation += next.evaluation_seconds;
+        solution = next;
     }
     solution.iterations = iterations;
     solution.evaluation_seconds = evaluation;
     solution.seconds = start.elapsed().as_secs_f64();
     Ok(solution)
+}
+
+/// The intervals whose interior check points the solution's trajectory (re-simulated with the
+/// transcription's integrator) violates: |θᵢ − qᵢ| > (1 + 10⁻⁴) φmax,ᵢ at one of them.
+fn violated_intervals(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<Vec<usize>> {
+    let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
+    let n = problem.dof();
+    let phi = problem.max_deflection();
+    let tr = &solution.trajectory;
+    let mut out = Vec::new();
+    for k in 0..tr.w.len() {
+        let x: Vec<f64> = tr.theta[k].iter().chain(&tr.q[k]).chain(&tr.qd[k]).copied().collect();
+        let (_, sub) = dynamics.interval(&x, &tr.w[k], solution.final_time, tr.w.len(), settings.substeps)?;
+        if sub.iter().enumerate().any(|(b, d)| d.abs() > (1.0 + CHECK_POINT_SLACK) * phi[b % n]) {
+            out.push(k);
+        }
+    }
+    Ok(out)
 }
 
 /// The largest difference |x_N^(S) − x_N^(2S)|∞ of the terminal states simulated from the
@@ -108,16 +156,17 @@ fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: 
     Ok(coarse.iter().zip(&fine).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max))
 }
 
-/// One SQP solve of `problem` with `settings` (no refinement).
-fn solve_once(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
+/// One SQP solve of `problem` with `settings` and interior check points on the intervals
+/// `checked` (no refinement).
+fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
     let start = Instant::now();
-    let mut nlp = ShootingNlp::new(problem, settings.clone())?;
+    let mut nlp = ShootingNlp::with_checked_intervals(problem, settings.clone(), checked)?;
     let dims = nlp.dims();
     let mut solver = SqpSolver::new(settings.sqp.clone());
     let sqp = match warm.filter(|w| w.variables.len() == dims.variables) {
         Some(w) => {
-            let multipliers = (w.constraint_multipliers.len() == dims.constraints)
-                .then_some((w.constraint_multipliers.as_slice(), w.bound_multipliers.as_slice()));
+            let lifted = nlp.lift_multipliers(&w.checked, w.interior_rows, &w.constraint_multipliers);
+            let multipliers = lifted.as_deref().map(|l| (l, w.bound_multipliers.as_slice()));
             solver.solve_warm(&mut nlp, &w.variables, multipliers)?
         }
         None => {
@@ -149,6 +198,8 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolu
         last_speed,
         constraint_multipliers: point.constraint_multipliers.to_vec(),
         bound_multipliers: point.bound_multipliers.to_vec(),
+        checked: nlp.checked_intervals().to_vec(),
+        interior_rows: nlp.interior_rows(),
         variables: x,
     })
 }

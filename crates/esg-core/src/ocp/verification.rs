@@ -30,10 +30,14 @@ use crate::sets::{max_speeds, Hypothesis, Method, Sense, SpeedTable, VelocityAna
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mape {
     /// 100 / D · Σ_d |ρ_h(u_d) − v_OC(u_d)| / v_OC(u_d) over the D directions whose solve converged
-    /// (percent); `None` when none did.
+    /// to a non-zero speed (percent); `None` when there are none.
     pub percent: Option<f64>,
     /// The number D of directions it averages over.
     pub directions: usize,
+    /// Converged directions left out because their OC speed is zero (at most 10⁻⁹ of the largest
+    /// OC speed of the sweep, e.g. a TCP that cannot move along u in the strong sense): a
+    /// percentage of zero is undefined.
+    pub zero_speed: usize,
     /// How many of them the hypothesis overestimates (ρ_h > v_OC): a hypothesis is conservative
     /// for safety when it never underestimates (`overestimates == directions`).
     pub overestimates: usize,
@@ -80,9 +84,16 @@ impl Verification {
 
 /// The [`Mape`] of the estimates `speeds` (one per solve) against the solves that converged.
 pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) -> Mape {
-    let pairs: Vec<(f64, f64)> = solves.iter().zip(speeds).filter_map(|(s, &h)| s.speed().ok().map(|oc| (h, oc))).collect();
+    let converged: Vec<(f64, f64)> = solves.iter().zip(speeds).filter_map(|(s, &h)| s.speed().ok().map(|oc| (h, oc))).collect();
+    let largest = converged.iter().fold(0.0f64, |a, (_, oc)| a.max(oc.abs()));
+    let pairs: Vec<(f64, f64)> = converged.iter().copied().filter(|(_, oc)| *oc > 1e-9 * largest && *oc > 0.0).collect();
     let percent = (!pairs.is_empty()).then(|| 100.0 * pairs.iter().map(|(h, oc)| (h - oc).abs() / oc).sum::<f64>() / pairs.len() as f64);
-    Mape { percent, directions: pairs.len(), overestimates: pairs.iter().filter(|(h, oc)| h > oc).count() }
+    Mape {
+        percent,
+        directions: pairs.len(),
+        zero_speed: converged.len() - pairs.len(),
+        overestimates: pairs.iter().filter(|(h, oc)| h > oc).count(),
+    }
 }
 
 /// The optimal-control speed along every direction of `directions`, in every sense of `senses`,
@@ -107,11 +118,7 @@ pub fn verify_directions(
         value: f64::NAN,
     })?;
     let Some(first) = directions.first() else {
-        return Err(Error::OutOfRange {
-            what: "number of directions to verify".into(),
-            requirement: "at least one".into(),
-            value: 0.0,
-        });
+        return Err(Error::OutOfRange { what: "number of directions to verify".into(), requirement: "at least one".into(), value: 0.0 });
     };
     let template = |sense: Sense| {
         OcpProblem::with_shared_robot(
@@ -159,7 +166,12 @@ pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings
 
 /// One chain of warm starts over `problems`, forwards or in reverse; (index, solution) pairs in
 /// the order solved.
-fn sweep_pass(problems: &[OcpProblem], reverse: bool, settings: &OcpSettings, progress: &(dyn Fn() + Sync)) -> Result<Vec<(usize, OcpSolution)>> {
+fn sweep_pass(
+    problems: &[OcpProblem],
+    reverse: bool,
+    settings: &OcpSettings,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<(usize, OcpSolution)>> {
     let order: Vec<usize> = if reverse { (0..problems.len()).rev().collect() } else { (0..problems.len()).collect() };
     let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(problems.len());
     for i in order {
