@@ -144,7 +144,7 @@ fn progress_bar(total: u64) -> ProgressBar {
         return ProgressBar::hidden();
     }
     let bar = ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("optimal control [{bar:40}] {pos}/{len} solves, {elapsed} elapsed, about {eta} left") {
+    if let Ok(style) = ProgressStyle::with_template("optimal control [{wide_bar}] {pos}/{len} solves, {elapsed}, ETA {eta}") {
         bar.set_style(style.progress_chars("=> "));
     }
     bar.tick();
@@ -304,11 +304,19 @@ fn write_table(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifi
     )?;
     writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits())?;
     if let Some(e) = analysis.elastic() {
-        let phi_deg: Vec<f64> = e.max_deflection().unwrap_or_default().iter().map(|p| p.to_degrees()).collect();
+        // φmax in degrees for rotational joints, metres for prismatic ones.
+        let phi: Vec<String> = e
+            .max_deflection()
+            .unwrap_or_default()
+            .iter()
+            .zip(robot.joints())
+            .map(|(p, j)| if j.kind.is_rotational() { format!("{} deg", p.to_degrees()) } else { format!("{p} m") })
+            .collect();
         writeln!(
             out,
-            "springs:   K = {:?}, phi_max = {phi_deg:?} deg (total energy {:.4} J)",
+            "springs: K = {:?}, phi_max = [{}] (total energy {:.4} J)",
             e.stiffness().unwrap_or_default(),
+            phi.join(", "),
             e.total_energy()
         )?;
     }
@@ -359,7 +367,9 @@ fn write_table(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifi
             let cell = match sets.iter().find(|(g, _)| *g == h).map(|(_, m)| m) {
                 None => "-".to_owned(),
                 Some(Mape { percent: None, .. }) => "no converged solve".to_owned(),
-                Some(Mape { percent: Some(p), directions, overestimates }) => format!("{p:.2} ({overestimates}/{directions})"),
+                // NaN: an OC speed of zero (a direction the TCP cannot move along) makes it undefined.
+                Some(Mape { percent: Some(p), .. }) if !p.is_finite() => "undefined".to_owned(),
+                Some(Mape { percent: Some(p), directions, overestimates, .. }) => format!("{p:.2} ({overestimates}/{directions})"),
             };
             write!(out, " {cell:>20}")?;
         }
