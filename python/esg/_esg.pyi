@@ -87,6 +87,7 @@ class _Mape(TypedDict):
     percent: Optional[float]
     directions: int
     overestimates: int
+    zero_speed: int
 
 class _OcpSettings(TypedDict):
     """The numerical settings a :func:`verify` call used (a plain ``dict`` at run time)."""
@@ -393,11 +394,12 @@ def verify(
     "direction" (its row), "speed" (m/s), "status", "iterations", "seconds", "final_time" (s),
     "substeps", "max_deflection", "max_deflection_ratio", "discretization_error", "trajectory": {"t":
     (N+1,), "theta", "q", "qd": (N+1, n), "w": (N, n)}]}, "speeds": {sense: {hypothesis: (D,)}},
-    "mape": {sense: {hypothesis: {"percent", "directions", "overestimates"}}}}`` — the layout of
+    "mape": {sense: {hypothesis: {"percent", "directions", "overestimates", "zero_speed"}}}}`` — the layout of
     ``esg verify --format json`` plus the trajectories. "speed", "final_time", the deflections and
     "discretization_error" are None unless "status" is "converged"; the trajectory is then the last
-    iterate's (a diagnostic). "percent" averages over the directions whose solve converged (None if
-    none did); "overestimates" counts those where the hypothesis is above the OC speed. A zero or
+    iterate's (a diagnostic). "percent" averages over the directions whose solve converged to a non-zero
+    speed (None if there are none; "zero_speed" counts the converged ones left out because their OC
+    speed is zero, at most 1e-9 of the largest); "overestimates" counts those where the hypothesis is above the OC speed. A zero or
     non-finite direction, invalid springs or limits, or a setting out of range raise ``EsgError``; a
     direction with the wrong number of components or a negative count ``ValueError``."""
 

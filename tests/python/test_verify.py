@@ -121,6 +121,7 @@ def test_mape_is_recomputed_from_the_solves_and_speeds(weak):
             assert mape["percent"] == pytest.approx(100.0 * np.mean(np.abs(h - oc) / oc), rel=1e-12, abs=1e-12)
             assert mape["directions"] == len(oc)
             assert mape["overestimates"] == int(np.sum(h > oc))
+            assert mape["zero_speed"] == 0
     # The rigid speed l θ̇max is well below the elastic one; at one joint H1b reaches the hand formula.
     assert weak["mape"]["weak"]["tmp"]["percent"] > 50.0
     np.testing.assert_allclose(weak["speeds"]["weak"]["tmp"], LEVER * VMAX, rtol=1e-12)
@@ -156,13 +157,11 @@ def test_one_task_axis_away_from_zero(one_joint):
         assert solve["speed"] == pytest.approx(hand_speed() * np.cos(0.3), rel=5e-3)
     for solve in out["solves"]["strong"]:
         assert abs(solve["speed"]) < 1e-9
+    # A zero OC speed has no percentage error: the strong MAPE leaves both directions out.
+    for mape in out["mape"]["strong"].values():
+        assert mape["percent"] is None and mape["directions"] == 0 and mape["zero_speed"] == 2
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="esg-core ocp/problem.rs: row_space_basis keeps the rounding-level row (I - u u^T) J_v (~1e-17, its "
-    "tolerance is relative to the rows themselves) and normalizes it to a unit row, which forces qd(t_f) = 0",
-)
 def test_tangent_direction_away_from_zero(one_joint):
     q = 0.3
     u = [-np.sin(q), np.cos(q)]

@@ -167,6 +167,7 @@ pub(crate) fn verify<'py>(
             entry.set_item("percent", m.percent)?;
             entry.set_item("directions", m.directions)?;
             entry.set_item("overestimates", m.overestimates)?;
+            entry.set_item("zero_speed", m.zero_speed)?;
             per_sense.set_item(h.name(), entry)?;
         }
         mape.set_item(sense.name(), per_sense)?;
