@@ -25,7 +25,13 @@
 //!   stages, the stage Jacobians from dual numbers and Cholesky solves
 //!   ([`ElasticDynamics::sensitivities`], checked against forward mode through the whole interval
 //!   and against central differences in `tests/ocp_integrator.rs`).
-//! - **Hessian.** Damped BFGS does not converge on shooting problems (see
+//! - **Hessian.** Tried and dropped: with the eigenvalue modification of
+//!   [`crate::optim::HessianMode::Exact`] the SQP converges linearly near the optimum (the exact
+//!   reduced Hessian on the null space of the equalities alone is indefinite on nearly every
+//!   iteration of the 3R), so the augmentation ρJᵀJ was extended to the predicted-active
+//!   inequalities and bounds: positive definite only from ρ ≈ 10⁸ max|H|/max|J|², where the QP is so
+//!   ill-conditioned that the SQP stalled at a stationarity of 3·10⁻³; taking the weakly active ones
+//!   in too stalled it at 10. Damped BFGS does not converge on shooting problems (see
 //!   `tests/optim_shooting.rs`); the default [`OcpHessian::EulerModel`] gives the SQP the exact
 //!   Hessian of the Lagrangian of an explicit-Euler model of each interval (same iterations as the
 //!   exact RK4 Hessian on the 3R at a fraction of the cost); [`OcpHessian::Exact`] is the exact
@@ -35,7 +41,9 @@
 //! - **Deflection between nodes.** |θ − q| ≤ φmax is imposed at the nodes and at 2S − 1 interior
 //!   check points per interval (step ends and Hermite-interpolated step midpoints), so that a fine
 //!   re-simulation exceeds φmax by less than 0.5 % (`tests/ocp_planar3r.rs`; with step ends only
-//!   at S = 4 it exceeded it by 0.72 %).
+//!   at S = 4 it exceeded it by 0.72 %). The interior points are generated: imposed only on the
+//!   intervals where a converged solve violated them ([`solve::solve`]); the speeds are those of
+//!   imposing them everywhere (3R, [110, −70, −70]°, 0° and 90°: equal to 9 digits).
 //! - **Integration accuracy.** After a converged solve the controls are re-simulated with twice
 //!   the sub-steps; if the terminal state moves by more than 2·10⁻⁴ the problem is solved again
 //!   with doubled sub-steps, warm-started ([`solve::solve`]). On the paper's configurations long
@@ -48,7 +56,7 @@
 //!
 //! # Cost (release build, 2-core machine, the 3R with the default settings)
 //!
-//! 14–150 SQP iterations per cold solve (median 60 over 24 cold solves at [110, −70, −70]°, up to
+//! Measured before the check points were generated: 14–150 SQP iterations per cold solve (median 60 over 24 cold solves at [110, −70, −70]°, up to
 //! 243 with refinements at [70, 30, 30]°), 1–14 s per solve (median 5 s on a loaded machine),
 //! 40–90 ms per iteration, of which about
 //! 30 % is the evaluations and 70 % the QP subproblems (Clarabel, about 20 interior-point
