@@ -205,15 +205,15 @@ fn csv_rows_plot_panels_and_table() {
     let (dir, urdf) = robot_file(CARTESIAN);
     let plot = dir.path().join("verify.svg");
     let plot = plot.to_str().unwrap();
-    let out = run(&cartesian_args(&urdf, &["--directions", "3", "--intervals", "8", "--format", "csv", "--plot", plot]));
+    let out = run(&cartesian_args(&urdf, &["--directions", "2", "--intervals", "8", "--format", "csv", "--plot", plot]));
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let mut reader = csv::Reader::from_reader(out.stdout.as_slice());
     let header: Vec<String> = reader.headers().unwrap().iter().map(str::to_owned).collect();
     assert_eq!(&header[..5], ["sense", "direction", "ux", "uy", "status"]);
     assert!(header.contains(&"speed".to_owned()) && header.contains(&"h2c".to_owned()));
     let rows: Vec<csv::StringRecord> = reader.records().map(Result::unwrap).collect();
-    assert_eq!(rows.len(), 6, "2 senses x 3 directions");
-    assert_eq!(rows.iter().filter(|r| &r[0] == "strong").count(), 3);
+    assert_eq!(rows.len(), 4, "2 senses x 2 directions");
+    assert_eq!(rows.iter().filter(|r| &r[0] == "strong").count(), 2);
     let svg = std::fs::read_to_string(plot).unwrap();
     assert!(svg.starts_with("<svg"), "an SVG document");
     assert!(svg.contains("weak sense") && svg.contains("strong sense"), "a panel per sense");

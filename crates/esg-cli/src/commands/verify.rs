@@ -207,7 +207,7 @@ fn solve_json(k: usize, s: &OcpSolution) -> Value {
 }
 
 fn mape_json(m: &Mape) -> Value {
-    json!({ "percent": m.percent, "directions": m.directions, "overestimates": m.overestimates })
+    json!({ "percent": m.percent, "directions": m.directions, "overestimates": m.overestimates, "zero_speed": m.zero_speed })
 }
 
 /// The `--format json` document (keys as documented in the README).
@@ -355,6 +355,10 @@ fn write_table(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifi
     }
     writeln!(out)?;
     writeln!(out, "MAPE [%] against the converged OC speeds (overestimated / directions)")?;
+    let zero: usize = report.mape().iter().filter_map(|(_, sets)| sets.first().map(|(_, m)| m.zero_speed)).sum();
+    if zero > 0 {
+        writeln!(out, "({zero} converged solve{} with OC speed 0 left out: no percentage of zero)", if zero == 1 { "" } else { "s" })?;
+    }
     let mape = report.mape();
     write!(out, "{:<11}", "set")?;
     for (sense, _) in &mape {
@@ -367,8 +371,6 @@ fn write_table(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifi
             let cell = match sets.iter().find(|(g, _)| *g == h).map(|(_, m)| m) {
                 None => "-".to_owned(),
                 Some(Mape { percent: None, .. }) => "no converged solve".to_owned(),
-                // NaN: an OC speed of zero (a direction the TCP cannot move along) makes it undefined.
-                Some(Mape { percent: Some(p), .. }) if !p.is_finite() => "undefined".to_owned(),
                 Some(Mape { percent: Some(p), directions, overestimates, .. }) => format!("{p:.2} ({overestimates}/{directions})"),
             };
             write!(out, " {cell:>20}")?;
