@@ -226,6 +226,32 @@ fn csv_rows_plot_panels_and_table() {
     assert!(table.contains("90.0 deg") && table.contains("MAPE") && table.contains("h2c"), "{table}");
 }
 
+/// A solve that does not converge: the report is still written (its speed null, its status named),
+/// then the command fails naming the solve. Which settings make the SQP fail is the solver's
+/// business (t_f ≤ 10.1 ms, just above the 10 ms lower bound, ended `line_search_failed` when this
+/// was written); if it converges, the report must say so and the command succeed.
+#[test]
+fn a_solve_that_does_not_converge_is_reported_then_an_error() {
+    let (_dir, urdf) = robot_file(ONE_JOINT);
+    let out = run(&one_joint_args(&urdf, "0", &["--max-time", "0.0101", "--format", "json"]));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    let v: Value = serde_json::from_slice(&out.stdout).expect("the report is written either way");
+    let solve = &v["solves"]["weak"][0];
+    if out.status.success() {
+        eprintln!("the solve converged this time ({solve}); the failure path was not exercised");
+        assert_eq!(solve["status"], "converged");
+        assert!(solve["speed"].is_number());
+        return;
+    }
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_ne!(solve["status"], "converged");
+    assert!(solve["speed"].is_null() && solve["final_time"].is_null(), "no speed without convergence: {solve}");
+    assert!(solve["iterations"].is_number() && solve["seconds"].is_number());
+    assert!(v["mape"]["weak"]["h2c"]["percent"].is_null(), "no MAPE without a converged solve");
+    assert!(stderr.contains("did not converge") && stderr.contains("weak sense") && stderr.contains("90.0 deg"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}
+
 /// Bad input: exit status 1, nothing on standard output, one line on standard error naming the
 /// problem; checked before any solve.
 #[test]
