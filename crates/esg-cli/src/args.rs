@@ -295,8 +295,8 @@ pub struct VerifyArgs {
     /// index for three), one panel per sense, into this SVG file.
     #[arg(long, value_name = "FILE.svg")]
     pub plot: Option<PathBuf>,
-    /// Write the optimal trajectories as CSV: per sense, direction and shooting node the time, θ, q, q̇
-    /// and the motor velocity w of the interval that starts there.
+    /// Write the optimal trajectories (converged solves) as CSV: per sense, direction and shooting node
+    /// the time, θ, q, q̇ and the motor velocity w of the interval that starts there.
     #[arg(long, value_name = "FILE.csv")]
     pub trajectory: Option<PathBuf>,
 }

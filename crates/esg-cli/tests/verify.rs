@@ -260,6 +260,9 @@ fn bad_inputs_are_one_line_errors() {
     let missing_dir = dir.path().join("no/such/dir/out");
     let plot = format!("{}.svg", missing_dir.display());
     let trajectory = format!("{}.csv", missing_dir.display());
+    let energy_file = dir.path().join("energy.toml");
+    std::fs::write(&energy_file, "energy = 2\n").unwrap();
+    let energy_file = energy_file.to_str().unwrap();
     let base = ["verify", urdf.as_str(), "--q", "0", "--axes", "xy"];
     let wrong_q = ["verify", urdf.as_str(), "--q", "0,1", "--axes", "xy", "--stiffness", "500", "--phi-max", "0.14"];
     let springs = ["--stiffness", "500", "--phi-max", "0.14"];
@@ -267,6 +270,7 @@ fn bad_inputs_are_one_line_errors() {
     let cases: Vec<(Vec<&str>, bool, &str)> = vec![
         (vec!["--energy", "2"], false, "--stiffness K with --phi-max P instead of --energy"),
         (vec![], false, "needs the springs"),
+        (vec!["--springs", energy_file], false, "energies only"),
         (vec!["--direction", "0,0"], true, "must not be zero"),
         (vec!["--direction", "1,0,0"], true, "--direction has 3 components"),
         (vec!["--direction", "nan,1"], true, "finite"),
