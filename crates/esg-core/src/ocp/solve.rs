@@ -60,6 +60,10 @@ pub fn verify_direction_warm(problem: OcpProblem, settings: &OcpSettings, previo
 /// A check point counts as violated when |θᵢ − qᵢ| exceeds φmax,ᵢ by more than this fraction.
 const CHECK_POINT_SLACK: f64 = 1e-4;
 
+/// The stationarity tolerance of the check-point generation rounds (the last solve uses the
+/// settings' own).
+const GENERATION_STATIONARITY: f64 = 1e-2;
+
 /// At most this many rounds of check-point generation per solve.
 const MAX_GENERATION_ROUNDS: usize = 8;
 
@@ -89,6 +93,12 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
         Some(w) if adaptive && w.checked.len() == n_int => w.checked.clone(),
         _ => vec![settings.substep_deflection && !adaptive; n_int],
     };
+    // The generation rounds only need the intervals that touch the bound: they stop at a looser
+    // stationarity, and the solve is polished to the settings' tolerance once no interval is added.
+    let tight = settings.sqp.tol_stationarity;
+    if adaptive {
+        current.sqp.tol_stationarity = tight.max(GENERATION_STATIONARITY);
+    }
     let mut solution = solve_once(problem.clone(), &current, checked.clone(), warm)?;
     let (mut iterations, mut evaluation) = (solution.iterations, solution.evaluation_seconds);
     let (mut refinements, mut rounds) = (0, 0);
@@ -100,6 +110,8 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
             for k in fresh {
                 checked[k] = true;
             }
+        } else if current.sqp.tol_stationarity > tight {
+            current.sqp.tol_stationarity = tight;
         } else {
             solution.discretization_error = discretization_error(&problem, &current, &solution)?;
             if solution.discretization_error <= settings.discretization_tolerance || refinements == settings.max_refinements {
