@@ -306,3 +306,22 @@ fn bad_inputs_are_one_line_errors() {
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(out.stdout.is_empty() && stderr.lines().count() == 1, "{stderr}");
 }
+
+/// `--deg` converts φmax of revolute joints only: on the prismatic x-y robot `--phi-max 0.05` stays
+/// 5 cm, so U = ½ K φmax² = ½ · 100 · 0.05² = 0.125 J per joint (hand formula), with or without
+/// `--deg`.
+#[test]
+fn deg_leaves_the_deflection_of_prismatic_joints_in_metres() {
+    let (_dir, urdf) = robot_file(CARTESIAN);
+    for deg in [false, true] {
+        let mut args = vec!["max-vel", urdf.as_str(), "--q", "0,0", "--stiffness", "100", "--phi-max", "0.05", "--directions", "1"];
+        if deg {
+            args.push("--deg");
+        }
+        let json = run_json(&args);
+        for energy in json["spring_energy"].as_array().expect("spring_energy") {
+            let u = energy.as_f64().unwrap();
+            assert!((u - 0.125).abs() < 1e-12, "deg = {deg}: U = {u} J, expected 0.125 J");
+        }
+    }
+}

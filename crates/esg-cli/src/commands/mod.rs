@@ -161,8 +161,20 @@ fn springs(robot: &Robot, springs: &SpringArgs, deg: bool) -> Result<Option<Elas
     Ok(match (&springs.energy, &springs.stiffness, &springs.phi_max) {
         (Some(energy), _, _) => Some(ElasticJoints::from_energy(robot, energy).context("--energy")?),
         (None, Some(k), Some(phi)) => {
-            let scale = angle_scale(deg);
-            let phi: Vec<f64> = phi.iter().map(|p| p * scale).collect();
+            // With --deg, φmax of a revolute joint is in degrees and of a prismatic one in metres.
+            let phi: Vec<f64> = if phi.len() == robot.dof() {
+                joint_values_si(robot, phi, deg)
+            } else {
+                let rotational = robot.joints().iter().filter(|j| j.kind.is_rotational()).count();
+                if deg && rotational != 0 && rotational != robot.dof() && phi.len() == 1 {
+                    anyhow::bail!(
+                        "--phi-max with --deg: give one value per joint ({}), the robot has revolute (degrees) and prismatic (metres) joints",
+                        robot.dof()
+                    );
+                }
+                let scale = if rotational == 0 { 1.0 } else { angle_scale(deg) };
+                phi.iter().map(|p| p * scale).collect()
+            };
             Some(ElasticJoints::from_stiffness(robot, k, &phi).context("--stiffness/--phi-max")?)
         }
         _ => None,
