@@ -1,0 +1,140 @@
+"""Paper 000 Fig. 5 reproduced: the optimal-control speed of the planar 3R against every hypothesis.
+
+    python benches/python/fig5.py [--directions 100] [--out DIR] [--esg target/release/esg]
+
+Runs ``esg verify`` (the release binary; build it with ``cargo build --release -p esg-cli``) on
+data/planar3r.urdf with the paper's setup — K = 500 Nm/rad, φmax = 8° (4.87 J per joint),
+θ̇max = 2 rad/s, R = 0.1 I, ε = 1e-3, task axes x, y — at the configurations [140, -100, -100]°,
+[110, -70, -70]° and [70, 30, 30]°, both senses, evenly spaced directions, writes each run's JSON
+and SVG plot to DIR, and prints a markdown table: per sense and hypothesis the MAPE against the
+converged OC speeds, cumulative over the three configurations (as the paper's bar graph), the MAPE
+per configuration, and how often the hypothesis is above the OC speed (a hypothesis that is always
+above is conservative for safety: the paper says H1b is the only one). Then the solver statistics:
+converged solves, median seconds and SQP iterations of the kept solves, and the wall-clock time.
+
+``--from DIR`` only prints the table of the JSON files already in DIR. ``--cold K`` then also solves K
+of the directions per configuration again, each alone from esg's pumping guess (``esg verify
+--direction``, no sweep, no warm start), and prints how far those cold solves are from the sweep's —
+a measure of how often a single solve lands on a worse local optimum.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import time
+from pathlib import Path
+
+CONFIGS = [(140, -100, -100), (110, -70, -70), (70, 30, 30)]
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def run(esg: str, directions: int, out: Path) -> dict[tuple[int, ...], dict]:
+    reports = {}
+    for q in CONFIGS:
+        name = "_".join(str(v) for v in q)
+        cmd = [
+            esg, "verify", str(ROOT / "data/planar3r.urdf"), f"--q={','.join(str(v) for v in q)}", "--deg",
+            "--stiffness", "500", "--phi-max", "8", "--axes", "xy", "--directions", str(directions),
+            "--format", "json", "--plot", str(out / f"fig5_{name}.svg"),
+        ]
+        start = time.perf_counter()
+        done = subprocess.run(cmd, capture_output=True, text=True)
+        seconds = time.perf_counter() - start
+        if not done.stdout:
+            raise SystemExit(f"esg verify failed for {q}: {done.stderr}")
+        (out / f"fig5_{name}.json").write_text(done.stdout)
+        report = json.loads(done.stdout)
+        report["wall_seconds"] = seconds
+        reports[q] = report
+    return reports
+
+
+def load(out: Path) -> dict[tuple[int, ...], dict]:
+    reports = {}
+    for q in CONFIGS:
+        path = out / f"fig5_{'_'.join(str(v) for v in q)}.json"
+        if path.exists() and path.stat().st_size > 0:
+            reports[q] = json.loads(path.read_text())
+    return reports
+
+
+def table(reports: dict[tuple[int, ...], dict]) -> str:
+    lines = []
+    header = "| sense | hypothesis | MAPE, all configurations | " + " | ".join(f"MAPE {list(q)}°" for q in reports) + " | above OC |"
+    lines += [header, "|" + "---|" * (header.count("|") - 1)]
+    senses = ["weak", "strong"]
+    for sense in senses:
+        names = next(iter(reports.values()))["speeds"][sense].keys()
+        for h in names:
+            errors, above, per_config = [], 0, []
+            for report in reports.values():
+                oc = [s["speed"] for s in report["solves"][sense]]
+                est = report["speeds"][sense][h]
+                mine = [abs(e - o) / o for e, o in zip(est, oc) if o is not None and o > 0]
+                above += sum(1 for e, o in zip(est, oc) if o is not None and o > 0 and e > o)
+                errors += mine
+                per_config.append(f"{100 * statistics.fmean(mine):.1f} %" if mine else "—")
+            total = f"{100 * statistics.fmean(errors):.1f} %" if errors else "—"
+            lines.append(f"| {sense} | {h} | {total} | " + " | ".join(per_config) + f" | {above}/{len(errors)} |")
+    lines.append("")
+    lines.append("| configuration | sense | converged | median s per kept solve | median SQP iterations | wall clock (s) |")
+    lines.append("|---|---|---|---|---|---|")
+    for q, report in reports.items():
+        for sense in senses:
+            solves = report["solves"][sense]
+            ok = [s for s in solves if s["speed"] is not None]
+            sec = statistics.median(s["seconds"] for s in solves)
+            its = statistics.median(s["iterations"] for s in solves)
+            wall = report.get("wall_seconds")
+            lines.append(
+                f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | "
+                + (f"{wall:.0f} (both senses)" if wall is not None else "—") + " |"
+            )
+    return "\n".join(lines)
+
+
+def cold_check(esg: str, reports: dict[tuple[int, ...], dict], count: int) -> str:
+    lines = ["| configuration | sense | direction | sweep [m/s] | cold [m/s] | cold − sweep |", "|---|---|---|---|---|---|"]
+    for q, report in reports.items():
+        dirs = report["directions"]
+        picks = [round(i * len(dirs) / count) for i in range(count)]
+        for i in picks:
+            u = dirs[i]
+            cmd = [
+                esg, "verify", str(ROOT / "data/planar3r.urdf"), f"--q={','.join(str(v) for v in q)}", "--deg",
+                "--stiffness", "500", "--phi-max", "8", "--axes", "xy", f"--direction={u[0]},{u[1]}", "--format", "json",
+            ]
+            cold = json.loads(subprocess.run(cmd, capture_output=True, text=True).stdout)
+            for sense in ("weak", "strong"):
+                sweep = report["solves"][sense][i]["speed"]
+                alone = cold["solves"][sense][0]["speed"]
+                diff = f"{100 * (alone - sweep) / sweep:+.2f} %" if sweep is not None and alone is not None else "—"
+                show = lambda v: "not converged" if v is None else f"{v:.4f}"  # noqa: E731
+                lines.append(f"| {list(q)}° | {sense} | {i} | {show(sweep)} | {show(alone)} | {diff} |")
+    return "\n".join(lines)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--directions", type=int, default=100)
+    parser.add_argument("--out", type=Path, default=Path("fig5-out"))
+    parser.add_argument("--esg", default=str(ROOT / "target/release/esg"))
+    parser.add_argument("--from", dest="source", type=Path, help="only summarize the JSON files in this directory")
+    parser.add_argument("--cold", type=int, default=0, help="solve this many directions per configuration again, cold")
+    args = parser.parse_args()
+    if args.source:
+        reports = load(args.source)
+    else:
+        args.out.mkdir(parents=True, exist_ok=True)
+        reports = run(args.esg, args.directions, args.out)
+    print(table(reports))
+    if args.cold:
+        print()
+        print(cold_check(args.esg, reports, args.cold))
+
+
+if __name__ == "__main__":
+    main()
