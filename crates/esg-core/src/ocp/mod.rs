@@ -50,19 +50,19 @@
 //!   trajectories (t_f ≈ 1–1.4 s at [70, 30, 30]°) needed 12 or 24 steps per interval; at 6 a
 //!   fine re-simulation missed ω_z(t_f) = 0 by 2.4·10⁻³.
 //! - **Non-convexity.** The motor can pump the springs once or several times; different starts
-//!   reach different local optima (on the 3R at [110, −70, −70]°, 45°, weak: 4.365 m/s with
-//!   t_f = 0.30 s from the pumping guess, 4.370 m/s with t_f = 1.08 s in a warm-started sweep).
+//!   reach different local optima (on the 3R at [110, −70, −70]°, 0°, weak: 5.0473 m/s from the
+//!   pumping guess, 5.0426 m/s in the warm-started 100-direction sweep).
 //!   [`sweep_directions`] runs warm-started passes in both orders and keeps the better.
 //!
 //! # Cost (release build, 2-core machine, the 3R with the default settings)
 //!
-//! Measured before the check points were generated: 14–150 SQP iterations per cold solve (median 60 over 24 cold solves at [110, −70, −70]°, up to
-//! 243 with refinements at [70, 30, 30]°), 1–14 s per solve (median 5 s on a loaded machine),
-//! 40–90 ms per iteration, of which about
-//! 30 % is the evaluations and 70 % the QP subproblems (Clarabel, about 20 interior-point
-//! iterations per QP); most QP rows are the interior deflection check points (with the bound at
-//! the nodes only a solve is 2–3× faster but overshoots φmax between nodes). A warm start from a
-//! direction 4° away: 9 iterations instead of 58.
+//! The paper-000 Fig. 5 run (`benches/python/fig5.py`, 1200 solves, all converged, machine shared
+//! with other jobs): median 1.8–3.0 s and 21–35 SQP iterations per kept solve at [140, −100, −100]°
+//! and [110, −70, −70]°, 7.3–8.0 s and 58–76 iterations at [70, 30, 30]° (long trajectories whose
+//! sub-steps are refined). Per iteration about 30 % is the evaluations and 70 % the QP subproblems
+//! (Clarabel, about 20 interior-point iterations per QP). A warm start from the neighbouring
+//! direction needs a fraction of a cold solve's iterations. The goal of 90 ms per solve is far:
+//! near the optimum the SQP converges linearly (see the Hessian above).
 //!
 //! Layout: [`problem`] (the data, validated), [`settings`] (the numerical choices), [`integrator`]
 //! (RK4 and its exact sensitivities by dual numbers), [`shooting`] (the [`crate::optim::Nlp`]),
