@@ -89,8 +89,9 @@ pub fn write_json(out: &mut dyn Write, value: &Value) -> Result<()> {
     Ok(())
 }
 
-/// The human-readable table: every speed up to [`LIST_LIMIT`] directions, else min / mean / max per set.
-pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Result<()> {
+/// The first lines of a human-readable report: robot, joints, TCP, configuration (degrees), task
+/// axes, and the motor velocity limits.
+pub fn write_robot_header(out: &mut dyn Write, analysis: &VelocityAnalysis) -> Result<()> {
     let robot = analysis.robot();
     let q_deg: Vec<String> = analysis.q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
     writeln!(
@@ -103,6 +104,12 @@ pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis, tabl
         analysis.axes()
     )?;
     writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits())?;
+    Ok(())
+}
+
+/// The human-readable table: every speed up to [`LIST_LIMIT`] directions, else min / mean / max per set.
+pub fn write_speeds_table(out: &mut dyn Write, analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Result<()> {
+    write_robot_header(out, analysis)?;
     if let Some(e) = analysis.elastic() {
         writeln!(out, "spring energy [J]:    {:?} (total {:.4} J)", e.energy(), e.total_energy())?;
     }

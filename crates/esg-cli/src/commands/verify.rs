@@ -18,7 +18,7 @@ use serde_json::{json, Map, Value};
 use super::max_vel::requested_sets;
 use super::{analysis, load_robot, springs};
 use crate::args::{Format, VerifyArgs};
-use crate::output::{csv_writer, speeds_block, write_json};
+use crate::output::{csv_writer, speeds_block, write_json, write_robot_header};
 use crate::plot::PlotFile;
 use crate::verify_plot::{angle_deg, render_verification, CURVE_DIRECTIONS};
 
@@ -291,18 +291,8 @@ fn write_csv(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifica
 
 /// The human-readable report: per sense a row per direction, then the MAPE of every set.
 fn write_table(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verification, settings: &OcpSettings) -> Result<()> {
+    write_robot_header(out, analysis)?;
     let robot = analysis.robot();
-    let q_deg: Vec<String> = analysis.q().iter().map(|q| format!("{:.2}", q.to_degrees())).collect();
-    writeln!(
-        out,
-        "{}: {} joints, TCP {}, q = [{}] deg, task axes {}",
-        robot.name(),
-        robot.dof(),
-        robot.tcp_link(),
-        q_deg.join(", "),
-        analysis.axes()
-    )?;
-    writeln!(out, "motor limits [rad/s]: {:?}", analysis.motor_limits())?;
     if let Some(e) = analysis.elastic() {
         // φmax in degrees for rotational joints, metres for prismatic ones.
         let phi: Vec<String> = e
