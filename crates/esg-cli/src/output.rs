@@ -40,18 +40,25 @@ pub fn speeds_block(table: &SpeedTable) -> Value {
 
 /// The `--format json` document of `max-vel` (keys as documented in the README).
 pub fn speeds_json(analysis: &VelocityAnalysis, table: &SpeedTable, method: Method) -> Value {
-    json!({
-        "robot": analysis.robot().name(),
-        "tcp": analysis.robot().tcp_link(),
-        "joints": analysis.robot().joint_names(),
-        "q": analysis.q(),
-        "axes": analysis.axes().to_string(),
-        "motor_velocity": analysis.motor_limits(),
-        "spring_energy": analysis.elastic().map(|e| e.energy().to_vec()),
-        "method": method.name(),
-        "directions": table.directions,
-        "speeds": speeds_block(table),
-    })
+    let mut doc = robot_fields(analysis);
+    doc.insert("spring_energy".into(), json!(analysis.elastic().map(|e| e.energy().to_vec())));
+    doc.insert("method".into(), json!(method.name()));
+    doc.insert("directions".into(), json!(table.directions));
+    doc.insert("speeds".into(), speeds_block(table));
+    Value::Object(doc)
+}
+
+/// The first keys of a JSON report: `robot`, `tcp`, `joints`, `q` (radians), `axes`, `motor_velocity`.
+pub fn robot_fields(analysis: &VelocityAnalysis) -> Map<String, Value> {
+    let robot = analysis.robot();
+    let mut doc = Map::new();
+    doc.insert("robot".into(), json!(robot.name()));
+    doc.insert("tcp".into(), json!(robot.tcp_link()));
+    doc.insert("joints".into(), json!(robot.joint_names()));
+    doc.insert("q".into(), json!(analysis.q()));
+    doc.insert("axes".into(), json!(analysis.axes().to_string()));
+    doc.insert("motor_velocity".into(), json!(analysis.motor_limits()));
+    doc
 }
 
 /// One CSV row per (sense, set, direction): `sense,hypothesis,direction,u<axis>…,speed`.

@@ -18,7 +18,7 @@ use serde_json::{json, Map, Value};
 use super::max_vel::requested_sets;
 use super::{analysis, load_robot, springs};
 use crate::args::{Format, VerifyArgs};
-use crate::output::{csv_writer, speeds_block, write_json, write_robot_header};
+use crate::output::{csv_writer, robot_fields, speeds_block, write_json, write_robot_header};
 use crate::plot::PlotFile;
 use crate::verify_plot::{angle_deg, render_verification, CURVE_DIRECTIONS};
 
@@ -222,13 +222,8 @@ fn report_json(analysis: &VelocityAnalysis, report: &Verification, settings: &Oc
         mape.insert(sense.name().to_owned(), Value::Object(per_set));
     }
     let springs = analysis.elastic();
-    json!({
-        "robot": analysis.robot().name(),
-        "tcp": analysis.robot().tcp_link(),
-        "joints": analysis.robot().joint_names(),
-        "q": analysis.q(),
-        "axes": analysis.axes().to_string(),
-        "motor_velocity": analysis.motor_limits(),
+    let mut doc = robot_fields(analysis);
+    let rest = json!({
         "stiffness": springs.and_then(|e| e.stiffness().map(<[f64]>::to_vec)),
         "phi_max": springs.and_then(|e| e.max_deflection().map(<[f64]>::to_vec)),
         "spring_energy": springs.map(|e| e.energy().to_vec()),
@@ -244,7 +239,11 @@ fn report_json(analysis: &VelocityAnalysis, report: &Verification, settings: &Oc
         "solves": Value::Object(solves),
         "speeds": speeds_block(&report.speeds),
         "mape": Value::Object(mape),
-    })
+    });
+    if let Value::Object(rest) = rest {
+        doc.extend(rest);
+    }
+    Value::Object(doc)
 }
 
 /// The hypotheses compared in any sense, in the order of the speed table.
