@@ -112,4 +112,19 @@ impl OcpSolution {
     pub fn variables(&self) -> &[f64] {
         &self.variables
     }
+
+    /// The multipliers of the last iterate: (λ of the constraint rows, z of the variable bounds),
+    /// in the layout and sign convention of [`crate::optim::Nlp`] for the
+    /// [`crate::ocp::ShootingNlp`] of [`OcpSolution::checked_intervals`] — for warm starts and for
+    /// checking optimality conditions.
+    pub fn multipliers(&self) -> (&[f64], &[f64]) {
+        (&self.constraint_multipliers, &self.bound_multipliers)
+    }
+
+    /// The intervals whose interior check points the last NLP imposed (see
+    /// [`crate::ocp::ShootingNlp::with_checked_intervals`]); with [`Trajectory::substeps`] they
+    /// rebuild that NLP.
+    pub fn checked_intervals(&self) -> &[bool] {
+        &self.checked
+    }
 }
