@@ -47,7 +47,7 @@ use super::solution::Trajectory;
 use crate::control::{simulate_braking, BrakingStatus, SimulationSettings};
 use crate::elastic::ElasticJoints;
 use crate::error::Result;
-use crate::optim::{KktResiduals, Nlp, SqpCounts, SqpSolver, SqpStatus};
+use crate::optim::{KktResiduals, SqpCounts, SqpSolver, SqpStatus};
 use crate::robot::Robot;
 
 /// The settings of the braking problem in the tests and the README: N = 40 intervals of 4 RK4
@@ -235,27 +235,10 @@ struct Multipliers {
 /// The variables for `controls` and `tf`: the node states simulated from the start with the
 /// transcription's integrator.
 fn from_controls(nlp: &mut BrakingShootingNlp, controls: &[Vec<f64>], tf: f64) -> Result<Vec<f64>> {
-    let problem = nlp.problem().clone();
-    let n = problem.dof();
-    let n_int = nlp.intervals();
-    let steps = nlp.settings().substeps;
-    crate::error::ensure_count("control intervals", controls.len(), n_int)?;
     crate::error::ensure_finite("final time of the guess", &[tf])?;
     let tf = tf.clamp(nlp.settings().min_time, nlp.settings().max_time);
-    let mut x = vec![0.0; nlp.dims().variables];
-    let mut state = problem.start.clone();
-    for (k, w) in controls.iter().enumerate() {
-        crate::error::ensure_len("motor velocities w", w, n)?;
-        let w: Vec<f64> = w.iter().zip(&problem.motor_limits).map(|(v, l)| v.clamp(-l, *l)).collect();
-        let s = nlp.state_index(k);
-        x[s..s + 3 * n].copy_from_slice(&state);
-        x[s + 3 * n..s + 4 * n].copy_from_slice(&w);
-        x[s + 4 * n] = tf;
-        state = nlp.dynamics_mut().interval(&state, &w, tf, n_int, steps)?.0;
-    }
-    let s = nlp.state_index(n_int);
-    x[s..s + 3 * n].copy_from_slice(&state);
-    Ok(x)
+    let problem = nlp.problem().clone();
+    nlp.grid_mut().simulate_controls(&problem.start, controls, &problem.motor_limits, tf)
 }
 
 /// One SQP solve from `x0` (and multipliers, if given).
@@ -274,17 +257,8 @@ fn solve_once(
     let point = sqp.last_iterate();
     let x = point.x.to_vec();
     let n = nlp.problem().dof();
-    let n_int = nlp.intervals();
-    let tf = x[nlp.time_index(0)];
-    let node = |k: usize, part: usize| x[nlp.state_index(k) + part * n..nlp.state_index(k) + (part + 1) * n].to_vec();
-    let trajectory = Trajectory {
-        t: (0..=n_int).map(|k| tf * k as f64 / n_int as f64).collect(),
-        theta: (0..=n_int).map(|k| node(k, 0)).collect(),
-        q: (0..=n_int).map(|k| node(k, 1)).collect(),
-        qd: (0..=n_int).map(|k| node(k, 2)).collect(),
-        w: (0..n_int).map(|k| x[nlp.control_index(k)..nlp.control_index(k) + n].to_vec()).collect(),
-        substeps: nlp.settings().substeps,
-    };
+    let n_int = nlp.grid().intervals();
+    let (trajectory, tf) = nlp.grid().trajectory(&x);
     let problem = nlp.problem().clone();
     let phi = problem.max_deflection.clone();
     let limits = problem.motor_limits.clone();
@@ -296,25 +270,25 @@ fn solve_once(
     }
     for k in 0..n_int {
         let xs: Vec<f64> = trajectory.theta[k].iter().chain(&trajectory.q[k]).chain(&trajectory.qd[k]).copied().collect();
-        if let Ok((_, sub)) = nlp.dynamics_mut().interval(&xs, &trajectory.w[k], tf, n_int, settings.substeps) {
+        if let Ok((_, sub)) = nlp.grid_mut().dynamics_mut().interval(&xs, &trajectory.w[k], tf, n_int, settings.substeps) {
             for (b, d) in sub.iter().enumerate() {
                 deflection = deflection.max(d.abs() / phi[b % n]);
             }
         }
     }
     let motor = trajectory.w.iter().flat_map(|w| w.iter().zip(&limits).map(|(v, l)| v.abs() / l)).fold(0.0, f64::max);
-    let last: Vec<f64> = x[nlp.state_index(n_int)..].to_vec();
+    let last: Vec<f64> = x[nlp.grid().state_index(n_int)..].to_vec();
     let multipliers = Multipliers {
         lambda: point.constraint_multipliers.to_vec(),
         z: point.bound_multipliers.to_vec(),
-        checked: nlp.checked_intervals().to_vec(),
-        interior_rows: nlp.interior_rows(),
+        checked: nlp.grid().checked_intervals().to_vec(),
+        interior_rows: nlp.grid().interior_rows(),
     };
     let solution = BrakingOcpSolution {
         status: sqp.status,
         iterations: sqp.iterations,
         seconds: start.elapsed().as_secs_f64(),
-        evaluation_seconds: nlp.evaluation_seconds(),
+        evaluation_seconds: nlp.grid().evaluation_seconds(),
         counts: sqp.counts,
         objective: sqp.objective,
         residuals: sqp.residuals,

@@ -52,25 +52,9 @@ pub fn pumping_guess(nlp: &mut ShootingNlp) -> Result<Vec<f64>> {
 /// time `tf`: the node states by simulating from the start state with the transcription's own
 /// integrator (continuity holds exactly).
 pub fn from_controls(nlp: &mut ShootingNlp, controls: &[Vec<f64>], tf: f64) -> Result<Vec<f64>> {
-    use crate::optim::Nlp;
     let problem = nlp.problem().clone();
     let n = problem.dof();
-    let n_int = nlp.intervals();
-    let steps = nlp.settings().substeps;
-    crate::error::ensure_count("control intervals", controls.len(), n_int)?;
-    let mut x = vec![0.0; nlp.dims().variables];
-    let mut state: Vec<f64> =
+    let start: Vec<f64> =
         problem.configuration().iter().chain(problem.configuration()).copied().chain(std::iter::repeat_n(0.0, n)).collect();
-    for (k, w) in controls.iter().enumerate() {
-        crate::error::ensure_len("motor velocities w", w, n)?;
-        let w: Vec<f64> = w.iter().zip(problem.motor_limits()).map(|(v, l)| v.clamp(-l, *l)).collect();
-        let s = nlp.state_index(k);
-        x[s..s + 3 * n].copy_from_slice(&state);
-        x[s + 3 * n..s + 4 * n].copy_from_slice(&w);
-        x[s + 4 * n] = tf;
-        state = nlp.dynamics_mut().interval(&state, &w, tf, n_int, steps)?.0;
-    }
-    let s = nlp.state_index(n_int);
-    x[s..s + 3 * n].copy_from_slice(&state);
-    Ok(x)
+    nlp.grid_mut().simulate_controls(&start, controls, problem.motor_limits(), tf)
 }

@@ -1,51 +1,34 @@
-//! The direct-multiple-shooting transcription of [`OcpProblem`] as an [`Nlp`].
-//!
-//! # Variables
-//!
-//! Node by node, z_k = [x_k (3n), w_k (n), T_k (1)] for k = 0 … N − 1, then x_N (3n): the states
-//! at the nodes τ_k = k/N, the motor velocity on interval k, and a copy T_k of the final time t_f
-//! per interval, tied by T_{k+1} = T_k. The copies keep the Hessian of the Lagrangian
-//! block-diagonal (one block per node, [`Nlp::hessian_blocks`]): with one global t_f every
-//! interval's curvature would couple to it (the standard device, e.g. Leineweber et al.,
-//! Comput. Chem. Eng. 27, 2003, §2).
+//! The direct-multiple-shooting transcription of [`OcpProblem`] as an [`Nlp`]: the grid of
+//! [`crate::ocp::shooting_grid`] with the speed problem's start and terminal rows.
 //!
 //! # Constraints (in this row order)
 //!
 //! ```text
 //!   x_0 − x_start = 0                                   x_start = [q_d, q_d, 0]        (3n)
 //!   for k = 0 … N − 1:
-//!     x_{k+1} − F(x_k, w_k, T_k) = 0                    continuity (RK4, [`integrator`]) (3n)
+//!     x_{k+1} − F(x_k, w_k, T_k) = 0                    continuity                      (3n)
 //!     T_{k+1} − T_k = 0                                 k < N − 1                       (1)
-//!     −φmax ≤ s(x_k, w_k, T_k) ≤ φmax                   interior sub-steps, if enabled  ((2S−1)n)
+//!     −φmax ≤ s(x_k, w_k, T_k) ≤ φmax                   interior sub-steps, if imposed  ((2S−1)n)
 //!     −φmax ≤ θ_{k+1} − q_{k+1} ≤ φmax                  node deflection                 (n)
 //!   q_N − q_d = 0                                                                       (n)
 //!   E q̇_N = 0                                           [`OcpProblem`]'s terminal rows (r)
 //!   uᵀ J_v q̇_N ≥ v_min        (v_min = 0 unless [`OcpSettings::min_speed`] is set)     (1)
 //! ```
 //!
-//! Bounds: |w_k| ≤ θ̇max, t_min ≤ T_k ≤ T_max.
+//! Variables and bounds: those of the grid, z_k = [x_k, w_k, T_k], |w_k| ≤ θ̇max,
+//! t_min ≤ T_k ≤ T_max.
 //!
 //! # Objective
 //!
 //! f = −cᵀ q̇_N + ε T_0 + Σ_k ½ (T_k / N) w_kᵀ R w_k, the control integral exact for piecewise-
-//! constant w (c = J_vᵀ u).
-//!
-//! # Derivatives
-//!
-//! The Jacobian is block-banded: a continuity row depends on x_{k+1} (identity) and densely on z_k
-//! (−∂F/∂z_k, [`ElasticDynamics::sensitivities`]). The Hessian of the Lagrangian
-//! L = f + λᵀc is, per node block, ∇²f − Σₐ λₐ ∇²Fₐ + Σ_b μ_b ∇²s_b ([`OcpHessian::Exact`],
-//! hyper-dual numbers) or ∇²f + δ I ([`OcpHessian::GaussNewton`]).
-//!
-//! [`integrator`]: crate::ocp::integrator
+//! constant w (c = J_vᵀ u). The terminal rows and the first two terms are linear: the Hessian of the
+//! Lagrangian is the grid's.
 
 use std::ops::Range;
 
-use nalgebra::DMatrix;
-
-use super::integrator::{ElasticDynamics, IntervalSensitivities};
 use super::problem::OcpProblem;
-use super::settings::{OcpHessian, OcpSettings};
+use super::settings::OcpSettings;
+use super::shooting_grid::ShootingGrid;
 use crate::error::Result;
 use crate::optim::{Nlp, NlpDims};
 
@@ -53,20 +36,8 @@ use crate::optim::{Nlp, NlpDims};
 #[derive(Debug)]
 pub struct ShootingNlp {
     problem: OcpProblem,
-    settings: OcpSettings,
-    dynamics: ElasticDynamics,
+    grid: ShootingGrid,
     n: usize,
-    /// Interior deflection rows of a checked interval ((2S − 1) n).
-    sub_rows: usize,
-    /// Per interval: whether |θ − q| ≤ φmax is imposed at its interior check points.
-    checked: Vec<bool>,
-    /// Per interval k: the first row of its group; then the first terminal row.
-    group_starts: Vec<usize>,
-    /// The first error of an evaluation (an integration that failed, e.g. a singular mass matrix):
-    /// the values are then NaN and the SQP rejects the point.
-    error: Option<crate::Error>,
-    /// Wall-clock seconds spent in the evaluations (values, derivatives, Hessians).
-    evaluation_seconds: f64,
 }
 
 impl ShootingNlp {
@@ -80,423 +51,98 @@ impl ShootingNlp {
     /// `checked[k]` only (the nodes are always checked): the device of [`crate::ocp::solve`]'s
     /// constraint generation.
     pub fn with_checked_intervals(problem: OcpProblem, settings: OcpSettings, checked: Vec<bool>) -> Result<Self> {
-        let n = problem.dof();
-        crate::error::ensure_count("checked intervals", checked.len(), settings.intervals)?;
-        let dynamics = ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-        let sub_rows = (2 * settings.substeps - 1) * n;
-        let n_int = settings.intervals;
-        let mut group_starts = Vec::with_capacity(n_int + 1);
-        let mut row = 3 * n;
-        for (k, &on) in checked.iter().enumerate() {
-            group_starts.push(row);
-            row += 3 * n + usize::from(k + 1 < n_int) + if on { sub_rows } else { 0 } + n;
-        }
-        group_starts.push(row);
-        Ok(Self { problem, settings, dynamics, n, sub_rows, checked, group_starts, error: None, evaluation_seconds: 0.0 })
-    }
-
-    /// Per interval, whether its interior check points are imposed.
-    pub fn checked_intervals(&self) -> &[bool] {
-        &self.checked
+        let dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
+        let grid = ShootingGrid::new(dynamics, settings, checked, true)?;
+        Ok(Self { n: problem.dof(), problem, grid })
     }
 
     /// Constraint multipliers `lambda` of an NLP of the same problem with the checked intervals
     /// `from` and `from_sub_rows` interior rows per checked interval, lifted to this NLP's rows:
     /// every row both have keeps its multiplier, interior rows new to this one start at 0.
     pub fn lift_multipliers(&self, from: &[bool], from_sub_rows: usize, lambda: &[f64]) -> Option<Vec<f64>> {
-        let n = self.n;
-        let n_int = self.intervals();
-        if from.len() != n_int {
-            return None;
-        }
-        let mut out = vec![0.0; self.dims().constraints];
-        out[..3 * n].copy_from_slice(lambda.get(..3 * n)?);
-        let mut old = 3 * n;
-        for (k, &was) in from.iter().enumerate() {
-            let new = self.group_start(k);
-            let head = 3 * n + usize::from(k + 1 < n_int);
-            out[new..new + head].copy_from_slice(lambda.get(old..old + head)?);
-            let old_sub = if was { from_sub_rows } else { 0 };
-            let new_sub = self.sub_rows_of(k);
-            if old_sub == new_sub {
-                out[new + head..new + head + new_sub].copy_from_slice(lambda.get(old + head..old + head + old_sub)?);
-            }
-            out[new + head + new_sub..new + head + new_sub + n]
-                .copy_from_slice(lambda.get(old + head + old_sub..old + head + old_sub + n)?);
-            old += head + old_sub + n;
-        }
-        let t = self.terminal_start();
-        let tail = out.len() - t;
-        out[t..].copy_from_slice(lambda.get(old..old + tail)?);
-        (old + tail == lambda.len()).then_some(out)
-    }
-
-    /// Interior deflection rows of a checked interval, (2S − 1) n.
-    pub fn interior_rows(&self) -> usize {
-        self.sub_rows
-    }
-
-    /// Interior deflection rows of interval k.
-    fn sub_rows_of(&self, k: usize) -> usize {
-        if self.checked[k] {
-            self.sub_rows
-        } else {
-            0
-        }
+        self.grid.lift_multipliers(self.dims().constraints, from, from_sub_rows, lambda)
     }
 
     /// The problem.
     pub fn problem(&self) -> &OcpProblem {
         &self.problem
     }
+    /// The layout, settings and integrator of the transcription.
+    pub fn grid(&self) -> &ShootingGrid {
+        &self.grid
+    }
+    /// The grid, mutable (for re-simulation with its integrator).
+    pub fn grid_mut(&mut self) -> &mut ShootingGrid {
+        &mut self.grid
+    }
     /// The settings.
     pub fn settings(&self) -> &OcpSettings {
-        &self.settings
-    }
-    /// The integrator (for re-simulation with the same discretization).
-    pub fn dynamics_mut(&mut self) -> &mut ElasticDynamics {
-        &mut self.dynamics
-    }
-    /// The first evaluation error since the NLP was made, if any.
-    pub fn evaluation_error(&self) -> Option<&crate::Error> {
-        self.error.as_ref()
-    }
-
-    /// Wall-clock seconds spent in [`Nlp::constraints`], [`Nlp::jacobian_values`] and
-    /// [`Nlp::hessian_values`] so far (the rest of a solve is the SQP's own work, mostly the QPs).
-    pub fn evaluation_seconds(&self) -> f64 {
-        self.evaluation_seconds
-    }
-
-    /// Shooting intervals N.
-    pub fn intervals(&self) -> usize {
-        self.settings.intervals
-    }
-    /// Variables of a node block, m = 4n + 1.
-    pub fn block_size(&self) -> usize {
-        4 * self.n + 1
-    }
-    /// Index of x_k (k ≤ N).
-    pub fn state_index(&self, k: usize) -> usize {
-        k * self.block_size()
-    }
-    /// Index of w_k (k < N).
-    pub fn control_index(&self, k: usize) -> usize {
-        k * self.block_size() + 3 * self.n
-    }
-    /// Index of T_k (k < N).
-    pub fn time_index(&self, k: usize) -> usize {
-        k * self.block_size() + 4 * self.n
-    }
-    /// Number of constraint rows of interval k's group.
-    fn group_rows(&self, k: usize) -> usize {
-        3 * self.n + usize::from(k + 1 < self.intervals()) + self.sub_rows_of(k) + self.n
-    }
-    /// First row of interval k's group.
-    fn group_start(&self, k: usize) -> usize {
-        self.group_starts[k]
-    }
-    /// First terminal row.
-    fn terminal_start(&self) -> usize {
-        let n_int = self.intervals();
-        self.group_start(n_int - 1) + self.group_rows(n_int - 1)
-    }
-
-    fn block<'a>(&self, x: &'a [f64], k: usize) -> (&'a [f64], &'a [f64], f64) {
-        let s = self.state_index(k);
-        (&x[s..s + 3 * self.n], &x[s + 3 * self.n..s + 4 * self.n], x[s + 4 * self.n])
-    }
-
-    fn record(&mut self, error: crate::Error) {
-        if self.error.is_none() {
-            self.error = Some(error);
-        }
-    }
-
-    fn eval_constraints(&mut self, x: &[f64], c: &mut [f64]) {
-        let n = self.n;
-        let (n_int, steps) = (self.intervals(), self.settings.substeps);
-        c[..3 * n].copy_from_slice(&x[..3 * n]);
-        for k in 0..n_int {
-            let (xs, w, t) = self.block(x, k);
-            let mut row = self.group_start(k);
-            let next = self.state_index(k + 1);
-            match self.dynamics.interval(xs, w, t, n_int, steps) {
-                Ok((end, sub)) => {
-                    for a in 0..3 * n {
-                        c[row + a] = x[next + a] - end[a];
-                    }
-                    row += 3 * n;
-                    if k + 1 < n_int {
-                        c[row] = x[self.time_index(k + 1)] - t;
-                        row += 1;
-                    }
-                    let rows = self.sub_rows_of(k);
-                    c[row..row + rows].copy_from_slice(&sub[..rows]);
-                    row += rows;
-                }
-                Err(e) => {
-                    self.record(e);
-                    let rows = self.group_rows(k) - n;
-                    c[row..row + rows].fill(f64::NAN);
-                    row += rows;
-                }
-            }
-            for i in 0..n {
-                c[row + i] = x[next + i] - x[next + n + i];
-            }
-        }
-        let t = self.terminal_start();
-        let xn = self.state_index(n_int);
-        c[t..t + n].copy_from_slice(&x[xn + n..xn + 2 * n]);
-        let qd_n = &x[xn + 2 * n..xn + 3 * n];
-        let e = &self.problem.terminal_rows;
-        for r in 0..e.nrows() {
-            c[t + n + r] = (0..n).map(|j| e[(r, j)] * qd_n[j]).sum();
-        }
-        let last = c.len() - 1;
-        c[last] = self.problem.speed_along(qd_n);
-    }
-
-    fn eval_jacobian(&mut self, x: &[f64], v: &mut [f64]) {
-        let n = self.n;
-        let m = self.block_size();
-        let n_int = self.intervals();
-        let sens = self.all_sensitivities(x);
-        v[..3 * n].fill(1.0);
-        let mut p = 3 * n;
-        for (k, s) in sens.iter().enumerate() {
-            for a in 0..3 * n {
-                v[p] = 1.0;
-                p += 1;
-                for j in 0..m {
-                    v[p] = s.as_ref().map_or(f64::NAN, |s| -s.d_end[(a, j)]);
-                    p += 1;
-                }
-            }
-            if k + 1 < n_int {
-                v[p] = 1.0;
-                v[p + 1] = -1.0;
-                p += 2;
-            }
-            for b in 0..self.sub_rows_of(k) {
-                for j in 0..m {
-                    v[p] = s.as_ref().map_or(f64::NAN, |s| s.d_sub[(b, j)]);
-                    p += 1;
-                }
-            }
-            for _ in 0..n {
-                v[p] = 1.0;
-                v[p + 1] = -1.0;
-                p += 2;
-            }
-        }
-        v[p..p + n].fill(1.0);
-        p += n;
-        let e = &self.problem.terminal_rows;
-        for r in 0..e.nrows() {
-            for j in 0..n {
-                v[p] = e[(r, j)];
-                p += 1;
-            }
-        }
-        for j in 0..n {
-            v[p] = self.problem.speed_row[j];
-            p += 1;
-        }
-        debug_assert_eq!(p, v.len());
-    }
-
-    fn eval_hessian(&mut self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
-        let n = self.n;
-        let m = self.block_size();
-        let n_int = self.intervals();
-        let r = self.settings.regularization;
-        let steps = self.settings.substeps;
-        v.fill(0.0);
-        let mut p = 0;
-        for k in 0..n_int {
-            let (xs, w, t) = self.block(x, k);
-            let mut h = match self.settings.hessian {
-                OcpHessian::Exact => {
-                    let row = self.group_start(k);
-                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
-                    let sub_start = row + 3 * n + usize::from(k + 1 < n_int);
-                    let hessian_steps = self.settings.hessian_substeps();
-                    let mut full_sub = vec![0.0; (2 * hessian_steps - 1) * n];
-                    if hessian_steps == steps {
-                        let rows = self.sub_rows_of(k);
-                        full_sub[..rows].copy_from_slice(&lambda[sub_start..sub_start + rows]);
-                    }
-                    match self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub) {
-                        Ok(h) => h,
-                        Err(e) => {
-                            self.record(e);
-                            DMatrix::zeros(m, m)
-                        }
-                    }
-                }
-                OcpHessian::EulerModel => {
-                    let row = self.group_start(k);
-                    let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
-                    match self.dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights) {
-                        Ok(h) => h,
-                        Err(e) => {
-                            self.record(e);
-                            DMatrix::zeros(m, m)
-                        }
-                    }
-                }
-                OcpHessian::GaussNewton => DMatrix::from_diagonal_element(m, m, self.settings.proximal),
-            };
-            // ∇² of ½ (T/N) r wᵀw: (w, w) = r T / N · I, (w, T) = r w / N.
-            for i in 0..n {
-                h[(3 * n + i, 3 * n + i)] += r * t / n_int as f64;
-                h[(3 * n + i, 4 * n)] += r * w[i] / n_int as f64;
-                h[(4 * n, 3 * n + i)] += r * w[i] / n_int as f64;
-            }
-            for i in 0..m {
-                for j in i..m {
-                    v[p] = h[(i, j)];
-                    p += 1;
-                }
-            }
-        }
-        let delta = if self.settings.hessian == OcpHessian::GaussNewton { self.settings.proximal } else { 0.0 };
-        for i in 0..3 * n {
-            for j in i..3 * n {
-                v[p] = if i == j { delta } else { 0.0 };
-                p += 1;
-            }
-        }
-    }
-
-    /// The sensitivities of every interval at x (None where the integration failed).
-    fn all_sensitivities(&mut self, x: &[f64]) -> Vec<Option<IntervalSensitivities>> {
-        let (n_int, s) = (self.intervals(), self.settings.substeps);
-        (0..n_int)
-            .map(|k| {
-                let (xs, w, t) = self.block(x, k);
-                match self.dynamics.sensitivities(xs, w, t, n_int, s) {
-                    Ok(sens) => Some(sens),
-                    Err(e) => {
-                        self.record(e);
-                        None
-                    }
-                }
-            })
-            .collect()
+        self.grid.settings()
     }
 }
 
 impl Nlp for ShootingNlp {
     fn dims(&self) -> NlpDims {
-        let variables = self.intervals() * self.block_size() + 3 * self.n;
-        let constraints = self.terminal_start() + self.n + self.problem.terminal_rows.nrows() + 1;
-        NlpDims { variables, constraints }
+        let constraints = self.grid.terminal_start() + self.n + self.problem.terminal_rows.nrows() + 1;
+        NlpDims { variables: self.grid.variables(), constraints }
     }
 
     fn variable_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
-        lower.fill(f64::NEG_INFINITY);
-        upper.fill(f64::INFINITY);
-        for k in 0..self.intervals() {
-            let c = self.control_index(k);
-            for i in 0..self.n {
-                lower[c + i] = -self.problem.motor_limits[i];
-                upper[c + i] = self.problem.motor_limits[i];
-            }
-            lower[self.time_index(k)] = self.settings.min_time;
-            upper[self.time_index(k)] = self.settings.max_time;
-        }
+        self.grid.variable_bounds(&self.problem.motor_limits, lower, upper);
     }
 
     fn constraint_bounds(&self, lower: &mut [f64], upper: &mut [f64]) {
         let n = self.n;
-        lower.fill(0.0);
-        upper.fill(0.0);
-        lower[..n].copy_from_slice(&self.problem.q_d);
-        lower[n..2 * n].copy_from_slice(&self.problem.q_d);
-        upper[..2 * n].copy_from_slice(&lower[..2 * n]);
-        for k in 0..self.intervals() {
-            let mut row = self.group_start(k) + 3 * n + usize::from(k + 1 < self.intervals());
-            for _ in 0..self.sub_rows_of(k) / n.max(1) + 1 {
-                for i in 0..n {
-                    lower[row + i] = -self.problem.max_deflection[i];
-                    upper[row + i] = self.problem.max_deflection[i];
-                }
-                row += n;
-            }
-        }
-        let t = self.terminal_start();
+        let start: Vec<f64> = self.problem.q_d.iter().chain(&self.problem.q_d).copied().chain(std::iter::repeat_n(0.0, n)).collect();
+        self.grid.constraint_bounds(&start, &self.problem.max_deflection, lower, upper);
+        let t = self.grid.terminal_start();
         lower[t..t + n].copy_from_slice(&self.problem.q_d);
         upper[t..t + n].copy_from_slice(&self.problem.q_d);
+        lower[t + n..].fill(0.0);
+        upper[t + n..].fill(0.0);
         let last = lower.len() - 1;
-        lower[last] = self.settings.min_speed;
+        lower[last] = self.settings().min_speed;
         upper[last] = f64::INFINITY;
     }
 
     fn objective(&mut self, x: &[f64]) -> f64 {
-        let n = self.n;
-        let n_int = self.intervals();
-        let r = self.settings.regularization;
-        let qd_n = &x[self.state_index(n_int) + 2 * n..];
-        let mut f = -self.problem.speed_along(qd_n) + self.settings.time_weight * x[self.time_index(0)];
-        for k in 0..n_int {
-            let (_, w, t) = self.block(x, k);
-            f += 0.5 * r * t / n_int as f64 * w.iter().map(|v| v * v).sum::<f64>();
-        }
-        f
+        let qd_n = &x[self.grid.state_index(self.grid.intervals()) + 2 * self.n..];
+        let f = -self.problem.speed_along(qd_n) + self.settings().time_weight * x[self.grid.time_index(0)];
+        self.grid.add_control_effort(x, f)
     }
 
     fn gradient(&mut self, x: &[f64], g: &mut [f64]) {
-        let n = self.n;
-        let n_int = self.intervals();
-        let r = self.settings.regularization;
         g.fill(0.0);
-        let s = self.state_index(n_int) + 2 * n;
-        for i in 0..n {
+        let s = self.grid.state_index(self.grid.intervals()) + 2 * self.n;
+        for i in 0..self.n {
             g[s + i] = -self.problem.speed_row[i];
         }
-        g[self.time_index(0)] += self.settings.time_weight;
-        for k in 0..n_int {
-            let (_, w, t) = self.block(x, k);
-            let c = self.control_index(k);
-            for i in 0..n {
-                g[c + i] = r * t / n_int as f64 * w[i];
+        g[self.grid.time_index(0)] += self.settings().time_weight;
+        self.grid.add_control_effort_gradient(x, g);
+    }
+
+    fn constraints(&mut self, x: &[f64], c: &mut [f64]) {
+        let (n, problem) = (self.n, &self.problem);
+        self.grid.timed(|grid| {
+            grid.constraints(x, c);
+            let t = grid.terminal_start();
+            let xn = grid.state_index(grid.intervals());
+            c[t..t + n].copy_from_slice(&x[xn + n..xn + 2 * n]);
+            let qd_n = &x[xn + 2 * n..xn + 3 * n];
+            let e = &problem.terminal_rows;
+            for r in 0..e.nrows() {
+                c[t + n + r] = (0..n).map(|j| e[(r, j)] * qd_n[j]).sum();
             }
-            g[self.time_index(k)] += 0.5 * r / n_int as f64 * w.iter().map(|v| v * v).sum::<f64>();
-        }
+            let last = c.len() - 1;
+            c[last] = problem.speed_along(qd_n);
+        });
     }
 
     fn jacobian_structure(&self) -> Vec<(usize, usize)> {
         let n = self.n;
-        let m = self.block_size();
-        let n_int = self.intervals();
-        let mut e: Vec<(usize, usize)> = (0..3 * n).map(|a| (a, a)).collect();
-        for k in 0..n_int {
-            let mut row = self.group_start(k);
-            let (zk, next) = (self.state_index(k), self.state_index(k + 1));
-            for a in 0..3 * n {
-                e.push((row + a, next + a));
-                e.extend((0..m).map(|j| (row + a, zk + j)));
-            }
-            row += 3 * n;
-            if k + 1 < n_int {
-                e.push((row, self.time_index(k + 1)));
-                e.push((row, self.time_index(k)));
-                row += 1;
-            }
-            for b in 0..self.sub_rows_of(k) {
-                e.extend((0..m).map(|j| (row + b, zk + j)));
-            }
-            row += self.sub_rows_of(k);
-            for i in 0..n {
-                e.push((row + i, next + i));
-                e.push((row + i, next + n + i));
-            }
-        }
-        let t = self.terminal_start();
-        let xn = self.state_index(n_int);
+        let mut e = self.grid.jacobian_structure();
+        let t = self.grid.terminal_start();
+        let xn = self.grid.state_index(self.grid.intervals());
         e.extend((0..n).map(|i| (t + i, xn + n + i)));
         for r in 0..self.problem.terminal_rows.nrows() {
             e.extend((0..n).map(|j| (t + n + r, xn + 2 * n + j)));
@@ -506,39 +152,36 @@ impl Nlp for ShootingNlp {
         e
     }
 
-    fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
-        let mut e = Vec::new();
-        for block in self.hessian_blocks()? {
-            for i in block.clone() {
-                e.extend((i..block.end).map(|j| (i, j)));
-            }
-        }
-        Some(e)
-    }
-
-    fn constraints(&mut self, x: &[f64], c: &mut [f64]) {
-        let start = std::time::Instant::now();
-        self.eval_constraints(x, c);
-        self.evaluation_seconds += start.elapsed().as_secs_f64();
-    }
-
     fn jacobian_values(&mut self, x: &[f64], v: &mut [f64]) {
-        let start = std::time::Instant::now();
-        self.eval_jacobian(x, v);
-        self.evaluation_seconds += start.elapsed().as_secs_f64();
+        let (n, problem) = (self.n, &self.problem);
+        self.grid.timed(|grid| {
+            let mut p = grid.jacobian_values(x, v);
+            v[p..p + n].fill(1.0);
+            p += n;
+            let e = &problem.terminal_rows;
+            for r in 0..e.nrows() {
+                for j in 0..n {
+                    v[p] = e[(r, j)];
+                    p += 1;
+                }
+            }
+            for j in 0..n {
+                v[p] = problem.speed_row[j];
+                p += 1;
+            }
+            debug_assert_eq!(p, v.len());
+        });
+    }
+
+    fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
+        Some(self.grid.hessian_structure())
     }
 
     fn hessian_values(&mut self, x: &[f64], lambda: &[f64], v: &mut [f64]) {
-        let start = std::time::Instant::now();
-        self.eval_hessian(x, lambda, v);
-        self.evaluation_seconds += start.elapsed().as_secs_f64();
+        self.grid.timed(|grid| grid.hessian_values(x, lambda, v));
     }
 
     fn hessian_blocks(&self) -> Option<Vec<Range<usize>>> {
-        let m = self.block_size();
-        let mut blocks: Vec<Range<usize>> = (0..self.intervals()).map(|k| k * m..(k + 1) * m).collect();
-        let last = self.intervals() * m;
-        blocks.push(last..last + 3 * self.n);
-        Some(blocks)
+        Some(self.grid.hessian_blocks())
     }
 }

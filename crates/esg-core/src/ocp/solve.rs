@@ -21,7 +21,7 @@ use super::problem::OcpProblem;
 use super::resimulation;
 use super::settings::OcpSettings;
 use super::shooting::ShootingNlp;
-use super::solution::{OcpSolution, Trajectory};
+use super::solution::OcpSolution;
 use crate::elastic::ElasticJoints;
 use crate::error::Result;
 use crate::optim::{Nlp, SqpSolver};
@@ -163,7 +163,7 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
     };
     let point = sqp.last_iterate();
     let x = point.x.to_vec();
-    let (trajectory, final_time) = trajectory(&nlp, &x);
+    let (trajectory, final_time) = nlp.grid().trajectory(&x);
     let (max_deflection, max_deflection_ratio) = deflection(&mut nlp, &x);
     let problem = nlp.problem();
     let last_speed = problem.speed_along(trajectory.qd.last().map_or(&[][..], |v| v.as_slice()));
@@ -171,7 +171,7 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         status: sqp.status,
         iterations: sqp.iterations,
         seconds: start.elapsed().as_secs_f64(),
-        evaluation_seconds: nlp.evaluation_seconds(),
+        evaluation_seconds: nlp.grid().evaluation_seconds(),
         counts: sqp.counts,
         objective: sqp.objective,
         residuals: sqp.residuals,
@@ -185,34 +185,18 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         last_speed,
         constraint_multipliers: point.constraint_multipliers.to_vec(),
         bound_multipliers: point.bound_multipliers.to_vec(),
-        checked: nlp.checked_intervals().to_vec(),
-        interior_rows: nlp.interior_rows(),
+        checked: nlp.grid().checked_intervals().to_vec(),
+        interior_rows: nlp.grid().interior_rows(),
         variables: x,
     })
-}
-
-/// The node trajectory of the variables x, and t_f (T_0).
-fn trajectory(nlp: &ShootingNlp, x: &[f64]) -> (Trajectory, f64) {
-    let n = nlp.problem().dof();
-    let n_int = nlp.intervals();
-    let tf = x[nlp.time_index(0)];
-    let node = |k: usize, part: usize| x[nlp.state_index(k) + part * n..nlp.state_index(k) + (part + 1) * n].to_vec();
-    let trajectory = Trajectory {
-        t: (0..=n_int).map(|k| tf * k as f64 / n_int as f64).collect(),
-        theta: (0..=n_int).map(|k| node(k, 0)).collect(),
-        q: (0..=n_int).map(|k| node(k, 1)).collect(),
-        qd: (0..=n_int).map(|k| node(k, 2)).collect(),
-        w: (0..n_int).map(|k| x[nlp.control_index(k)..nlp.control_index(k) + n].to_vec()).collect(),
-        substeps: nlp.settings().substeps,
-    };
-    (trajectory, tf)
 }
 
 /// The largest |θᵢ − qᵢ| and |θᵢ − qᵢ| / φmax,ᵢ over the nodes and the interior sub-steps.
 fn deflection(nlp: &mut ShootingNlp, x: &[f64]) -> (f64, f64) {
     let problem = nlp.problem().clone();
     let n = problem.dof();
-    let (n_int, steps) = (nlp.intervals(), nlp.settings().substeps);
+    let grid = nlp.grid_mut();
+    let (n_int, steps) = (grid.intervals(), grid.settings().substeps);
     let phi = problem.max_deflection();
     let mut worst = (0.0f64, 0.0f64);
     let mut see = |i: usize, d: f64| {
@@ -220,15 +204,15 @@ fn deflection(nlp: &mut ShootingNlp, x: &[f64]) -> (f64, f64) {
         worst.1 = worst.1.max(d.abs() / phi[i]);
     };
     for k in 0..=n_int {
-        let s = nlp.state_index(k);
+        let s = grid.state_index(k);
         for i in 0..n {
             see(i, x[s + i] - x[s + n + i]);
         }
     }
     for k in 0..n_int {
-        let s = nlp.state_index(k);
+        let s = grid.state_index(k);
         let (xs, w, t) = (x[s..s + 3 * n].to_vec(), x[s + 3 * n..s + 4 * n].to_vec(), x[s + 4 * n]);
-        if let Ok((_, sub)) = nlp.dynamics_mut().interval(&xs, &w, t, n_int, steps) {
+        if let Ok((_, sub)) = grid.dynamics_mut().interval(&xs, &w, t, n_int, steps) {
             for (b, d) in sub.iter().enumerate() {
                 see(b % n, *d);
             }
