@@ -172,30 +172,34 @@ fn euler_model_hessian_matches_finite_differences() {
     let q = common::deg(&[110.0, -70.0, -70.0]);
     let x: Vec<f64> = q.iter().map(|v| v + 0.05).chain(q.iter().copied()).chain([0.4, -0.7, 1.1]).collect();
     let (w, tf, intervals) = ([1.5, -2.0, 0.3], 0.8, 10);
-    let mut dynamics = ElasticDynamics::new(Arc::new(robot), &[500.0; 3], &[1.0; 3]).unwrap();
-    let alpha: Vec<f64> = (0..3 * n).map(|a| 0.3 - 0.1 * a as f64).collect();
-    let hessian = dynamics.weighted_euler_hessian(&x, &w, tf, intervals, &alpha).unwrap();
-    let z: Vec<f64> = x.iter().chain(&w).copied().chain([tf]).collect();
-    let phi = |zz: &[f64], dynamics: &mut ElasticDynamics| -> f64 {
-        let f = dynamics.rhs(&zz[..3 * n], &zz[3 * n..4 * n]).unwrap();
-        (0..3 * n).map(|a| alpha[a] * (zz[a] + zz[4 * n] / intervals as f64 * f[a])).sum()
-    };
-    let h = 1e-4;
-    for i in 0..z.len() {
-        for j in 0..z.len() {
-            let mut second = 0.0;
-            for (si, sj, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
-                let mut zz = z.clone();
-                zz[i] += si * h;
-                zz[j] += sj * h;
-                second += sign * phi(&zz, &mut dynamics);
+    let robot = Arc::new(robot);
+    // With damping every structurally nonzero block is present; without it, (w, q) vanishes too.
+    for damping in [[1.0; 3], [0.0; 3]] {
+        let mut dynamics = ElasticDynamics::new(robot.clone(), &[500.0; 3], &damping).unwrap();
+        let alpha: Vec<f64> = (0..3 * n).map(|a| 0.3 - 0.1 * a as f64).collect();
+        let hessian = dynamics.weighted_euler_hessian(&x, &w, tf, intervals, &alpha).unwrap();
+        let z: Vec<f64> = x.iter().chain(&w).copied().chain([tf]).collect();
+        let phi = |zz: &[f64], dynamics: &mut ElasticDynamics| -> f64 {
+            let f = dynamics.rhs(&zz[..3 * n], &zz[3 * n..4 * n]).unwrap();
+            (0..3 * n).map(|a| alpha[a] * (zz[a] + zz[4 * n] / intervals as f64 * f[a])).sum()
+        };
+        let h = 1e-4;
+        for i in 0..z.len() {
+            for j in 0..z.len() {
+                let mut second = 0.0;
+                for (si, sj, sign) in [(1.0, 1.0, 1.0), (1.0, -1.0, -1.0), (-1.0, 1.0, -1.0), (-1.0, -1.0, 1.0)] {
+                    let mut zz = z.clone();
+                    zz[i] += si * h;
+                    zz[j] += sj * h;
+                    second += sign * phi(&zz, &mut dynamics);
+                }
+                second /= 4.0 * h * h;
+                assert!(
+                    (second - hessian[(i, j)]).abs() < 1e-4 * (1.0 + second.abs()),
+                    "H[{i},{j}] (damping {damping:?}): hyper-dual {} vs differences {second}",
+                    hessian[(i, j)]
+                );
             }
-            second /= 4.0 * h * h;
-            assert!(
-                (second - hessian[(i, j)]).abs() < 1e-4 * (1.0 + second.abs()),
-                "H[{i},{j}]: hyper-dual {} vs differences {second}",
-                hessian[(i, j)]
-            );
         }
     }
 }

@@ -379,22 +379,40 @@ impl ElasticDynamics {
 
     /// The Hessian (m × m) with respect to z = [x, w, t_f] of Σₐ αₐ F^E_a(z) for the explicit-Euler
     /// model of the interval, F^E = x + (t_f / N) f(x, w): a cheap model of the curvature of the
-    /// RK4 map (one right-hand side per pass instead of 4S, and no passes for the pairs of
-    /// (θ, w) components, in which f is linear), by hyper-dual numbers.
+    /// RK4 map (one right-hand side per pass instead of 4S), by hyper-dual numbers.
+    ///
+    /// Only the entries that can be nonzero get a pass. With αᵀf = α_θᵀw + α_qᵀq̇ + α_q̇ᵀq̈ and
+    /// q̈ = M(q)⁻¹(τ − h(q, q̇)), τ = K(θ − q) + D(w − q̇) linear in (θ, q, q̇, w):
+    /// - ∂²/∂zᵢ∂zⱼ = (t_f/N) ∂²(α_q̇ᵀq̈)/∂zᵢ∂zⱼ, zero where both are θ or w (q̈ is linear in τ), and
+    ///   zero for (θ, q̇) and (w, q̇) (the coefficient M⁻¹ of τ depends on q alone); (w, q) is zero
+    ///   without damping (τ does not depend on w). That leaves (q, q), (q, q̇), (q̇, q̇), (θ, q) and,
+    ///   with damping, (w, q): n(2n + 1) + n² (+ n²) passes where the full matrix has
+    ///   m(m + 1)/2 (for n = 7: 154 against 435).
+    /// - ∂²/∂t_f∂zᵢ = (1/N) αᵀ∂f/∂zᵢ, a first derivative, read from a pass that differentiates
+    ///   in zᵢ anyway (its ε₁ or ε₂ part); without damping ∂f/∂wᵢ = e_θᵢ gives α_θᵢ/N. ∂²/∂t_f² = 0.
+    ///
+    /// Each computed entry is the same floating-point number as in a pass over every pair.
     pub fn weighted_euler_hessian(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, end_weights: &[f64]) -> Result<DMatrix<f64>> {
         self.check(x, w, tf)?;
         let n = self.dof();
         let m = 4 * n + 1;
         ensure_len("end-state weights", end_weights, 3 * n)?;
         let scale = 1.0 / intervals as f64;
+        let damped = self.damping.iter().any(|&d| d != 0.0);
         let inputs: Vec<f64> = x.iter().chain(w).copied().chain(std::iter::once(tf)).collect();
-        let linear = |i: usize| i < n || (3 * n..4 * n).contains(&i);
-        let mut z = vec![HyperDual64::from_re(0.0); m];
+        // Blocks of z: θ 0..n, q n..2n, q̇ 2n..3n, w 3n..4n, t_f 4n.
+        let (is_theta, is_q, is_qd) = (|i: usize| i < n, |i: usize| (n..2 * n).contains(&i), |i: usize| (2 * n..3 * n).contains(&i));
+        let needed = |i: usize, j: usize| {
+            ((is_q(i) || is_qd(i)) && (is_q(j) || is_qd(j))) || (is_theta(i) && is_q(j)) || (damped && is_q(i) && j >= 3 * n)
+        };
+        let mut z = vec![HyperDual64::from_re(0.0); 4 * n];
         let mut f = vec![HyperDual64::from_re(0.0); 3 * n];
         let mut hessian = DMatrix::zeros(m, m);
-        for i in 0..m {
-            for j in i..m {
-                if linear(i) && linear(j) {
+        let mut time_row_done = vec![false; 4 * n];
+        let tf_over_n = HyperDual64::from_re(tf) * scale;
+        for i in 0..4 * n {
+            for j in i..4 * n {
+                if !needed(i, j) {
                     continue;
                 }
                 for (k, zk) in z.iter_mut().enumerate() {
@@ -407,11 +425,27 @@ impl ElasticDynamics {
                     }
                     *zk = v;
                 }
-                let h = z[m - 1] * scale;
-                rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_hyper, &z[..3 * n], &z[3 * n..4 * n], &mut f)?;
-                let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (h * *fa).eps1eps2).sum();
+                rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_hyper, &z[..3 * n], &z[3 * n..], &mut f)?;
+                let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (tf_over_n * *fa).eps1eps2).sum();
                 hessian[(i, j)] = value;
                 hessian[(j, i)] = value;
+                // The first derivatives in zᵢ (ε₁) and zⱼ (ε₂) of this pass: the t_f row.
+                for (k, first) in [(i, true), (j, false)] {
+                    if !time_row_done[k] {
+                        let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (scale * if first { fa.eps1 } else { fa.eps2 })).sum();
+                        hessian[(k, 4 * n)] = value;
+                        hessian[(4 * n, k)] = value;
+                        time_row_done[k] = true;
+                    }
+                }
+            }
+        }
+        // Without damping no pass differentiates in w: ∂f/∂wᵢ = e_θᵢ.
+        for k in 3 * n..4 * n {
+            if !time_row_done[k] {
+                let value = end_weights[k - 3 * n] * scale;
+                hessian[(k, 4 * n)] = value;
+                hessian[(4 * n, k)] = value;
             }
         }
         Ok(hessian)
@@ -520,4 +554,75 @@ fn rk4_interval<T: RealField + Copy>(
     }
     end.copy_from_slice(&state);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::robot::ChainOptions;
+
+    /// The Euler-model Hessian by one hyper-dual pass for every pair (i, j), i ≤ j, of the m
+    /// block variables: the reference the pass-saving version must equal exactly.
+    fn euler_hessian_every_pair(
+        dynamics: &mut ElasticDynamics,
+        x: &[f64],
+        w: &[f64],
+        tf: f64,
+        intervals: usize,
+        alpha: &[f64],
+    ) -> DMatrix<f64> {
+        let n = dynamics.dof();
+        let m = 4 * n + 1;
+        let inputs: Vec<f64> = x.iter().chain(w).copied().chain(std::iter::once(tf)).collect();
+        let mut f = vec![HyperDual64::from_re(0.0); 3 * n];
+        let mut hessian = DMatrix::zeros(m, m);
+        for i in 0..m {
+            for j in i..m {
+                let z: Vec<HyperDual64> = (0..m)
+                    .map(|k| {
+                        let mut v = HyperDual64::from_re(inputs[k]);
+                        if k == i {
+                            v = v.derivative1();
+                        }
+                        if k == j {
+                            v = v.derivative2();
+                        }
+                        v
+                    })
+                    .collect();
+                let h = z[m - 1] * (1.0 / intervals as f64);
+                rhs(&dynamics.robot, &dynamics.stiffness, &dynamics.damping, &mut dynamics.ws_hyper, &z[..3 * n], &z[3 * n..4 * n], &mut f)
+                    .unwrap();
+                let value: f64 = f.iter().zip(alpha).map(|(fa, a)| a * (h * *fa).eps1eps2).sum();
+                hessian[(i, j)] = value;
+                hessian[(j, i)] = value;
+            }
+        }
+        hessian
+    }
+
+    #[test]
+    fn euler_hessian_skips_only_structural_zeros() {
+        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/arm7.urdf");
+        let robot = Arc::new(Robot::from_urdf_file(urdf, &ChainOptions::default()).unwrap());
+        let n = robot.dof();
+        let q = [0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
+        let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
+        let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
+        let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
+        for damping in [vec![0.0; n], vec![2.0; n]] {
+            let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
+            let fast = dynamics.weighted_euler_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
+            let every = euler_hessian_every_pair(&mut dynamics, &x, &w, 0.7, 40, &alpha);
+            // Equal as numbers (a skipped entry is +0 where every pair may give −0).
+            for i in 0..fast.nrows() {
+                for j in 0..fast.ncols() {
+                    assert!(fast[(i, j)] == every[(i, j)], "damping {}: H[{i},{j}] {} vs {}", damping[0], fast[(i, j)], every[(i, j)]);
+                }
+            }
+            assert!(fast.iter().filter(|v| **v != 0.0).count() > 3 * n * n, "the test must see nonzero curvature");
+        }
+    }
 }
