@@ -55,6 +55,7 @@ pub struct OcpSettings {
     pub(crate) proximal: f64,
     pub(crate) substep_deflection: bool,
     pub(crate) adaptive_check_points: bool,
+    pub(crate) equality_augmentation: bool,
     pub(crate) sqp: SqpSettings,
 }
 
@@ -133,6 +134,10 @@ impl OcpSettings {
     pub fn adaptive_check_points(&self) -> bool {
         self.adaptive_check_points
     }
+    /// Whether the SQP may convexify with ρJ_EᵀJ_E ([`OcpSettingsBuilder::equality_augmentation`]).
+    pub fn equality_augmentation(&self) -> bool {
+        self.equality_augmentation
+    }
     /// The SQP settings.
     pub fn sqp(&self) -> &SqpSettings {
         &self.sqp
@@ -160,7 +165,13 @@ impl OcpSettingsBuilder {
         // Stationarity 10⁻⁴ (feasibility and complementarity 10⁻⁶): the SQP converges linearly near the
         // optimum (see the module docs), and on the 3R at [110, −70, −70]° the speed moved by 1.7·10⁻⁷
         // (0°) and 3.2·10⁻⁷ (90°) relative between 10⁻⁴ and 10⁻⁶, for 10–25 % fewer iterations.
-        let sqp = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-6).tol_stationarity(1e-4).max_iterations(300).build();
+        let sqp = SqpSettings::builder()
+            .hessian(HessianMode::Exact)
+            .tolerance(1e-6)
+            .tol_stationarity(1e-4)
+            .max_iterations(300)
+            .equality_augmentation(false)
+            .build();
         Self {
             settings: OcpSettings {
                 intervals: 40,
@@ -177,6 +188,7 @@ impl OcpSettingsBuilder {
                 proximal: 1e-4,
                 substep_deflection: true,
                 adaptive_check_points: true,
+                equality_augmentation: false,
                 sqp: sqp.unwrap_or_default(),
             },
         }
@@ -256,8 +268,20 @@ impl OcpSettingsBuilder {
         self.settings.adaptive_check_points = on;
         self
     }
+    /// Whether the SQP may try H + ρJ_EᵀJ_E before eigenvalue modification
+    /// ([`crate::optim::SqpSettingsBuilder::equality_augmentation`]; default off, and it replaces the
+    /// SQP settings' own choice). Off because it never applies to these problems: the Hessian of the
+    /// Lagrangian is indefinite on the null space of the equalities (design notes §4,
+    /// `tests/ocp_second_order.rs`), and with it on, the paper's 3R and the braking problems of
+    /// `examples/braking_ocp_table.rs` took exactly the same iterates, 10–40 % slower (the larger
+    /// QP pattern and six factorizations per iteration).
+    pub fn equality_augmentation(mut self, on: bool) -> Self {
+        self.settings.equality_augmentation = on;
+        self
+    }
     /// The SQP settings (their Hessian mode is replaced by [`HessianMode::Exact`]: the problem
-    /// always supplies its Hessian, see [`OcpHessian`]).
+    /// always supplies its Hessian, see [`OcpHessian`]; their equality augmentation by
+    /// [`OcpSettingsBuilder::equality_augmentation`]).
     pub fn sqp(mut self, sqp: SqpSettings) -> Self {
         self.settings.sqp = sqp;
         self
@@ -294,14 +318,15 @@ impl OcpSettingsBuilder {
         )?;
         check("max_refinements", s.max_refinements as f64, s.max_refinements <= 4, "at most 4")?;
         check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
-        s.sqp = rebuild_exact(&s.sqp);
+        s.sqp = rebuild_exact(&s.sqp, s.equality_augmentation);
         Ok(s)
     }
 }
 
-/// The same SQP settings with [`HessianMode::Exact`].
-fn rebuild_exact(sqp: &SqpSettings) -> SqpSettings {
+/// The same SQP settings with [`HessianMode::Exact`] and the equality augmentation `augmentation`.
+fn rebuild_exact(sqp: &SqpSettings, augmentation: bool) -> SqpSettings {
     let mut sqp = sqp.clone();
     sqp.hessian = HessianMode::Exact;
+    sqp.equality_augmentation = augmentation;
     sqp
 }

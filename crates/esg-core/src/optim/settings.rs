@@ -65,6 +65,7 @@ pub struct SqpSettings {
     pub(crate) initial_penalty: f64,
     pub(crate) max_penalty: f64,
     pub(crate) second_order_correction: bool,
+    pub(crate) equality_augmentation: bool,
     pub(crate) qp: QpSettings,
     pub(crate) verbose: bool,
 }
@@ -145,6 +146,12 @@ impl SqpSettings {
     pub fn verbose(&self) -> bool {
         self.verbose
     }
+
+    /// Whether the exact mode may convexify the Hessian with ρJ_EᵀJ_E (see
+    /// [`SqpSettingsBuilder::equality_augmentation`]).
+    pub fn equality_augmentation(&self) -> bool {
+        self.equality_augmentation
+    }
 }
 
 /// The builder of [`SqpSettings`]; [`SqpSettingsBuilder::build`] checks every value.
@@ -182,6 +189,7 @@ impl SqpSettingsBuilder {
                 initial_penalty: 1.0,
                 max_penalty: 1e10,
                 second_order_correction: true,
+                equality_augmentation: true,
                 qp: QpSettings::default(),
                 verbose: false,
             },
@@ -278,6 +286,18 @@ impl SqpSettingsBuilder {
     /// Whether a rejected full step is retried with a second-order correction.
     pub fn second_order_correction(mut self, on: bool) -> Self {
         self.settings.second_order_correction = on;
+        self
+    }
+
+    /// Whether the exact Hessian mode may make an indefinite Hessian H positive definite by
+    /// H + ρJ_EᵀJ_E (J_E the equality rows; exact where H is positive definite on their null space,
+    /// see the SQP's Hessian model) before it falls back to eigenvalue modification. On (the
+    /// default): the QP's quadratic term has J_EᵀJ_E's pattern too, and each iteration tests up to
+    /// six candidates by a sparse factorization. Off: the term stays block-diagonal (smaller QPs)
+    /// and no candidate is tested — for problems where H is known not to be positive definite on
+    /// that null space, such as the speed problem of [`crate::ocp`].
+    pub fn equality_augmentation(mut self, on: bool) -> Self {
+        self.settings.equality_augmentation = on;
         self
     }
 

@@ -274,8 +274,8 @@ impl Workspace {
         let NlpDims { variables: n, constraints: m } = structure.dims;
         let jac = SparseMatrix::from_entries("Jacobian", m, n, &structure.jacobian)?;
         let equality: Vec<bool> = structure.row_kinds.iter().map(|k| *k == BoundKind::Equality).collect();
-        let model =
-            HessianModel::new(n, structure.hessian.as_deref(), structure.blocks.as_deref(), structure.exact, Some((&jac, &equality)))?;
+        let augment = settings.equality_augmentation.then_some((&jac, &equality[..]));
+        let model = HessianModel::new(n, structure.hessian.as_deref(), structure.blocks.as_deref(), structure.exact, augment)?;
         let qp = QpSubproblem::new(model.matrix(), &jac, &structure.row_kinds, &structure.var_kinds, false, settings.qp)?;
         let hess_len = structure.hessian.as_ref().map_or(0, Vec::len);
         Ok(Self {
