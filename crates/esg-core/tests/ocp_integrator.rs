@@ -108,6 +108,18 @@ fn sensitivities_match_finite_differences_planar3r_damped() {
     check_first_derivatives(robot, &[500.0, 300.0, 200.0], &[2.0, 1.0, 0.5], &x, &[-1.0, 2.0, 0.5], 0.6);
 }
 
+/// The 7-DOF arm, damped, with joint velocities above 1 rad/s (the step of the q̇ difference).
+#[test]
+fn sensitivities_match_finite_differences_arm7_damped() {
+    let robot = common::arm7();
+    let q = [0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
+    let x: Vec<f64> = q.iter().map(|v| v + 0.05).chain(q).chain([1.5, -0.7, 2.2, 0.3, -1.8, 0.9, -0.4]).collect();
+    let w = [1.0, -1.5, 0.5, 1.7, -0.2, 0.8, -1.1];
+    // t_f = 0.05 s: RK4 steps of 1.7 ms, inside the stability region of the stiff wrist (K = 500 Nm/rad
+    // on small link inertias; at 0.4 s the interval diverges).
+    check_first_derivatives(robot, &[500.0; 7], &[1.0; 7], &x, &w, 0.05);
+}
+
 #[test]
 fn sensitivities_match_finite_differences_one_joint() {
     check_first_derivatives(one_joint(), &[500.0], &[0.0], &[0.1, -0.05, 0.7], &[1.8], 0.5);

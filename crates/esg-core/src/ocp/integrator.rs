@@ -197,8 +197,9 @@ impl ElasticDynamics {
     /// ```
     ///
     /// J_f: θ̇ = w and the q rows are constant; for a = q̈, ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by two
-    /// Cholesky solves per joint, ∂a/∂q and ∂a/∂q̇ by forward-mode dual numbers (2n passes of f per
-    /// stage instead of the 4n + 1 of [`ElasticDynamics::sensitivities_forward_mode`]).
+    /// Cholesky solves per joint, ∂a/∂q by forward-mode dual numbers (n passes of f per stage instead
+    /// of the 4n + 1 of [`ElasticDynamics::sensitivities_forward_mode`]), ∂a/∂q̇ by an exact
+    /// difference of the quadratic C(q, q̇)q̇ (see `stage_jacobian`).
     pub fn sensitivities(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<IntervalSensitivities> {
         self.check(x, w, tf)?;
         let n = self.dof();
@@ -282,6 +283,14 @@ impl ElasticDynamics {
     }
 
     /// f(y, w) and J_f = [∂f/∂x ∂f/∂w] (3n × 4n) at one stage point.
+    ///
+    /// The θ̇ and q̇ rows are constant. For a = q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇):
+    /// ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves; ∂a/∂q by forward-mode dual numbers (n
+    /// passes of f); ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so
+    /// that its central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up
+    /// to rounding: two f64 Newton–Euler passes at the kinematics already computed, instead of a
+    /// dual-number pass of the whole right-hand side (s = max(1, ‖q̇‖∞) rad/s keeps the rounding at
+    /// a few ε relative).
     fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>) -> Result<Vec<f64>> {
         let n = self.dof();
         let mut f = vec![0.0; 3 * n];
@@ -291,23 +300,45 @@ impl ElasticDynamics {
             jf[(i, 3 * n + i)] = 1.0;
             jf[(n + i, 2 * n + i)] = 1.0;
         }
+        let Some(l) = self.ws.cholesky_factor() else {
+            return Err(crate::Error::Internal { what: "the stage's mass matrix was not factorized".to_owned() });
+        };
+        let l = l.clone();
         // M⁻¹ K e_i and M⁻¹ D e_i from the Cholesky factor of the f64 evaluation.
-        if let Some(l) = self.ws.cholesky_factor() {
-            let l = l.clone();
-            for i in 0..n {
-                let mut e = nalgebra::DVector::zeros(n);
-                e[i] = 1.0;
-                crate::dynamics::cholesky::cholesky_solve_in_place(&l, &mut e);
-                for r in 0..n {
-                    jf[(2 * n + r, i)] = self.stiffness[i] * e[r];
-                    jf[(2 * n + r, 3 * n + i)] = self.damping[i] * e[r];
-                }
+        let mut e = nalgebra::DVector::zeros(n);
+        for i in 0..n {
+            e.fill(0.0);
+            e[i] = 1.0;
+            crate::dynamics::cholesky::cholesky_solve_in_place(&l, &mut e);
+            for r in 0..n {
+                jf[(2 * n + r, i)] = self.stiffness[i] * e[r];
+                jf[(2 * n + r, 3 * n + i)] = self.damping[i] * e[r];
             }
         }
+        // ∂q̈/∂q̇: the exact central difference of the quadratic C(q, q̇)q̇ (kinematics of the pass above).
+        let qd = &y[2 * n..];
+        let step = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let mut shifted = qd.to_vec();
+        for j in 0..n {
+            shifted[j] = qd[j] + step;
+            let plus: Vec<f64> = self.ws.coriolis(&shifted)?.iter().copied().collect();
+            shifted[j] = qd[j] - step;
+            let minus = self.ws.coriolis(&shifted)?;
+            for r in 0..n {
+                e[r] = -(plus[r] - minus[r]) / (2.0 * step);
+            }
+            e[j] -= self.damping[j];
+            shifted[j] = qd[j];
+            crate::dynamics::cholesky::cholesky_solve_in_place(&l, &mut e);
+            for r in 0..n {
+                jf[(2 * n + r, 2 * n + j)] = e[r];
+            }
+        }
+        // ∂q̈/∂q by dual numbers.
         let mut yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
         let wd: Vec<Dual64> = w.iter().map(|&v| Dual64::from_re(v)).collect();
         let mut fd = vec![Dual64::from_re(0.0); 3 * n];
-        for j in n..3 * n {
+        for j in n..2 * n {
             yd[j] = Dual64::from_re(y[j]).derivative();
             rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_dual, &yd, &wd, &mut fd)?;
             yd[j] = Dual64::from_re(y[j]);
