@@ -410,42 +410,37 @@ impl ElasticDynamics {
 
     /// The Hessian (m × m) with respect to z = [x, w, t_f] of Σₐ αₐ F^E_a(z) for the explicit-Euler
     /// model of the interval, F^E = x + (t_f / N) f(x, w): a cheap model of the curvature of the
-    /// RK4 map (one right-hand side per pass instead of 4S), by hyper-dual numbers.
+    /// RK4 map (one right-hand side per pass instead of 4S).
     ///
-    /// Only the entries that can be nonzero get a pass. With αᵀf = α_θᵀw + α_qᵀq̇ + α_q̇ᵀq̈ and
-    /// q̈ = M(q)⁻¹(τ − h(q, q̇)), τ = K(θ − q) + D(w − q̇) linear in (θ, q, q̇, w):
-    /// - ∂²/∂zᵢ∂zⱼ = (t_f/N) ∂²(α_q̇ᵀq̈)/∂zᵢ∂zⱼ, zero where both are θ or w (q̈ is linear in τ), and
-    ///   zero for (θ, q̇) and (w, q̇) (the coefficient M⁻¹ of τ depends on q alone); (w, q) is zero
-    ///   without damping (τ does not depend on w). That leaves (q, q), (q, q̇), (q̇, q̇), (θ, q) and,
-    ///   with damping, (w, q): n(2n + 1) + n² (+ n²) passes where the full matrix has
-    ///   m(m + 1)/2 (for n = 7: 154 against 435).
-    /// - ∂²/∂t_f∂zᵢ = (1/N) αᵀ∂f/∂zᵢ, a first derivative, read from a pass that differentiates
-    ///   in zᵢ anyway (its ε₁ or ε₂ part); without damping ∂f/∂wᵢ = e_θᵢ gives α_θᵢ/N. ∂²/∂t_f² = 0.
+    /// With αᵀf = α_θᵀw + α_qᵀq̇ + α_q̇ᵀq̈ and q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇)
+    /// linear in (θ, q, q̇, w), only these entries can be nonzero:
+    /// - (q, q), (q, q̇), (q̇, q̇): (t_f/N) ∂²(α_q̇ᵀq̈)/∂zᵢ∂zⱼ, one hyper-dual pass each,
+    ///   n(2n + 1) passes.
+    /// - (θⱼ, q_k) and (wⱼ, q_k): with λ = M(q)⁻¹α_q̇, ∂(α_q̇ᵀq̈)/∂θⱼ = Kⱼλⱼ and ∂/∂wⱼ = Dⱼλⱼ, so the
+    ///   entries are (t_f/N) Kⱼ ∂λⱼ/∂q_k and (t_f/N) Dⱼ ∂λⱼ/∂q_k: one dual-number pass of λ per
+    ///   q_k (n passes, no Newton–Euler) for both blocks.
+    /// - (θ, θ), (θ, w), (w, w), (θ, q̇), (w, q̇): zero (q̈ is linear in τ, whose coefficient M⁻¹
+    ///   depends on q alone).
+    /// - (t_f, zᵢ) = (1/N) αᵀ∂f/∂zᵢ, a first derivative: from the hyper-dual passes' ε parts for q
+    ///   and q̇, Kⱼλⱼ / N for θⱼ, (α_θⱼ + Dⱼλⱼ) / N for wⱼ; (t_f, t_f) = 0.
     ///
-    /// Each computed entry is the same floating-point number as in a pass over every pair.
+    /// For n = 7: 105 hyper-dual and 7 dual passes where the full matrix has m(m + 1)/2 = 435.
     pub fn weighted_euler_hessian(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, end_weights: &[f64]) -> Result<DMatrix<f64>> {
         self.check(x, w, tf)?;
         let n = self.dof();
         let m = 4 * n + 1;
         ensure_len("end-state weights", end_weights, 3 * n)?;
         let scale = 1.0 / intervals as f64;
-        let damped = self.damping.iter().any(|&d| d != 0.0);
-        let inputs: Vec<f64> = x.iter().chain(w).copied().chain(std::iter::once(tf)).collect();
-        // Blocks of z: θ 0..n, q n..2n, q̇ 2n..3n, w 3n..4n, t_f 4n.
-        let (is_theta, is_q, is_qd) = (|i: usize| i < n, |i: usize| (n..2 * n).contains(&i), |i: usize| (2 * n..3 * n).contains(&i));
-        let needed = |i: usize, j: usize| {
-            ((is_q(i) || is_qd(i)) && (is_q(j) || is_qd(j))) || (is_theta(i) && is_q(j)) || (damped && is_q(i) && j >= 3 * n)
-        };
+        let inputs: Vec<f64> = x.iter().chain(w).copied().collect();
+        let alpha_qd = &end_weights[2 * n..];
+        let mut hessian = DMatrix::zeros(m, m);
+        // (q, q), (q, q̇), (q̇, q̇) by hyper-dual passes; the t_f row of q and q̇ from their ε parts.
         let mut z = vec![HyperDual64::from_re(0.0); 4 * n];
         let mut f = vec![HyperDual64::from_re(0.0); 3 * n];
-        let mut hessian = DMatrix::zeros(m, m);
         let mut time_row_done = vec![false; 4 * n];
         let tf_over_n = HyperDual64::from_re(tf) * scale;
-        for i in 0..4 * n {
-            for j in i..4 * n {
-                if !needed(i, j) {
-                    continue;
-                }
+        for i in n..3 * n {
+            for j in i..3 * n {
                 for (k, zk) in z.iter_mut().enumerate() {
                     let mut v = HyperDual64::from_re(inputs[k]);
                     if k == i {
@@ -460,7 +455,6 @@ impl ElasticDynamics {
                 let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (tf_over_n * *fa).eps1eps2).sum();
                 hessian[(i, j)] = value;
                 hessian[(j, i)] = value;
-                // The first derivatives in zᵢ (ε₁) and zⱼ (ε₂) of this pass: the t_f row.
                 for (k, first) in [(i, true), (j, false)] {
                     if !time_row_done[k] {
                         let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (scale * if first { fa.eps1 } else { fa.eps2 })).sum();
@@ -471,12 +465,39 @@ impl ElasticDynamics {
                 }
             }
         }
-        // Without damping no pass differentiates in w: ∂f/∂wᵢ = e_θᵢ.
-        for k in 3 * n..4 * n {
-            if !time_row_done[k] {
-                let value = end_weights[k - 3 * n] * scale;
-                hessian[(k, 4 * n)] = value;
-                hessian[(4 * n, k)] = value;
+        // λ = M(q)⁻¹ α_q̇ and its derivatives in q: the (θ, q), (w, q) blocks and the θ, w part of
+        // the t_f row.
+        let q = &x[n..2 * n];
+        self.ws.update_kinematics(&self.robot, q)?;
+        self.ws.compute_mass_matrix();
+        let mut lambda = nalgebra::DVector::from_column_slice(alpha_qd);
+        crate::dynamics::cholesky::cholesky_solve_in_place(self.ws.cholesky(&self.robot)?, &mut lambda);
+        for j in 0..n {
+            let value = scale * self.stiffness[j] * lambda[j];
+            hessian[(j, 4 * n)] = value;
+            hessian[(4 * n, j)] = value;
+            let value = scale * (end_weights[j] + self.damping[j] * lambda[j]);
+            hessian[(3 * n + j, 4 * n)] = value;
+            hessian[(4 * n, 3 * n + j)] = value;
+        }
+        let mut qd: Vec<Dual64> = q.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut lambda_dual = nalgebra::DVector::from_element(n, Dual64::from_re(0.0));
+        for k in 0..n {
+            qd[k] = Dual64::from_re(q[k]).derivative();
+            self.ws_dual.update_kinematics(&self.robot, &qd)?;
+            self.ws_dual.compute_mass_matrix();
+            qd[k] = Dual64::from_re(q[k]);
+            for (l, &a) in lambda_dual.iter_mut().zip(alpha_qd) {
+                *l = Dual64::from_re(a);
+            }
+            crate::dynamics::cholesky::cholesky_solve_in_place(self.ws_dual.cholesky(&self.robot)?, &mut lambda_dual);
+            for j in 0..n {
+                let d_lambda = tf * scale * lambda_dual[j].eps;
+                let (theta_q, w_q) = (self.stiffness[j] * d_lambda, self.damping[j] * d_lambda);
+                hessian[(j, n + k)] = theta_q;
+                hessian[(n + k, j)] = theta_q;
+                hessian[(3 * n + j, n + k)] = w_q;
+                hessian[(n + k, 3 * n + j)] = w_q;
             }
         }
         Ok(hessian)
@@ -635,7 +656,7 @@ mod tests {
     }
 
     #[test]
-    fn euler_hessian_skips_only_structural_zeros() {
+    fn euler_hessian_equals_one_pass_per_pair() {
         let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/arm7.urdf");
         let robot = Arc::new(Robot::from_urdf_file(urdf, &ChainOptions::default()).unwrap());
         let n = robot.dof();
@@ -647,10 +668,17 @@ mod tests {
             let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
             let fast = dynamics.weighted_euler_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
             let every = euler_hessian_every_pair(&mut dynamics, &x, &w, 0.7, 40, &alpha);
-            // Equal as numbers (a skipped entry is +0 where every pair may give −0).
+            // The (q, q̇) blocks and their t_f entries come from the same hyper-dual passes: equal as
+            // numbers (+0 and −0 alike). The rest (λ's dual passes, closed forms, structural zeros):
+            // equal to rounding.
+            let largest = every.amax();
+            let same_passes = |i: usize| (n..3 * n).contains(&i);
             for i in 0..fast.nrows() {
                 for j in 0..fast.ncols() {
-                    assert!(fast[(i, j)] == every[(i, j)], "damping {}: H[{i},{j}] {} vs {}", damping[0], fast[(i, j)], every[(i, j)]);
+                    let (a, b) = (fast[(i, j)], every[(i, j)]);
+                    let exact = same_passes(i) && (same_passes(j) || j == 4 * n) || same_passes(j) && i == 4 * n;
+                    let ok = if exact { a == b } else { (a - b).abs() <= 1e-12 * largest };
+                    assert!(ok, "damping {}: H[{i},{j}] {a} vs every pair {b}", damping[0]);
                 }
             }
             assert!(fast.iter().filter(|v| **v != 0.0).count() > 3 * n * n, "the test must see nonzero curvature");
