@@ -79,18 +79,29 @@ fn planar3r_directions() {
     }
 }
 
-/// The 7-DOF arm of `data/arm7.urdf` (K = 500 Nm/rad, φmax = 8° on every joint, its URDF motor
-/// limits, axes xyz) at a configuration away from singularities, one direction per sense: status,
-/// iterations, seconds (a measurement; ignored by default). Measured (release, loaded 2-core
-/// machine): weak sense not converged after 300 iterations, 146 s (0.49 s per iteration, 37 %
-/// of it evaluations), last iterate 5.87 m/s (TMP 1.20, H2c 7.74); strong sense likewise not
-/// converged, 145 s, last iterate 0.83 m/s (TMP 0.71, H2c 3.47).
+/// The 7-DOF arm of `data/arm7.urdf` (φmax = 8° on every joint, its URDF motor limits, axes xyz)
+/// at a configuration away from singularities, one direction per sense: status, iterations,
+/// seconds (a measurement; ignored by default). `ESG_OCP_STIFFNESS=500` (or a list) sets K.
+///
+/// The default stiffness is K = [500, 500, 500, 500, 20, 20, 1] Nm/rad, scaled down on the wrist:
+/// with K = 500 Nm/rad on every joint the wrist's link inertias (M₇₇ = 7.6·10⁻⁴ kg m²) put a mode
+/// at 832 rad/s (period 7.5 ms) at this configuration, shorter than two shooting intervals of
+/// N = 40 over t_f ≈ 0.5 s, which piecewise-constant controls cannot resolve: the SQP crept
+/// upwards without converging (300 iterations, last iterate 5.4 m/s). With the wrist scaled every
+/// mode is below 40 rad/s. Measured (release, the 2-core machine shared with other jobs): weak
+/// sense converged, 4.311 m/s (TMP 1.203, H1a 4.932, H2c 6.481), 368 SQP iterations over 6
+/// solves (the first converged after 37; check-point generation and two sub-step refinements took
+/// the rest), 177 s; strong sense converged, 1.944 m/s (TMP 0.706, H1a 2.598, H2c 2.855), 69
+/// iterations over 4 solves, 14.7 s.
 #[test]
 #[ignore]
 fn arm7_one_direction() {
     let robot = common::arm7();
     let q = vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
-    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let stiffness: Vec<f64> = std::env::var("ESG_OCP_STIFFNESS")
+        .map(|s| s.split(',').map(|v| v.trim().parse().unwrap()).collect())
+        .unwrap_or_else(|_| vec![500.0, 500.0, 500.0, 500.0, 20.0, 20.0, 1.0]);
+    let springs = ElasticJoints::from_stiffness(&robot, &stiffness, &[8f64.to_radians()]).unwrap();
     let limits = robot.motor_velocity_limits(None).unwrap();
     let axes = esg_core::TaskAxes::xyz();
     let settings = OcpSettings::default();
