@@ -79,7 +79,8 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 ///   RK4 sub-steps, and if the terminal state differs from the one with the transcription's
 ///   sub-steps by more than [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse
 ///   one is 16/15 of that difference, Richardson), the sub-steps are doubled — at most
-///   [`OcpSettings::max_refinements`] times.
+///   [`OcpSettings::max_refinements`] times — before the final polish, which runs once, on the
+///   last discretization.
 ///
 /// The iterations and seconds of the result count every solve.
 pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
@@ -108,15 +109,21 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
             for k in fresh {
                 checked[k] = true;
             }
-        } else if current.sqp.tol_stationarity > tight {
-            current.sqp.tol_stationarity = tight;
         } else {
+            // The sub-steps are refined while the tolerance is still loose (the integration error
+            // of the controls does not depend on how tightly they are optimal), so that only the
+            // last discretization is polished: each polish from a perturbed start costs tens of
+            // linearly convergent iterations (design notes §4).
             solution.discretization_error = discretization_error(&problem, &current, &solution)?;
-            if solution.discretization_error <= settings.discretization_tolerance || refinements == settings.max_refinements {
+            let accurate = solution.discretization_error <= settings.discretization_tolerance || refinements == settings.max_refinements;
+            if !accurate {
+                refinements += 1;
+                current.substeps *= 2;
+            } else if current.sqp.tol_stationarity > tight {
+                current.sqp.tol_stationarity = tight;
+            } else {
                 break;
             }
-            refinements += 1;
-            current.substeps *= 2;
         }
         let next = solve_once(problem.clone(), &current, checked.clone(), Some(&solution))?;
         iterations += next.iterations;
