@@ -83,13 +83,30 @@ impl<T: RealField + Copy> Workspace<T> {
     pub fn update_kinematics(&mut self, robot: &Robot, q: &[T]) -> Result<()> {
         self.check(robot, "joint positions q", q.len())?;
         joint_frames_into(robot, q, &mut self.frames);
+        self.kinematics_from_frames(robot);
+        Ok(())
+    }
+
+    /// [`Workspace::update`] from the joint frames at some q computed by the caller (`frames`, as
+    /// [`Robot::joint_frames`] gives them — then every number equals that of `update(robot, q)`): for
+    /// a caller that needed the frames first, e.g. for the TCP position.
+    pub(crate) fn update_from_frames(&mut self, robot: &Robot, frames: &[Pose<T>]) -> Result<()> {
+        self.check(robot, "joint frames", frames.len())?;
+        self.frames.copy_from_slice(frames);
+        self.kinematics_from_frames(robot);
+        self.compute_jacobian(robot);
+        self.compute_mass_matrix();
+        Ok(())
+    }
+
+    /// Axes, inertias and TCP pose from the current frames.
+    fn kinematics_from_frames(&mut self, robot: &Robot) {
         joint_axes_into(robot, &self.frames, &mut self.axes);
         body_inertias_into(robot, &self.frames, &mut self.inertias);
         if let Some(last) = self.frames.last() {
             self.tcp = robot.tcp_pose(last);
         }
         self.factored = false;
-        Ok(())
     }
 
     /// J(q) from the current frames ([`Robot::jacobian`]'s formula).

@@ -18,24 +18,28 @@ pub fn cholesky_into<T: RealField + Copy>(m: &DMatrix<T>, l: &mut DMatrix<T>) ->
         }
     }
     let floor = scale * nalgebra::convert::<f64, T>(PIVOT_TOLERANCE);
-    l.fill(T::zero());
+    // Column-major storage, indexed directly: entry (i, j) at i + j·rows.
+    let (mr, lr) = (m.nrows(), l.nrows());
+    let ms = m.as_slice();
+    let ls = l.as_mut_slice();
+    ls.fill(T::zero());
     for j in 0..n {
-        let mut pivot = m[(j, j)];
+        let mut pivot = ms[j + j * mr];
         for k in 0..j {
-            pivot -= l[(j, k)] * l[(j, k)];
+            pivot -= ls[j + k * lr] * ls[j + k * lr];
         }
         // A NaN pivot is refused too.
         if !pivot.is_finite() || pivot <= floor || pivot <= T::zero() {
             return Err(j);
         }
         let d = pivot.sqrt();
-        l[(j, j)] = d;
+        ls[j + j * lr] = d;
         for i in j + 1..n {
-            let mut s = m[(i, j)];
+            let mut s = ms[i + j * mr];
             for k in 0..j {
-                s -= l[(i, k)] * l[(j, k)];
+                s -= ls[i + k * lr] * ls[j + k * lr];
             }
-            l[(i, j)] = s / d;
+            ls[i + j * lr] = s / d;
         }
     }
     Ok(())

@@ -34,10 +34,17 @@ impl Ellipsoid {
     /// lower Cholesky factor L of M: B = √(2V) (L⁻¹ Tᵀ)ᵀ.
     pub fn from_energy(task: &DMatrix<f64>, cholesky_l: &DMatrix<f64>, energy: f64) -> Result<Self> {
         // A Cholesky factor has a positive diagonal; a zero one breaks this function's precondition.
-        let x = cholesky_l.solve_lower_triangular(&task.transpose()).ok_or_else(|| crate::error::Error::Internal {
-            what: "L⁻¹ Jᵀ of the energy ellipsoid: the Cholesky factor of M has a zero pivot".into(),
-        })?;
-        Self::new(x.transpose() * (2.0 * energy).sqrt())
+        let mut x = task.transpose();
+        if !cholesky_l.solve_lower_triangular_mut(&mut x) {
+            return Err(crate::error::Error::Internal {
+                what: "L⁻¹ Jᵀ of the energy ellipsoid: the Cholesky factor of M has a zero pivot".into(),
+            });
+        }
+        // Bᵀ = √(2V) L⁻¹ Tᵀ, decomposed as it is (the range of B from its transpose, no copy back).
+        x *= (2.0 * energy).sqrt();
+        let shape = x.transpose();
+        let span = Subspace::range_of_transpose_relative(x, NOISE_FLOOR)?;
+        Ok(Self { shape, span })
     }
 
     /// Ambient dimension D.

@@ -18,6 +18,7 @@
 
 use nalgebra::DMatrix;
 
+use super::nalgebra_sums::{dot, norm_squared};
 use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 /// Sweeps over all column pairs allowed before the decomposition is reported as not converged (esg's
@@ -51,11 +52,28 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
         if largest > 0.0 && largest.is_finite() { 2.0_f64.powi((-largest.log2().floor()).clamp(-1020.0, 1020.0) as i32) } else { 1.0 };
     g *= scale;
     let tolerance = f64::EPSILON * m.max(1) as f64;
+    // The squared column norms, kept current: recomputed for the two columns of each rotation (the
+    // same numbers as computing them afresh at every pair).
+    fn column(g: &DMatrix<f64>, j: usize) -> &[f64] {
+        let m = g.nrows();
+        &g.as_slice()[j * m..(j + 1) * m]
+    }
+    let mut norms_stack = [0.0; 16];
+    let mut norms_heap = Vec::new();
+    let norms: &mut [f64] = if k <= norms_stack.len() {
+        &mut norms_stack[..k]
+    } else {
+        norms_heap.resize(k, 0.0);
+        &mut norms_heap
+    };
+    for (j, norm) in norms.iter_mut().enumerate() {
+        *norm = norm_squared(column(&g, j));
+    }
     for _ in 0..MAX_SWEEPS {
         let mut rotated = false;
         for p in 0..k {
             for q in p + 1..k {
-                let (alpha, beta, gamma) = (g.column(p).norm_squared(), g.column(q).norm_squared(), g.column(p).dot(&g.column(q)));
+                let (alpha, beta, gamma) = (norms[p], norms[q], dot(column(&g, p), column(&g, q)));
                 if alpha == 0.0 || beta == 0.0 || gamma.abs() <= tolerance * alpha.sqrt() * beta.sqrt() {
                     continue;
                 }
@@ -67,8 +85,11 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
                 let t = if zeta.abs() < 1e150 { zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt()) } else { 0.5 / zeta };
                 let c = 1.0 / (1.0 + t * t).sqrt();
                 let s = c * t;
-                rotate(&mut g, p, q, c, s);
+                let (np, nq) = rotate(&mut g, p, q, c, s);
                 rotate(&mut v, p, q, c, s);
+                // Short columns: the squared norms summed in order during the rotation are
+                // nalgebra's; longer ones are summed in its blocks afterwards.
+                (norms[p], norms[q]) = if m < 8 { (np, nq) } else { (norm_squared(column(&g, p)), norm_squared(column(&g, q))) };
             }
         }
         if !rotated {
@@ -82,13 +103,18 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
     })
 }
 
-/// [a_p a_q] ← [a_p a_q] [[c, s], [−s, c]] (p < q; columns are contiguous in nalgebra's storage).
-fn rotate(a: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) {
+/// [a_p a_q] ← [a_p a_q] [[c, s], [−s, c]] (p < q; columns are contiguous in nalgebra's storage),
+/// with the squared norms of the two new columns summed in order from 0.
+fn rotate(a: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) -> (f64, f64) {
     let m = a.nrows();
     let (left, right) = a.as_mut_slice().split_at_mut(q * m);
+    let (mut np, mut nq) = (0.0, 0.0);
     for (x, y) in left[p * m..(p + 1) * m].iter_mut().zip(&mut right[..m]) {
         (*x, *y) = (c * *x - s * *y, s * *x + c * *y);
+        np += *x * *x;
+        nq += *y * *y;
     }
+    (np, nq)
 }
 
 #[cfg(test)]

@@ -18,9 +18,10 @@ pub struct MinkowskiSum {
     ellipsoid: Ellipsoid,
     /// The polytope in whitened coordinates, where the ellipsoid is the unit ball.
     whitened: ConvexPolytope,
-    /// The span of the ellipsoid at the rank tolerance: the whitening divides by its singular values,
+    /// The span of the ellipsoid at the rank tolerance when that cut is coarser than the ellipsoid's
+    /// own (`None`: the same subspace, the usual case): the whitening divides by its singular values,
     /// so noise-level ones (kept by the ellipsoid's own radial function) are cut here.
-    span: Subspace,
+    truncated_span: Option<Subspace>,
     /// The whitening map x ↦ Σ⁻¹ Uᵀ x (r×D).
     whitening: DMatrix<f64>,
     /// The exact support-function method, when r ≤ 3.
@@ -36,14 +37,22 @@ impl MinkowskiSum {
                 return Err(Error::OutOfRange { what: "number of polytope vertices".into(), requirement: "at least 1".into(), value: 0.0 });
             }
         }
-        let span = ellipsoid.span().truncated(RANK_TOLERANCE);
+        let own = ellipsoid.span();
+        let sigma_max = own.singular_values.first().copied().unwrap_or(0.0);
+        let truncated_span = own.singular_values.iter().any(|&s| s <= RANK_TOLERANCE * sigma_max).then(|| own.truncated(RANK_TOLERANCE));
+        let span = truncated_span.as_ref().unwrap_or(own);
         let mut whitening = span.basis.transpose();
         for (mut row, s) in whitening.row_iter_mut().zip(&span.singular_values) {
             row /= *s;
         }
         let whitened = polytope.linear_image(&whitening);
         let low_dimensional = LowDimensionalSum::new(&whitened);
-        Ok(Self { polytope, ellipsoid, whitened, span, whitening, low_dimensional })
+        Ok(Self { polytope, ellipsoid, whitened, truncated_span, whitening, low_dimensional })
+    }
+
+    /// The span of the ellipsoid at the rank tolerance (`Subspace::truncated`).
+    fn span(&self) -> &Subspace {
+        self.truncated_span.as_ref().unwrap_or(self.ellipsoid.span())
     }
 
     /// The polytope summand.
@@ -82,7 +91,7 @@ impl MinkowskiSum {
 
     fn radial_with<S: Storage<f64, Dyn>>(&self, v: &Vector<f64, Dyn, S>, allow_support: bool) -> Result<f64> {
         let norm = v.norm();
-        let span = &self.span;
+        let span = self.span();
         let across: f64 = span.complement.column_iter().map(|c| c.dot(v).powi(2)).sum();
         if span.rank() == 0 || across.sqrt() > RANK_TOLERANCE * norm {
             return Ok(0.0);

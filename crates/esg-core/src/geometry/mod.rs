@@ -9,6 +9,7 @@ mod gjk_distance;
 mod halfspaces;
 pub(crate) mod jacobi_svd;
 mod minkowski_radial;
+mod nalgebra_sums;
 mod polytope;
 mod socp_radial;
 mod subspace;

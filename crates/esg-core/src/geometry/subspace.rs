@@ -35,14 +35,23 @@ impl Subspace {
         Self::range_with_cutoff(a, |_| tolerance)
     }
 
+    /// [`Subspace::range_of_relative`] of A given as its transpose `at` = Aᵀ (taken, not copied).
+    pub(crate) fn range_of_transpose_relative(at: DMatrix<f64>, relative: f64) -> Result<Self> {
+        Self::range_of_transpose_with_cutoff(at, |sigma_max| relative * sigma_max)
+    }
+
     fn range_with_cutoff(a: &DMatrix<f64>, cutoff: impl Fn(f64) -> f64) -> Result<Self> {
-        crate::error::ensure_finite("matrix entry in a range computation", a.as_slice())?;
+        Self::range_of_transpose_with_cutoff(a.transpose(), cutoff)
+    }
+
+    fn range_of_transpose_with_cutoff(at: DMatrix<f64>, cutoff: impl Fn(f64) -> f64) -> Result<Self> {
+        crate::error::ensure_finite("matrix entry in a range computation", at.as_slice())?;
         // Aᵀ V = W with orthogonal columns: A = V Wᵀ = Σ_j σ_j v_j (w_j/σ_j)ᵀ, so the columns of the
         // orthogonal D×D matrix V are the left singular vectors of A — with σ_j = ‖w_j‖ — and the
         // ones of zero σ_j span the complement.
-        let columns = orthogonalize_columns(a.transpose())?;
+        let d = at.ncols();
+        let columns = orthogonalize_columns(at)?;
         let sigma = columns.singular_values();
-        let d = a.nrows();
         let mut order: Vec<usize> = (0..d).collect();
         order.sort_by(|&i, &j| sigma[j].total_cmp(&sigma[i]));
         let sigma_max = order.first().map_or(0.0, |&i| sigma[i]);

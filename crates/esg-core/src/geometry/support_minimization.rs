@@ -162,7 +162,8 @@ impl LowDimensionalSum {
     /// so the answer is exact; without one the caller enumerates.
     fn certified_cell_minimum(&self, alpha: &[f64], beta: &[P2], objective: &impl Fn(P2) -> f64) -> Option<f64> {
         let p = self.r - 1;
-        let accept = |y: P2| (y[0].is_finite() && y[1].is_finite() && self.is_minimizer(alpha, beta, y)).then(|| objective(y));
+        let margins = CertificateMargins::new(alpha, beta);
+        let accept = |y: P2| (y[0].is_finite() && y[1].is_finite() && self.is_minimizer(alpha, beta, &margins, y)).then(|| objective(y));
         let mut y = [0.0; 2];
         for _ in 0..FAST_PATH_STEPS {
             let (c, id) = self.active_piece(alpha, beta, y);
@@ -266,10 +267,8 @@ impl LowDimensionalSum {
     /// gradient y/√(1 + |y|²) of the ball term and K the kinks through y: for a zonotope
     /// ∂h_P = Σ_{i∉K} σᵢβᵢ + Σ_{i∈K} [−1, 1] βᵢ; for a vertex list ∂h_P = conv{βⱼ : j ∈ K}. Up to two
     /// kinks are checked exactly (a small linear system); more give no certificate.
-    fn is_minimizer(&self, alpha: &[f64], beta: &[P2], y: P2) -> bool {
-        let scale = alpha.iter().fold(0.0_f64, |s, a| s.max(a.abs())).max(f64::MIN_POSITIVE);
-        let margin = 1e-10 * scale;
-        let tol = 1e-10 * (1.0 + beta.iter().map(|b| dot(*b, *b).sqrt()).sum::<f64>());
+    fn is_minimizer(&self, alpha: &[f64], beta: &[P2], margins: &CertificateMargins, y: P2) -> bool {
+        let CertificateMargins { margin, tol } = *margins;
         let s = (1.0 + dot(y, y)).sqrt();
         let ball = [y[0] / s, y[1] / s];
         let value = |i: usize| alpha[i] + dot(beta[i], y);
@@ -334,6 +333,22 @@ impl LowDimensionalSum {
                 _ => false,
             }
         }
+    }
+}
+
+/// The margins of the optimality certificate, fixed by the piece data (α, β) of one radial value:
+/// a kink is active where |αᵢ + βᵢᵀy| ≤ `margin` = 1e-10 maxᵢ|αᵢ|, and the subgradient condition holds
+/// to `tol` = 1e-10 (1 + Σᵢ |βᵢ|).
+#[derive(Clone, Copy)]
+struct CertificateMargins {
+    margin: f64,
+    tol: f64,
+}
+
+impl CertificateMargins {
+    fn new(alpha: &[f64], beta: &[P2]) -> Self {
+        let scale = alpha.iter().fold(0.0_f64, |s, a| s.max(a.abs())).max(f64::MIN_POSITIVE);
+        Self { margin: 1e-10 * scale, tol: 1e-10 * (1.0 + beta.iter().map(|b| dot(*b, *b).sqrt()).sum::<f64>()) }
     }
 }
 

@@ -1,8 +1,10 @@
 //! Zonotopes — linear images of boxes — and their facets.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::storage::Storage;
+use nalgebra::{DMatrix, DVector, Dyn, Vector, Vector3};
 
-use super::{tolerances, Halfspaces, Subspace};
+use super::nalgebra_sums::norm_squared;
+use super::{tolerances, Halfspaces, Subspace, RANK_TOLERANCE};
 use crate::error::Result;
 
 /// The zonotope Z = { G a : |a_i| ≤ 1 } ⊂ R^D with generators the columns of G — the image of the joint
@@ -25,11 +27,29 @@ impl Zonotope {
     /// rounding noise (a revolute joint whose axis passes through the TCP moves it by ~1e-16 m per
     /// radian) and is left out: it adds nothing to Z, and its direction is meaningless.
     pub fn from_box(jacobian: &DMatrix<f64>, limits: &[f64]) -> Self {
-        let longest = jacobian.column_iter().map(|c| c.norm()).fold(0.0, f64::max);
-        let keep: Vec<usize> = (0..jacobian.ncols()).filter(|&i| jacobian.column(i).norm() > tolerances::ZERO_COLUMN * longest).collect();
-        let mut generators = jacobian.select_columns(&keep);
-        for (mut col, &i) in generators.column_iter_mut().zip(&keep) {
-            col *= limits[i];
+        let (rows, n) = jacobian.shape();
+        let mut stack = [0.0; 32];
+        let mut heap = Vec::new();
+        let norms: &mut [f64] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, 0.0);
+            &mut heap
+        };
+        // Columns read off the column-major storage, their norms summed as nalgebra's `norm`.
+        let column = |i: usize| &jacobian.as_slice()[i * rows..(i + 1) * rows];
+        for (i, norm) in norms.iter_mut().enumerate() {
+            *norm = norm_squared(column(i)).sqrt();
+        }
+        let norms = &*norms;
+        let longest = norms.iter().copied().fold(0.0, f64::max);
+        let kept = norms.iter().filter(|&&norm| norm > tolerances::ZERO_COLUMN * longest).count();
+        let mut generators = DMatrix::zeros(rows, kept);
+        let out = generators.as_mut_slice();
+        for (k, i) in (0..n).filter(|&i| norms[i] > tolerances::ZERO_COLUMN * longest).enumerate() {
+            for (g, &j) in out[k * rows..(k + 1) * rows].iter_mut().zip(column(i)) {
+                *g = j * limits[i];
+            }
         }
         Self { generators }
     }
@@ -99,16 +119,13 @@ impl Zonotope {
     /// dependent, and the facets through its neighbours bound Z to that accuracy). Either way the
     /// relative error of a radial value is below ~1e-8.
     pub fn halfspaces(&self) -> Result<Halfspaces> {
+        if let Some(lengths) = self.full_task_space_lengths()? {
+            return Ok(self.task_space_halfspaces(&lengths));
+        }
         let dim = self.dim();
         let (unit, lengths) = self.unit_generators();
-        if (dim == 2 || dim == 3) && spans_task_space(&unit) {
-            return Ok(self.task_space_halfspaces(&lengths));
-        }
         let span = Subspace::range_of(&unit)?;
         let r = span.rank();
-        if r == dim && (dim == 2 || dim == 3) {
-            return Ok(self.task_space_halfspaces(&lengths));
-        }
         // A full-dimensional zonotope keeps its own coordinates: a rotation into an SVD basis would add
         // rounding of ε|g| to every generator and spoil the exact cross products below.
         let (basis, complement) =
@@ -155,38 +172,118 @@ impl Zonotope {
 }
 
 impl Zonotope {
-    /// [`Zonotope::halfspaces`] of a full-dimensional zonotope in the plane or in space, the task
-    /// spaces of every weak set: the same normals (perpendiculars of generators in 2-D, accurate cross
-    /// products of pairs in 3-D, kept above `tolerances::INDEPENDENT_VOLUME_EXACT`), in the zonotope's
-    /// own coordinates, computed on the stack and written into one matrix (the planner's per-waypoint
-    /// path builds one such set per waypoint).
-    fn task_space_halfspaces(&self, lengths: &[f64]) -> Halfspaces {
+    /// The lengths |gᵢ| when Z is full-dimensional in the plane or in space — then
+    /// [`Zonotope::halfspaces`] are its task-space facets (`task_space_halfspaces`) and
+    /// [`Zonotope::task_space_radial`] its radial function; `None` otherwise.
+    pub(crate) fn full_task_space_lengths(&self) -> Result<Option<Vec<f64>>> {
+        let dim = self.dim();
+        if dim != 2 && dim != 3 {
+            return Ok(None);
+        }
+        // The unit directions (as `unit_generators` computes them) on the stack for the usual sizes;
+        // the SVD only when the quick test finds no D clearly independent ones.
+        let n = self.generators.ncols();
+        let lengths: Vec<f64> = self.generators.column_iter().map(|g| g.norm()).collect();
+        let mut stack = [Vector3::zeros(); 32];
+        let mut heap = Vec::new();
+        let unit: &mut [Vector3<f64>] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, Vector3::zeros());
+            &mut heap
+        };
+        for (i, (u, &len)) in unit.iter_mut().zip(&lengths).enumerate() {
+            let g = self.generators.column(i);
+            *u = Vector3::new(g[0], g[1], if dim == 3 { g[2] } else { 0.0 });
+            if len > 0.0 {
+                *u /= len;
+            }
+        }
+        let full = spans_task_space(unit, dim) || Subspace::range_of(&self.unit_generators().0)?.rank() == dim;
+        Ok(full.then_some(lengths))
+    }
+
+    /// The facet pairs ±c of a full-dimensional zonotope in the plane or in space, the task spaces of
+    /// every weak set: `facet(c, g)` for each unit normal c, with the generators g as 3-vectors (z = 0
+    /// in the plane) for its offset h(c) = Σᵢ |cᵀgᵢ| (the same for −c) — perpendiculars of the
+    /// generators in 2-D, accurate cross products of pairs in 3-D kept above
+    /// `tolerances::INDEPENDENT_VOLUME_EXACT`, in the zonotope's own coordinates and on the stack.
+    /// Repeats (coplanar generators) are not removed here.
+    fn for_each_task_space_facet(&self, lengths: &[f64], mut facet: impl FnMut(&Vector3<f64>, &[Vector3<f64>])) {
         let (dim, n) = self.generators.shape();
-        let g =
-            |i: usize| Vector3::new(self.generators[(0, i)], self.generators[(1, i)], if dim == 3 { self.generators[(2, i)] } else { 0.0 });
-        // Each normal with its offset h(c) = Σᵢ |cᵀgᵢ|, computed once for the pair ±c (h(−c) = h(c)).
-        let offset = |c: &Vector3<f64>| (0..n).map(|i| g(i).dot(c).abs()).sum::<f64>();
-        let mut normals: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(if dim == 2 { 2 * n } else { n * n.saturating_sub(1) });
+        let mut stack = [Vector3::zeros(); 32];
+        let mut heap = Vec::new();
+        let generators: &mut [Vector3<f64>] = if n <= stack.len() {
+            &mut stack[..n]
+        } else {
+            heap.resize(n, Vector3::zeros());
+            &mut heap
+        };
+        for (i, g) in generators.iter_mut().enumerate() {
+            *g = Vector3::new(self.generators[(0, i)], self.generators[(1, i)], if dim == 3 { self.generators[(2, i)] } else { 0.0 });
+        }
+        let g = &*generators;
         if dim == 2 {
             for i in 0..n {
                 let c = Vector3::new(-self.generators[(1, i)], self.generators[(0, i)], 0.0);
-                let c = c / c.norm();
-                let h = offset(&c);
-                normals.extend([(-c, h), (c, h)]);
+                facet(&(c / c.norm()), g);
             }
         } else {
             for i in 0..n {
                 for j in i + 1..n {
-                    let c = accurate_cross(&g(i), &g(j));
+                    let c = accurate_cross(&g[i], &g[j]);
                     let norm = c.norm();
                     if norm / (lengths[i] * lengths[j]) > tolerances::INDEPENDENT_VOLUME_EXACT {
-                        let c = c / norm;
-                        let h = offset(&c);
-                        normals.extend([(-c, h), (c, h)]);
+                        facet(&(c / norm), g);
                     }
                 }
             }
         }
+    }
+
+    /// The radial function ρ(v) = minᵢ bᵢ / (aᵢᵀv) over the facets with aᵢᵀv > `RANK_TOLERANCE`·|v|
+    /// of a zonotope for which [`Zonotope::full_task_space_lengths`] gave `lengths`: the Cyrus–Beck
+    /// clip of [`Halfspaces::radial`] against the facets of `task_space_halfspaces`, pair by pair on
+    /// the stack, without building (or sorting) the facet list. Each facet's exit bᵢ / (aᵢᵀv) is the
+    /// same floating-point number as there; only repeated facets (coplanar generators, normals within
+    /// `tolerances::SAME_NORMAL`) are not merged, which moves the minimum by at most that tolerance.
+    ///
+    /// Of a pair ±c only the normal with aᵀv > 0 can be an exit (the two values of aᵀv differ in sign
+    /// only), and its offset sum — non-decreasing term by term — is abandoned once it exceeds the
+    /// best exit so far times aᵀv by a margin of 1e-12 relative, well above rounding: that facet's
+    /// exit is then larger, and the minimum is unchanged.
+    pub(crate) fn task_space_radial<S: Storage<f64, Dyn>>(&self, lengths: &[f64], v: &Vector<f64, Dyn, S>) -> f64 {
+        let norm = v.norm();
+        let dim = v.len();
+        let mut exit = f64::INFINITY;
+        self.for_each_task_space_facet(lengths, |c, generators| {
+            let along: f64 = (0..dim).map(|j| c[j] * v[j]).sum();
+            let along = along.abs();
+            if along <= RANK_TOLERANCE * norm {
+                return;
+            }
+            let give_up = exit * along * (1.0 + 1e-12);
+            let mut h = 0.0;
+            for g in generators {
+                h += g.dot(c).abs();
+                if h > give_up {
+                    return;
+                }
+            }
+            exit = exit.min(h / along);
+        });
+        exit
+    }
+
+    /// [`Zonotope::halfspaces`] of a full-dimensional zonotope in the plane or in space: the facets of
+    /// `for_each_task_space_facet` (−c before c), repeats removed, written into one matrix.
+    fn task_space_halfspaces(&self, lengths: &[f64]) -> Halfspaces {
+        let (dim, n) = self.generators.shape();
+        let mut normals: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(if dim == 2 { 2 * n } else { n * n.saturating_sub(1) });
+        self.for_each_task_space_facet(lengths, |c, generators| {
+            let h = generators.iter().map(|g| g.dot(c).abs()).sum::<f64>();
+            normals.extend([(-c, h), (*c, h)]);
+        });
         let normals = distinct_unit_vectors(normals, |(v, _)| &v.as_slice()[..dim]);
         let mut rows = DMatrix::zeros(normals.len(), dim);
         let mut offsets = DVector::zeros(normals.len());
@@ -521,19 +618,20 @@ pub(crate) fn binomial(n: usize, k: usize) -> f64 {
     (0..k.min(n)).fold(1.0, |acc, i| acc * (n - i) as f64 / (i + 1) as f64)
 }
 
-/// Whether the unit directions (D×n, D = 2 or 3, unit or zero columns) certainly span ℝᴰ in the sense
+/// Whether the n unit directions in ℝᴰ (D = 2 or 3, as 3-vectors with z = 0 in the plane; unit or
+/// zero) certainly span ℝᴰ in the sense
 /// of [`Subspace::range_of`] (every singular value above `tolerances::RANK` of the largest), decided
 /// without the SVD: some D of them span a parallelepiped of volume v = |det| ≥ 1e-6. Then the D×D
 /// submatrix has σ_min ≥ v / (√D)^(D−1) (its other singular values are at most √D) and the whole matrix
 /// σ_max ≤ √n, so σ_min/σ_max ≥ 1e-6 / (3 √n) — above 1e-9 for any n below 10⁵. When no D-subset is
 /// that thick (nearly flat sets, or more than 10⁵ generators) the caller decides by the SVD.
-fn spans_task_space(unit: &DMatrix<f64>) -> bool {
+fn spans_task_space(unit: &[Vector3<f64>], dim: usize) -> bool {
     const THICK: f64 = 1e-6;
-    let (dim, n) = unit.shape();
+    let n = unit.len();
     if n >= 100_000 || n < dim {
         return false;
     }
-    let col = |i: usize| Vector3::new(unit[(0, i)], unit[(1, i)], if dim == 3 { unit[(2, i)] } else { 0.0 });
+    let col = |i: usize| unit[i];
     for i in 0..n {
         for j in i + 1..n {
             let c = col(i).cross(&col(j));

@@ -133,7 +133,9 @@ impl Robot {
         };
         ensure_positive("motor velocity limit", &limits)?;
         for (joint, &limit) in self.joints.iter().zip(&limits) {
-            supported_range::MOTOR_VELOCITY.check(&format!("motor velocity limit of joint '{}'", joint.name), &[limit])?;
+            if !supported_range::MOTOR_VELOCITY.contains(limit) {
+                supported_range::MOTOR_VELOCITY.check(&format!("motor velocity limit of joint '{}'", joint.name), &[limit])?;
+            }
         }
         Ok(limits)
     }

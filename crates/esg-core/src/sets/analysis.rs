@@ -1,12 +1,13 @@
 //! A robot evaluated at one configuration: everything the velocity sets are built from.
 
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
 use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::{Hypothesis, Sense, TaskAxes, VelocitySet};
 use crate::elastic::ElasticJoints;
 use crate::error::{Error, Result};
+use crate::geometry::Zonotope;
 use crate::robot::Robot;
 use crate::supported_range;
 use crate::workspace::Workspace;
@@ -109,6 +110,9 @@ pub struct VelocityAnalysis {
     motor_limits: Vec<f64>,
     elastic: Option<ElasticJoints>,
     axes: TaskAxes,
+    /// J_v(task rows) · { |q̇ᵢ| ≤ θ̇maxᵢ }, the weak motor box that TMP and H2c share, built on first
+    /// use at the current configuration.
+    weak_motor_box: OnceLock<Zonotope>,
 }
 
 impl VelocityAnalysis {
@@ -132,6 +136,7 @@ impl VelocityAnalysis {
             motor_limits,
             elastic: options.springs().cloned(),
             axes: options.axes().clone(),
+            weak_motor_box: OnceLock::new(),
         };
         analysis.update(q)?;
         Ok(analysis)
@@ -141,8 +146,22 @@ impl VelocityAnalysis {
     /// storage: J, M and the Cholesky factor are recomputed in place. On error (a bad q, a mass matrix
     /// that is not positive definite there) the analysis stays at its previous configuration.
     pub fn update(&mut self, q: &[f64]) -> Result<()> {
-        self.robot.check_configuration(q)?;
-        let evaluated = self.workspace.update(&self.robot, q).and_then(|()| self.workspace.cholesky(&self.robot).map(|_| ()));
+        self.update_with_frames(q, None)
+    }
+
+    /// [`VelocityAnalysis::update`], with the joint frames at `q` when the caller has them already
+    /// (`Robot::joint_frames(q)`: the same numbers as computing them here; that caller has checked
+    /// `q` with [`Robot::check_configuration`]).
+    pub(crate) fn update_with_frames(&mut self, q: &[f64], frames: Option<&[crate::robot::Pose<f64>]>) -> Result<()> {
+        if frames.is_none() {
+            self.robot.check_configuration(q)?;
+        }
+        self.weak_motor_box = OnceLock::new();
+        let kinematics = match frames {
+            Some(frames) => self.workspace.update_from_frames(&self.robot, frames),
+            None => self.workspace.update(&self.robot, q),
+        };
+        let evaluated = kinematics.and_then(|()| self.workspace.cholesky(&self.robot).map(|_| ()));
         match evaluated {
             Ok(()) => {
                 self.q.clear();
@@ -221,6 +240,12 @@ impl VelocityAnalysis {
         self.jacobian().select_rows(&rows)
     }
 
+    /// The zonotope J_v(task rows) · { |q̇ᵢ| ≤ θ̇maxᵢ } ([`Zonotope::from_box`]), computed once per
+    /// configuration for the weak sets of TMP and H2c.
+    pub(crate) fn weak_motor_box(&self) -> &Zonotope {
+        self.weak_motor_box.get_or_init(|| Zonotope::from_box(&self.task_jacobian(), &self.motor_limits))
+    }
+
     /// The springs, or the error naming the hypothesis that needs them.
     pub(crate) fn require_elastic(&self, hypothesis: Hypothesis) -> Result<&ElasticJoints> {
         self.elastic.as_ref().ok_or_else(|| Error::MissingElastic { hypothesis: hypothesis.to_string() })
@@ -287,17 +312,17 @@ impl VelocityAnalysis {
     /// tests found such robots (two joints with opposite axes); on the paper's 3R robot V_f > V_ch.
     pub fn ellipsoid_energy(&self, hypothesis: Hypothesis) -> Result<f64> {
         let elastic = self.require_elastic(hypothesis)?;
+        if !matches!(hypothesis, Hypothesis::H1a | Hypothesis::H1b) {
+            return Ok(elastic.total_energy());
+        }
         let theta = nalgebra::DVector::from_column_slice(&self.motor_limits);
         let v_ch = 0.5 * theta.dot(&(self.mass_matrix() * &theta)) + elastic.total_energy();
-        match hypothesis {
-            Hypothesis::H1a => Ok(v_ch),
-            Hypothesis::H1b => {
-                let sqrt_2m = symmetric_sqrt(&(self.mass_matrix() * 2.0));
-                let sqrt_u = nalgebra::DVector::from_iterator(elastic.energy().len(), elastic.energy().iter().map(|u| u.sqrt()));
-                Ok(v_ch + theta.dot(&(sqrt_2m * sqrt_u)))
-            }
-            _ => Ok(elastic.total_energy()),
+        if hypothesis == Hypothesis::H1a {
+            return Ok(v_ch);
         }
+        let sqrt_2m = symmetric_sqrt(&(self.mass_matrix() * 2.0));
+        let sqrt_u = nalgebra::DVector::from_iterator(elastic.energy().len(), elastic.energy().iter().map(|u| u.sqrt()));
+        Ok(v_ch + theta.dot(&(sqrt_2m * sqrt_u)))
     }
 
     /// The velocity set of `hypothesis` in `sense`.

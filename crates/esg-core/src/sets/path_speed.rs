@@ -7,8 +7,9 @@ use nalgebra::Vector3;
 
 use super::{AnalysisOptions, Hypothesis, Method, Sense, VelocityAnalysis};
 use crate::error::{Error, Result};
-use crate::parallel::try_map;
-use crate::robot::Robot;
+use crate::kinematics::forward::joint_frames_into;
+use crate::parallel::try_map_init;
+use crate::robot::{Pose, Robot};
 
 /// A TCP displacement between the neighbouring waypoints shorter than this fraction of the robot's
 /// reach (the sum of its joint offsets, at least 1 mm) is no motion: the tangent is undefined there.
@@ -77,8 +78,9 @@ impl Waypoint {
 /// tangent t_k of the TCP path (central difference p_{k+1} − p_{k−1} of the TCP positions, one-sided
 /// at the ends, projected on the task axes) and ρ(t_k) of every requested hypothesis and sense.
 ///
-/// One analysis per chunk of waypoints is built and moved along it ([`VelocityAnalysis::update`]); the
-/// TCP positions come from forward kinematics alone. A row with the wrong number of values or a non-finite value is an error
+/// One analysis per work split of the chunks of waypoints is built and moved along them
+/// ([`VelocityAnalysis::update`]); the
+/// joint frames of each row are computed once, for its TCP position and its analysis. A row with the wrong number of values or a non-finite value is an error
 /// naming the row; a waypoint where the TCP does not move, or where the analysis fails, gets its
 /// [`WaypointStatus`] and no speeds.
 pub fn path_speed_limits(
@@ -94,42 +96,76 @@ pub fn path_speed_limits(
     if path.is_empty() {
         return Ok(Vec::new());
     }
-    let positions = tcp_positions(robot, path)?;
     let reach = robot.joints().iter().map(|j| j.origin.translation.norm()).sum::<f64>().max(1e-3);
-    let rows = options.axes().rows().to_vec();
-    let tangents: Vec<Option<Vec<f64>>> = (0..path.len())
-        .map(|k| {
-            let (before, after) = (k.saturating_sub(1), (k + 1).min(path.len() - 1));
-            let delta = positions[after] - positions[before];
-            let projected: Vec<f64> = rows.iter().map(|&r| delta[r]).collect();
-            let length = projected.iter().map(|x| x * x).sum::<f64>().sqrt();
-            (length > STATIONARY_TOLERANCE * reach).then(|| projected.iter().map(|x| x / length).collect())
-        })
-        .collect();
-    // Contiguous chunks of waypoints, each with one analysis moved along it (in parallel with the
-    // `parallel` feature; an updated analysis equals a fresh one bit for bit, so the chunking changes
-    // no number).
+    let rows = options.axes().rows();
+    // One copy of the model, shared by the analyses of every chunk.
+    let shared = Arc::new(robot.clone());
+    // Contiguous chunks of waypoints, in parallel with the `parallel` feature; an updated analysis
+    // equals a fresh one bit for bit, so neither the chunking nor the splits change a number.
     let chunk = path.len().div_ceil(CHUNKS).max(1);
     let starts: Vec<usize> = (0..path.len()).step_by(chunk).collect();
-    let chunks = try_map(&starts, |&start| {
-        let mut analysis: Option<VelocityAnalysis> = None;
-        (start..(start + chunk).min(path.len()))
-            .map(|k| waypoint(robot, k, &path[k], tangents[k].clone(), options, hypotheses, senses, &mut analysis))
-            .collect::<Result<Vec<_>>>()
-    })?;
+    // The analysis is moved along each chunk, and on to the next chunk of the same work split.
+    let chunks = try_map_init(
+        &starts,
+        || None::<VelocityAnalysis>,
+        |analysis, &start| {
+            // The joint frames at k (for the analysis) and at k + 1 (for the TCP position ahead): each
+            // computed once, the TCP positions read off them.
+            let dof = robot.dof();
+            let mut frames_here = vec![Pose::identity(); dof];
+            let mut frames_ahead = vec![Pose::identity(); dof];
+            joint_frames_into(robot, &path[start], &mut frames_here);
+            let mut here = tcp_position(robot, &frames_here);
+            let mut before = if start > 0 { robot.forward_kinematics(&path[start - 1])?.translation } else { here };
+            let mut waypoints = Vec::with_capacity(chunk);
+            for k in start..(start + chunk).min(path.len()) {
+                let after = match path.get(k + 1) {
+                    Some(q) => {
+                        joint_frames_into(robot, q, &mut frames_ahead);
+                        tcp_position(robot, &frames_ahead)
+                    }
+                    None => here,
+                };
+                let tangent = unit_tangent(&(after - before), rows, reach);
+                waypoints.push(waypoint(&shared, k, &path[k], &frames_here, tangent, options, hypotheses, senses, analysis)?);
+                (before, here) = (here, after);
+                std::mem::swap(&mut frames_here, &mut frames_ahead);
+            }
+            Ok(waypoints)
+        },
+    )?;
     Ok(chunks.into_iter().flatten().collect())
 }
 
-/// Chunks of a path evaluated in parallel (enough for load balance on a few cores, few enough that the
-/// analyses built per chunk cost nothing next to the sets).
+/// The unit tangent of the TCP displacement `delta` = p_{k+1} − p_{k−1} projected on the task
+/// `rows`; `None` when its length is at most [`STATIONARY_TOLERANCE`] · `reach`.
+fn unit_tangent(delta: &Vector3<f64>, rows: &[usize], reach: f64) -> Option<Vec<f64>> {
+    let mut projected = [0.0; 3];
+    for (p, &r) in projected.iter_mut().zip(rows) {
+        *p = delta[r];
+    }
+    let projected = &projected[..rows.len()];
+    let length = projected.iter().map(|x| x * x).sum::<f64>().sqrt();
+    (length > STATIONARY_TOLERANCE * reach).then(|| projected.iter().map(|x| x / length).collect())
+}
+
+/// The TCP position from the joint frames ([`Robot::forward_kinematics`] from the same frames).
+fn tcp_position(robot: &Robot, frames: &[Pose<f64>]) -> Vector3<f64> {
+    robot.tcp_pose(frames.last().unwrap_or(&Pose::identity())).translation
+}
+
+/// Chunks of a path evaluated in parallel (enough for load balance on a few cores; an analysis is
+/// built per work split, not per chunk).
 const CHUNKS: usize = 64;
 
-/// One waypoint: the speeds along `tangent` (`None`: stationary) with `analysis` moved to `q`.
+/// One waypoint: the speeds along `tangent` (`None`: stationary) with `analysis` moved to `q`, whose
+/// joint frames are `frames`.
 #[allow(clippy::too_many_arguments)]
 fn waypoint(
-    robot: &Robot,
+    robot: &Arc<Robot>,
     k: usize,
     q: &[f64],
+    frames: &[Pose<f64>],
     tangent: Option<Vec<f64>>,
     options: &AnalysisOptions,
     hypotheses: &[Hypothesis],
@@ -142,8 +178,8 @@ fn waypoint(
         return Ok(waypoint);
     };
     let evaluated = match analysis.take() {
-        Some(mut a) => a.update(q).map(|()| a),
-        None => VelocityAnalysis::new(robot, q, options),
+        Some(mut a) => a.update_with_frames(q, Some(frames)).map(|()| a),
+        None => VelocityAnalysis::with_shared_robot(Arc::clone(robot), q, options),
     };
     let speeds = evaluated.and_then(|a| {
         let analysis = &*analysis.insert(a);
@@ -171,12 +207,6 @@ fn waypoint(
         Err(e) => waypoint.status = WaypointStatus::Failed(Arc::new(e)),
     }
     Ok(waypoint)
-}
-
-/// TCP positions of every row (forward kinematics only: no axes or inertias, which the analyses
-/// compute for themselves).
-fn tcp_positions(robot: &Robot, path: &[Vec<f64>]) -> Result<Vec<Vector3<f64>>> {
-    path.iter().map(|q| Ok(robot.forward_kinematics(q)?.translation)).collect()
 }
 
 /// `error` with "path row k" in front of what it names.

@@ -13,6 +13,10 @@ use crate::geometry::{radial_socp, ConvexPolytope, Ellipsoid, Halfspaces, Minkow
 enum Shape {
     /// A box image (TMP, H2a, H2b); strong sense: the slice at ω = 0, in task coordinates.
     Polytope(Halfspaces),
+    /// A weak box image that spans the task space (2-D or 3-D): its radial values clip the ray
+    /// against the facet pairs directly (`Zonotope::task_space_radial`); the facet list is built only
+    /// for [`VelocitySet::polytope`]. With the generator lengths |gᵢ|.
+    TaskZonotope(Zonotope, Vec<f64>),
     /// An energy ellipsoid (H1a, H1b); strong sense: in the combined (ν, ω) space.
     Ellipsoid(Ellipsoid),
     /// Box ⊕ ellipsoid (H2c; strong sense in the combined space; H2c-simple in task coordinates).
@@ -55,25 +59,40 @@ impl VelocitySet {
         let d = analysis.axes().dim();
         let strong = sense == Sense::Strong;
         let task_map = if strong && hypothesis != Hypothesis::H2cSimple { analysis.combined_jacobian() } else { analysis.task_jacobian() };
-        let l_chol = analysis.cholesky_l().clone();
+        let l_chol = analysis.cholesky_l();
         let mut box_limits = None;
         let mut ellipsoid = None;
         let mut angular_null = None;
         let mut pad_angular = false;
-        // The H-representation of a box image: the facets of the zonotope, sliced at ω = 0 in the
-        // strong sense; `None` when there are too many facets to enumerate.
-        let box_halfspaces = |map: &DMatrix<f64>, limits: &[f64]| -> Result<Option<Halfspaces>> {
-            let zonotope = Zonotope::from_box(map, limits);
+        // T · box(limits): the analysis' shared weak motor box when that is the one asked for (the
+        // same matrix as built here).
+        let box_zonotope = |map: &DMatrix<f64>, limits: &[f64]| {
+            if strong || limits != analysis.motor_limits() {
+                Zonotope::from_box(map, limits)
+            } else {
+                analysis.weak_motor_box().clone()
+            }
+        };
+        // The shape of a box image: a weak zonotope that spans the task space as it is; otherwise its
+        // H-representation, sliced at ω = 0 in the strong sense; the program when there are too many
+        // facets to enumerate.
+        let box_shape = |map: &DMatrix<f64>, limits: &[f64]| -> Result<Shape> {
+            let zonotope = box_zonotope(map, limits);
             if zonotope.facet_candidates()? > MAX_FACET_SUBSETS {
-                return Ok(None);
+                return Ok(Shape::Program);
+            }
+            if !strong {
+                if let Some(lengths) = zonotope.full_task_space_lengths()? {
+                    return Ok(Shape::TaskZonotope(zonotope, lengths));
+                }
             }
             let halfspaces = zonotope.halfspaces()?;
-            Ok(Some(if strong { halfspaces.slice_leading(d)? } else { halfspaces }))
+            Ok(Shape::Polytope(if strong { halfspaces.slice_leading(d)? } else { halfspaces }))
         };
         let shape = match hypothesis {
             Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b => {
                 let limits = analysis.box_limits(hypothesis)?;
-                let shape = box_halfspaces(&task_map, &limits)?.map_or(Shape::Program, Shape::Polytope);
+                let shape = box_shape(&task_map, &limits)?;
                 box_limits = Some(limits);
                 shape
             }
@@ -81,20 +100,20 @@ impl VelocitySet {
                 let energy = analysis.ellipsoid_energy(hypothesis)?;
                 ellipsoid = Some((l_chol.clone(), energy));
                 pad_angular = strong;
-                Shape::Ellipsoid(Ellipsoid::from_energy(&task_map, &l_chol, energy)?)
+                Shape::Ellipsoid(Ellipsoid::from_energy(&task_map, l_chol, energy)?)
             }
             Hypothesis::H2c => {
                 let limits = analysis.box_limits(hypothesis)?;
                 let energy = analysis.ellipsoid_energy(hypothesis)?;
                 let shape = if energy > 0.0 {
                     pad_angular = strong;
-                    let zonotope = Zonotope::from_box(&task_map, &limits);
+                    let zonotope = box_zonotope(&task_map, &limits);
                     Shape::Sum(Box::new(MinkowskiSum::new(
                         ConvexPolytope::Zonotope(zonotope),
-                        Ellipsoid::from_energy(&task_map, &l_chol, energy)?,
+                        Ellipsoid::from_energy(&task_map, l_chol, energy)?,
                     )?))
                 } else {
-                    box_halfspaces(&task_map, &limits)?.map_or(Shape::Program, Shape::Polytope)
+                    box_shape(&task_map, &limits)?
                 };
                 box_limits = Some(limits);
                 ellipsoid = Some((l_chol.clone(), energy));
@@ -211,6 +230,7 @@ impl VelocitySet {
         let v = DVectorView::from_slice(&ray[..len], len);
         match &self.shape {
             Shape::Polytope(h) => Ok(h.radial(&v)),
+            Shape::TaskZonotope(z, lengths) => Ok(z.task_space_radial(lengths, &v)),
             Shape::Ellipsoid(e) => Ok(e.radial(&v)),
             Shape::Sum(s) => s.radial(&v),
             Shape::Program => self.radial_exact(u),
@@ -239,7 +259,7 @@ impl VelocitySet {
     pub fn support(&self, direction: &[f64]) -> Result<Option<f64>> {
         let d = self.checked_direction(direction)?;
         Ok(match &self.shape {
-            Shape::Polytope(_) => {
+            Shape::Polytope(_) | Shape::TaskZonotope(..) => {
                 let polytope =
                     self.polytope()?.ok_or_else(|| Error::Internal { what: "a polytope-shaped set without a polytope".into() })?;
                 Some(polytope.vertices.column_iter().map(|v| v.dot(&d)).fold(f64::NEG_INFINITY, f64::max))
@@ -264,6 +284,11 @@ impl VelocitySet {
                 Polytope { vertices, halfspaces: h.clone() }
             }
             (Shape::Polytope(h), _) => h.to_polytope()?,
+            // The same, with the facets of the weak task-space zonotope built here.
+            (Shape::TaskZonotope(zonotope, _), _) => {
+                let h = zonotope.halfspaces()?;
+                Polytope { vertices: zonotope.vertices_with_facets(&h)?, halfspaces: h }
+            }
             // A box set (no spring ellipsoid, or one of zero energy) too large to enumerate.
             (Shape::Program, Some(_)) if self.ellipsoid.as_ref().is_none_or(|(_, energy)| *energy == 0.0) => {
                 return Err(Error::TooLarge {
