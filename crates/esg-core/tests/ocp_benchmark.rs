@@ -88,11 +88,10 @@ fn planar3r_directions() {
 /// at 832 rad/s (period 7.5 ms) at this configuration, shorter than two shooting intervals of
 /// N = 40 over t_f ≈ 0.5 s, which piecewise-constant controls cannot resolve: the SQP crept
 /// upwards without converging (300 iterations, last iterate 5.4 m/s). With the wrist scaled every
-/// mode is below 40 rad/s. Measured (release, the 2-core machine shared with other jobs): weak
-/// sense converged, 4.311 m/s (TMP 1.203, H1a 4.932, H2c 6.481), 368 SQP iterations over 6
-/// solves (the first converged after 37; check-point generation and two sub-step refinements took
-/// the rest), 177 s; strong sense converged, 1.944 m/s (TMP 0.706, H1a 2.598, H2c 2.855), 69
-/// iterations over 4 solves, 14.7 s.
+/// mode is below 40 rad/s. Measured (release, `esg verify` on the same problem, the 2-core machine
+/// shared with one other job): weak sense converged, 4.311 m/s (TMP 1.203, H1a 4.932, H2c 6.481),
+/// 120 SQP iterations, 44 s; strong sense converged, 1.944 m/s (TMP 0.706, H1a 2.598, H2c 2.855),
+/// 58 iterations, 9.7 s.
 #[test]
 #[ignore]
 fn arm7_one_direction() {

@@ -61,11 +61,16 @@
 //! and [110, −70, −70]°, 7.3–8.0 s and 58–76 iterations at [70, 30, 30]° (long trajectories whose
 //! sub-steps are refined). Per iteration about 30 % is the evaluations and 70 % the QP subproblems
 //! (Clarabel, about 20 interior-point iterations per QP). A warm start from the neighbouring
-//! direction needs a fraction of a cold solve's iterations. The goal of 90 ms per solve is far:
-//! near the optimum the SQP converges linearly (see the Hessian above).
+//! direction needs a fraction of a cold solve's iterations. Since that run about 1.6× less per
+//! solve (README, "Cost"): the Euler-model Hessian and the stage Jacobians exploit the structure
+//! of q̈ = M(q)⁻¹(τ − C(q, q̇)q̇) ([`integrator`]), the QP's quadratic term stays block-diagonal
+//! ([`OcpSettingsBuilder::equality_augmentation`]), and only the last discretization is polished
+//! ([`solve::solve`]); the QPs are now about half. The goal of 90 ms per solve is far: near the
+//! optimum the SQP converges linearly (see the Hessian above).
 //!
 //! Layout: [`problem`] (the data, validated), [`settings`] (the numerical choices), [`integrator`]
-//! (RK4 and its exact sensitivities by dual numbers), [`shooting`] (the [`crate::optim::Nlp`]),
+//! (RK4 and its exact sensitivities by dual numbers), [`shooting_grid`] (the multiple-shooting
+//! layout both problems share), [`shooting`] (the [`crate::optim::Nlp`]),
 //! [`initial_guess`], [`solution`], [`solve`] (one direction), [`verification`] (many directions,
 //! both sweeps, the MAPE of the hypotheses).
 //!
