@@ -6,7 +6,7 @@
 //! Node by node, z_k = [x_k (3n), w_k (n), T_k (1)] for k = 0 … N − 1, then x_N (3n), with
 //! x = [θ, q, q̇]: the states at the nodes τ_k = k/N, the motor velocity on interval k, and a copy
 //! T_k of the final time t_f per interval, tied by T_{k+1} = T_k. The copies keep the Hessian of
-//! the Lagrangian block-diagonal (one block per node, [`Nlp::hessian_blocks`]): with one global t_f
+//! the Lagrangian block-diagonal (one block per node, [`crate::optim::Nlp::hessian_blocks`]): with one global t_f
 //! every interval's curvature would couple to it (the standard device, e.g. Leineweber et al.,
 //! Comput. Chem. Eng. 27, 2003, §2).
 //!
