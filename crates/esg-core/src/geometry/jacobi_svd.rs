@@ -23,7 +23,7 @@ use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 /// Sweeps over all column pairs allowed before the decomposition is reported as not converged (esg's
 /// matrices need fewer than ten).
-const MAX_SWEEPS: usize = 60;
+pub(super) const MAX_SWEEPS: usize = 60;
 
 /// G V = W with V orthogonal and the columns of W mutually orthogonal.
 pub(crate) struct OrthogonalColumns {
@@ -47,9 +47,7 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
     // Scaled by a power of two (exactly) so that the largest entry is in [1, 2): squared norms then
     // neither overflow nor underflow, except for columns below ~1e-154 of the largest, whose squared
     // norm is 0 — they are treated as zero columns (their σ is below any rank cut of esg).
-    let largest = g.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
-    let scale =
-        if largest > 0.0 && largest.is_finite() { 2.0_f64.powi((-largest.log2().floor()).clamp(-1020.0, 1020.0) as i32) } else { 1.0 };
+    let scale = power_of_two_scale(g.as_slice());
     g *= scale;
     let tolerance = f64::EPSILON * m.max(1) as f64;
     // The squared column norms, kept current: recomputed for the two columns of each rotation (the
@@ -78,13 +76,7 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
                     continue;
                 }
                 rotated = true;
-                // The rotation that diagonalizes [[α, γ], [γ, β]] (Golub & Van Loan Alg. 8.5.1), with
-                // t the smaller root of t² + 2ζt − 1 = 0, |t| ≤ 1.
-                let zeta = (beta - alpha) / (2.0 * gamma);
-                // √(1 + ζ²) without overflow: beyond 1e150, t = 1/(2ζ) to working precision.
-                let t = if zeta.abs() < 1e150 { zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt()) } else { 0.5 / zeta };
-                let c = 1.0 / (1.0 + t * t).sqrt();
-                let s = c * t;
+                let (c, s) = rotation(alpha, beta, gamma);
                 let (np, nq) = rotate(&mut g, p, q, c, s);
                 rotate(&mut v, p, q, c, s);
                 // Short columns: the squared norms summed in order during the rotation are
@@ -101,6 +93,35 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
         method: NumericalMethod::SingularValueDecomposition,
         status: SolverStatus::IterationLimit { iterations: MAX_SWEEPS },
     })
+}
+
+/// The rotation (c, s) that diagonalizes the Gram block [[α, γ], [γ, β]] of two columns (γ ≠ 0)
+/// (Golub & Van Loan Alg. 8.5.1), with t = s/c the smaller root of t² + 2ζt − 1 = 0, ζ = (β − α)/(2γ),
+/// |t| ≤ 1.
+#[inline]
+pub(super) fn rotation(alpha: f64, beta: f64, gamma: f64) -> (f64, f64) {
+    let zeta = (beta - alpha) / (2.0 * gamma);
+    // √(1 + ζ²) without overflow: beyond 1e150, t = 1/(2ζ) to working precision.
+    let t = if zeta.abs() < 1e150 { zeta.signum() / (zeta.abs() + (1.0 + zeta * zeta).sqrt()) } else { 0.5 / zeta };
+    let c = 1.0 / (1.0 + t * t).sqrt();
+    (c, c * t)
+}
+
+/// The power of two (exact to multiply by) that brings the largest |entry| of `values` into [1, 2), or
+/// 1 for zero or non-finite data: squared norms of the scaled data neither overflow nor underflow,
+/// except for columns below ~1e-154 of the largest.
+pub(super) fn power_of_two_scale(values: &[f64]) -> f64 {
+    let largest = values.iter().fold(0.0_f64, |a, x| a.max(x.abs()));
+    // 2^−e for a normal largest = m·2^e (m ∈ [1, 2)), built from its biased exponent e + 1023 when
+    // |e| ≤ 1020; otherwise (subnormal, or beyond the clamp) by log₂ as before.
+    let biased = (largest.to_bits() >> 52) as i32;
+    if largest.is_normal() && (3..=2043).contains(&biased) {
+        f64::from_bits(((2046 - biased) as u64) << 52)
+    } else if largest > 0.0 && largest.is_finite() {
+        2.0_f64.powi((-largest.log2().floor()).clamp(-1020.0, 1020.0) as i32)
+    } else {
+        1.0
+    }
 }
 
 /// [a_p a_q] ← [a_p a_q] [[c, s], [−s, c]] (p < q; columns are contiguous in nalgebra's storage),
@@ -120,6 +141,21 @@ fn rotate(a: &mut DMatrix<f64>, p: usize, q: usize, c: f64, s: f64) -> (f64, f64
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The scale is the power of two that brings the largest |entry| into [1, 2), clamped at
+    /// 2^±1020, and 1 for zero or non-finite data.
+    #[test]
+    fn power_of_two_scale_normalizes_the_largest_entry() {
+        for x in [1.0, 1.5, 2.0 - f64::EPSILON, 2.0, 3.0, 1e-300, 1e300, 7e-310, f64::MAX, f64::MIN_POSITIVE, 0.1] {
+            let scale = power_of_two_scale(&[0.0, -x, x / 3.0]);
+            let expected = 2.0_f64.powi(-(x.log2().floor() as i32).clamp(-1020, 1020));
+            let scaled = x * scale;
+            assert!(scale == expected || (1.0..2.0).contains(&scaled), "{x}: {scale} vs {expected}");
+            assert_eq!(scale.log2().fract(), 0.0);
+        }
+        assert_eq!(power_of_two_scale(&[0.0]), 1.0);
+        assert_eq!(power_of_two_scale(&[f64::NAN, 1.0]), 1.0);
+    }
 
     /// Columns of lengths 1e-3…1e3 and a zero column: W Vᵀ reproduces G, V is orthogonal, and the
     /// singular values equal the square roots of the eigenvalues of GᵀG (nalgebra's symmetric

@@ -7,6 +7,7 @@ mod dual_hull_vertices;
 mod ellipsoid;
 mod gjk_distance;
 mod halfspaces;
+mod householder_jacobi;
 pub(crate) mod jacobi_svd;
 mod minkowski_radial;
 mod nalgebra_sums;

@@ -1,7 +1,9 @@
-//! Range and null spaces by the singular value decomposition (one-sided Jacobi, `jacobi_svd.rs`).
+//! Range and null spaces by the singular value decomposition (one-sided Jacobi, `jacobi_svd.rs`, after
+//! a Householder QR for tall matrices, `householder_jacobi.rs`).
 
 use nalgebra::DMatrix;
 
+use super::householder_jacobi::right_singular_of_tall;
 use super::jacobi_svd::orthogonalize_columns;
 use super::RANK_TOLERANCE;
 use crate::error::Result;
@@ -48,21 +50,53 @@ impl Subspace {
         crate::error::ensure_finite("matrix entry in a range computation", at.as_slice())?;
         // Aᵀ V = W with orthogonal columns: A = V Wᵀ = Σ_j σ_j v_j (w_j/σ_j)ᵀ, so the columns of the
         // orthogonal D×D matrix V are the left singular vectors of A — with σ_j = ‖w_j‖ — and the
-        // ones of zero σ_j span the complement.
-        let d = at.ncols();
-        let columns = orthogonalize_columns(at)?;
-        let sigma = columns.singular_values();
-        let mut order: Vec<usize> = (0..d).collect();
+        // ones of zero σ_j span the complement. A tall Aᵀ (n > D, more joints than task dimensions)
+        // is first reduced to its D×D triangular factor (`householder_jacobi.rs`: the same accuracy,
+        // rotations of D-vectors instead of n-vectors).
+        fn tall<const K: usize>(mut at: DMatrix<f64>, cutoff: impl Fn(f64) -> f64) -> Result<Subspace> {
+            let r = right_singular_of_tall::<K>(&mut at)?;
+            Ok(Subspace::from_decomposition(&r.sigma, |i, j| r.v[(i, j)], cutoff))
+        }
+        let (n, d) = at.shape();
+        match d {
+            1 if n > 1 => tall::<1>(at, cutoff),
+            2 if n > 2 => tall::<2>(at, cutoff),
+            3 if n > 3 => tall::<3>(at, cutoff),
+            4 if n > 4 => tall::<4>(at, cutoff),
+            5 if n > 5 => tall::<5>(at, cutoff),
+            6 if n > 6 => tall::<6>(at, cutoff),
+            _ => {
+                let columns = orthogonalize_columns(at)?;
+                Ok(Self::from_decomposition(&columns.singular_values(), |i, j| columns.v[(i, j)], cutoff))
+            }
+        }
+    }
+
+    /// The subspace from the singular values `sigma` (unsorted) and the orthogonal D×D matrix `v`
+    /// of their singular vectors (as its entries (i, j)).
+    fn from_decomposition(sigma: &[f64], v: impl Fn(usize, usize) -> f64, cutoff: impl Fn(f64) -> f64) -> Self {
+        let d = sigma.len();
+        let mut order_stack = [0; 8];
+        let mut order_heap = Vec::new();
+        let order: &mut [usize] = if d <= order_stack.len() {
+            &mut order_stack[..d]
+        } else {
+            order_heap.resize(d, 0);
+            &mut order_heap
+        };
+        for (j, o) in order.iter_mut().enumerate() {
+            *o = j;
+        }
         order.sort_by(|&i, &j| sigma[j].total_cmp(&sigma[i]));
         let sigma_max = order.first().map_or(0.0, |&i| sigma[i]);
         let threshold = cutoff(sigma_max);
         let rank = order.iter().take_while(|&&i| sigma[i] > threshold && sigma_max > 0.0).count();
-        let pick = |cols: &[usize]| DMatrix::from_fn(d, cols.len(), |i, j| columns.v[(i, cols[j])]);
-        Ok(Self {
+        let pick = |cols: &[usize]| DMatrix::from_fn(d, cols.len(), |i, j| v(i, cols[j]));
+        Self {
             basis: pick(&order[..rank]),
             complement: pick(&order[rank..]),
             singular_values: order[..rank].iter().map(|&i| sigma[i]).collect(),
-        })
+        }
     }
 
     /// The same range with singular values at most `relative · σ_max` also counted as zero (a

@@ -13,6 +13,7 @@
 
 use nalgebra::Vector3;
 
+use super::nalgebra_sums::norm_squared;
 use super::ConvexPolytope;
 
 /// Enumerations above this many candidates are left to the GJK–Newton method.
@@ -50,12 +51,19 @@ impl LowDimensionalSum {
         if r == 0 || r > 3 {
             return None;
         }
-        let scale = columns.column_iter().map(|c| c.norm_squared()).fold(0.0, f64::max);
-        let points: Vec<Vector3<f64>> = columns
-            .column_iter()
-            .filter(|c| !zonotope || c.norm_squared() > 1e-28 * scale) // a zero generator adds nothing
-            .map(|c| Vector3::from_fn(|i, _| if i < r { c[i] } else { 0.0 }))
-            .collect();
+        // The columns as slices of the storage, their squared norms summed as nalgebra's
+        // `norm_squared` sums them (`nalgebra_sums`), and the points sized up front: generic column
+        // views and a filtered `collect` (which starts small and reallocates) cost several times the
+        // arithmetic here.
+        let column_slices = || columns.as_slice().chunks_exact(r);
+        let scale = column_slices().map(norm_squared).fold(0.0, f64::max);
+        let mut points: Vec<Vector3<f64>> = Vec::with_capacity(columns.ncols());
+        for c in column_slices() {
+            if !zonotope || norm_squared(c) > 1e-28 * scale {
+                // A zero generator adds nothing.
+                points.push(Vector3::from_fn(|i, _| if i < r { c[i] } else { 0.0 }));
+            }
+        }
         let m = points.len();
         let candidates = if zonotope {
             1usize.checked_shl(m as u32).map_or(usize::MAX, |p| p.saturating_mul(1 + m))
