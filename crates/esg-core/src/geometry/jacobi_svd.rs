@@ -19,6 +19,7 @@
 use nalgebra::DMatrix;
 
 use super::nalgebra_sums::{dot, norm_squared};
+use super::stack_or_heap::stack_or_heap;
 use crate::error::{Error, NumericalMethod, Result, SolverStatus};
 
 /// Sweeps over all column pairs allowed before the decomposition is reported as not converged (esg's
@@ -56,14 +57,8 @@ pub(crate) fn orthogonalize_columns(mut g: DMatrix<f64>) -> Result<OrthogonalCol
         let m = g.nrows();
         &g.as_slice()[j * m..(j + 1) * m]
     }
-    let mut norms_stack = [0.0; 16];
-    let mut norms_heap = Vec::new();
-    let norms: &mut [f64] = if k <= norms_stack.len() {
-        &mut norms_stack[..k]
-    } else {
-        norms_heap.resize(k, 0.0);
-        &mut norms_heap
-    };
+    let (mut norms_stack, mut norms_heap) = ([0.0; 16], Vec::new());
+    let norms = stack_or_heap(&mut norms_stack, &mut norms_heap, k, 0.0);
     for (j, norm) in norms.iter_mut().enumerate() {
         *norm = norm_squared(column(&g, j));
     }

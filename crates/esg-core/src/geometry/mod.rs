@@ -13,6 +13,7 @@ mod minkowski_radial;
 mod nalgebra_sums;
 mod polytope;
 mod socp_radial;
+mod stack_or_heap;
 mod subspace;
 mod support_minimization;
 pub mod tolerances;

@@ -5,6 +5,7 @@ use nalgebra::DMatrix;
 
 use super::householder_jacobi::right_singular_of_tall;
 use super::jacobi_svd::orthogonalize_columns;
+use super::stack_or_heap::stack_or_heap;
 use super::RANK_TOLERANCE;
 use crate::error::Result;
 
@@ -76,14 +77,8 @@ impl Subspace {
     /// of their singular vectors (as its entries (i, j)).
     fn from_decomposition(sigma: &[f64], v: impl Fn(usize, usize) -> f64, cutoff: impl Fn(f64) -> f64) -> Self {
         let d = sigma.len();
-        let mut order_stack = [0; 8];
-        let mut order_heap = Vec::new();
-        let order: &mut [usize] = if d <= order_stack.len() {
-            &mut order_stack[..d]
-        } else {
-            order_heap.resize(d, 0);
-            &mut order_heap
-        };
+        let (mut order_stack, mut order_heap) = ([0; 8], Vec::new());
+        let order = stack_or_heap(&mut order_stack, &mut order_heap, d, 0);
         for (j, o) in order.iter_mut().enumerate() {
             *o = j;
         }

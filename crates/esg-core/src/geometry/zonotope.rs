@@ -4,6 +4,7 @@ use nalgebra::storage::Storage;
 use nalgebra::{DMatrix, DVector, Dyn, Vector, Vector3};
 
 use super::nalgebra_sums::norm_squared;
+use super::stack_or_heap::stack_or_heap;
 use super::{tolerances, Halfspaces, Subspace, RANK_TOLERANCE};
 use crate::error::Result;
 
@@ -28,14 +29,8 @@ impl Zonotope {
     /// radian) and is left out: it adds nothing to Z, and its direction is meaningless.
     pub fn from_box(jacobian: &DMatrix<f64>, limits: &[f64]) -> Self {
         let (rows, n) = jacobian.shape();
-        let mut stack = [0.0; 32];
-        let mut heap = Vec::new();
-        let norms: &mut [f64] = if n <= stack.len() {
-            &mut stack[..n]
-        } else {
-            heap.resize(n, 0.0);
-            &mut heap
-        };
+        let (mut stack, mut heap) = ([0.0; 32], Vec::new());
+        let norms = stack_or_heap(&mut stack, &mut heap, n, 0.0);
         // Columns read off the column-major storage, their norms summed as nalgebra's `norm`.
         let column = |i: usize| &jacobian.as_slice()[i * rows..(i + 1) * rows];
         for (i, norm) in norms.iter_mut().enumerate() {
@@ -184,14 +179,8 @@ impl Zonotope {
         // the SVD only when the quick test finds no D clearly independent ones.
         let n = self.generators.ncols();
         let lengths: Vec<f64> = self.generators.column_iter().map(|g| g.norm()).collect();
-        let mut stack = [Vector3::zeros(); 32];
-        let mut heap = Vec::new();
-        let unit: &mut [Vector3<f64>] = if n <= stack.len() {
-            &mut stack[..n]
-        } else {
-            heap.resize(n, Vector3::zeros());
-            &mut heap
-        };
+        let (mut stack, mut heap) = ([Vector3::zeros(); 32], Vec::new());
+        let unit = stack_or_heap(&mut stack, &mut heap, n, Vector3::zeros());
         for (i, (u, &len)) in unit.iter_mut().zip(&lengths).enumerate() {
             let g = self.generators.column(i);
             *u = Vector3::new(g[0], g[1], if dim == 3 { g[2] } else { 0.0 });
@@ -211,14 +200,8 @@ impl Zonotope {
     /// Repeats (coplanar generators) are not removed here.
     fn for_each_task_space_facet(&self, lengths: &[f64], mut facet: impl FnMut(&Vector3<f64>, &[Vector3<f64>])) {
         let (dim, n) = self.generators.shape();
-        let mut stack = [Vector3::zeros(); 32];
-        let mut heap = Vec::new();
-        let generators: &mut [Vector3<f64>] = if n <= stack.len() {
-            &mut stack[..n]
-        } else {
-            heap.resize(n, Vector3::zeros());
-            &mut heap
-        };
+        let (mut stack, mut heap) = ([Vector3::zeros(); 32], Vec::new());
+        let generators = stack_or_heap(&mut stack, &mut heap, n, Vector3::zeros());
         for (i, g) in generators.iter_mut().enumerate() {
             *g = Vector3::new(self.generators[(0, i)], self.generators[(1, i)], if dim == 3 { self.generators[(2, i)] } else { 0.0 });
         }

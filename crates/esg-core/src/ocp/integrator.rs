@@ -321,11 +321,11 @@ impl ElasticDynamics {
         let mut shifted = qd.to_vec();
         for j in 0..n {
             shifted[j] = qd[j] + step;
-            let plus: Vec<f64> = self.ws.coriolis(&shifted)?.iter().copied().collect();
+            e.copy_from(self.ws.coriolis(&shifted)?);
             shifted[j] = qd[j] - step;
             let minus = self.ws.coriolis(&shifted)?;
             for r in 0..n {
-                e[r] = -(plus[r] - minus[r]) / (2.0 * step);
+                e[r] = -(e[r] - minus[r]) / (2.0 * step);
             }
             e[j] -= self.damping[j];
             shifted[j] = qd[j];
