@@ -273,8 +273,9 @@ impl OcpSettingsBuilder {
     /// SQP settings' own choice). Off because it never applies to these problems: the Hessian of the
     /// Lagrangian is indefinite on the null space of the equalities (design notes §4,
     /// `tests/ocp_second_order.rs`), and with it on, the paper's 3R and the braking problems of
-    /// `examples/braking_ocp_table.rs` took exactly the same iterates, 10–40 % slower (the larger
-    /// QP pattern and six factorizations per iteration).
+    /// `examples/braking_ocp_table.rs` took exactly the same iterates, and six 3R solves took 13 %
+    /// longer (19.0 s against 16.6 s, one run each: the larger QP pattern and six factorizations per
+    /// iteration).
     pub fn equality_augmentation(mut self, on: bool) -> Self {
         self.settings.equality_augmentation = on;
         self
