@@ -130,3 +130,86 @@ fn converged_solve_satisfies_the_second_order_sufficient_condition() {
         eigenvalues.iter().filter(|v| **v < 0.0).count()
     );
 }
+
+/// The local rate of the SQP's quadratic models at the converged solve (a measurement, not a check;
+/// ignored by default): with W = Z_AᵀHZ_A the reduced Hessian of the test above (by differences
+/// of ∇L) and W_B = Z_AᵀBZ_A that of a model B, an SQP step on the right active set contracts the
+/// error by max |1 − μ| over the generalized eigenvalues μ of (W, W_B) (Nocedal & Wright, 2nd ed.,
+/// §18.7: the step is Newton's with W replaced by W_B). Models: the Euler-model and the exact
+/// (one RK4 step) Hessians as they are, and with every node block's eigenvalues raised to 10⁻⁸ —
+/// what the QP gets.
+///
+/// `cargo test --release -p esg-core --test ocp_second_order -- --ignored --nocapture`
+#[test]
+#[ignore]
+fn local_rates_of_the_qp_models() {
+    use esg_core::ocp::OcpHessian;
+    let robot = common::planar3r();
+    let q_d = common::deg(&[110.0, -70.0, -70.0]);
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let (limits, axes, u) = ([2.0; 3], "xy".parse().unwrap(), [0.0, 1.0]);
+    for sense in [Sense::Strong, Sense::Weak] {
+        let solution = verify_direction(&robot, &q_d, &springs, &limits, &axes, &u, sense, &OcpSettings::default()).unwrap();
+        assert!(solution.is_converged());
+        let problem = OcpProblem::new(&robot, &q_d, &springs, &limits, &axes, &u, sense).unwrap();
+        for hessian in [OcpHessian::EulerModel, OcpHessian::Exact] {
+            let last = OcpSettings::builder().substeps(solution.trajectory.substeps).hessian(hessian).build().unwrap();
+            let mut nlp = ShootingNlp::with_checked_intervals(problem.clone(), last, solution.checked_intervals().to_vec()).unwrap();
+            let (n, m) = (nlp.dims().variables, nlp.dims().constraints);
+            let x = solution.variables().to_vec();
+            let (lambda, z) = solution.multipliers();
+            let structure = nlp.jacobian_structure();
+            let mut values = vec![0.0; structure.len()];
+            nlp.jacobian_values(&x, &mut values);
+            let mut jac = DMatrix::<f64>::zeros(m, n);
+            for (&(i, j), v) in structure.iter().zip(&values) {
+                jac[(i, j)] += v;
+            }
+            let (mut cl, mut cu, mut xl, mut xu) = (vec![0.0; m], vec![0.0; m], vec![0.0; n], vec![0.0; n]);
+            nlp.constraint_bounds(&mut cl, &mut cu);
+            nlp.variable_bounds(&mut xl, &mut xu);
+            let largest = lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
+            let active = |v: f64| v.abs() > 1e-6 * largest;
+            let mut a: Vec<DVector<f64>> =
+                (0..m).filter(|&i| cl[i] == cu[i] || active(lambda[i])).map(|i| jac.row(i).transpose()).collect();
+            a.extend((0..n).filter(|&j| xl[j] != xu[j] && active(z[j])).map(|j| DVector::from_fn(n, |k, _| f64::from(u8::from(k == j)))));
+            let z_a = null_space(&DMatrix::from_columns(&a).transpose());
+            let w = reduced_hessian(&mut nlp, &structure, &x, lambda, &z_a);
+            let hs = nlp.hessian_structure().unwrap();
+            let mut hv = vec![0.0; hs.len()];
+            nlp.hessian_values(&x, lambda, &mut hv);
+            let mut h = DMatrix::<f64>::zeros(n, n);
+            for (&(i, j), v) in hs.iter().zip(&hv) {
+                h[(i, j)] += v;
+                if i != j {
+                    h[(j, i)] += v;
+                }
+            }
+            let mut clipped = h.clone();
+            for r in nlp.hessian_blocks().unwrap() {
+                let block = h.view((r.start, r.start), (r.len(), r.len())).into_owned();
+                let e = SymmetricEigen::new(block);
+                let b = &e.eigenvectors * DMatrix::from_diagonal(&e.eigenvalues.map(|l| l.max(1e-8))) * e.eigenvectors.transpose();
+                clipped.view_mut((r.start, r.start), (r.len(), r.len())).copy_from(&b);
+            }
+            for (name, model) in [("as it is", &h), ("blocks made positive definite", &clipped)] {
+                let w_b = z_a.transpose() * model * &z_a;
+                let w_b = (&w_b + w_b.transpose()) * 0.5;
+                let Some(chol) = w_b.clone().cholesky() else {
+                    println!("{sense:?}, {hessian:?} Hessian {name}: reduced model not positive definite");
+                    continue;
+                };
+                let l_inv = chol.l().try_inverse().unwrap();
+                let g = &l_inv * &w * l_inv.transpose();
+                let mu = SymmetricEigen::new((&g + g.transpose()) * 0.5).eigenvalues;
+                let rate = mu.iter().fold(0.0f64, |r, v| r.max((1.0 - v).abs()));
+                println!(
+                    "{sense:?}, {hessian:?} Hessian {name}: null space {}, μ ∈ [{:.3}, {:.3}], rate {rate:.3}",
+                    z_a.ncols(),
+                    mu.min(),
+                    mu.max()
+                );
+            }
+        }
+    }
+}

@@ -18,7 +18,7 @@
 //!    Lagrangian's negative curvature in the states is what damped BFGS cannot represent; it is
 //!    not asserted here.)
 
-use esg_core::optim::{Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver, SqpStatus};
+use esg_core::optim::{Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver, SqpStatus, Stage, StageLayout};
 use std::ops::Range;
 use std::sync::Mutex;
 
@@ -214,6 +214,16 @@ impl Nlp for Shooting {
         blocks.push(self.n * NW..self.n * NW + NX);
         Some(blocks)
     }
+    fn stage_layout(&self) -> Option<StageLayout> {
+        let stages = (0..self.n)
+            .map(|k| Stage {
+                states: (self.x(k)..self.x(k) + NX).collect(),
+                controls: vec![self.u(k)],
+                dynamics_rows: (NX + k * NX..NX + (k + 1) * NX).collect(),
+            })
+            .collect();
+        Some(StageLayout { initial_rows: (0..NX).collect(), stages, final_states: (self.x(self.n)..self.x(self.n) + NX).collect() })
+    }
 }
 
 /// The Riccati solution of the linear case: controls and optimal cost.
@@ -307,6 +317,52 @@ fn pendulum_swing_up_with_bounded_controls() {
     assert!(saturated > 0, "the control bound should be active somewhere");
     // (The ℓ1-merit line search, Globalization::LineSearch, had not converged after 400 iterations
     // on this problem, stationarity 4e-3: the filter is why this converges.)
+}
+
+/// Newton's step on the QP's active set ([`SqpSettingsBuilder::eqp_step`], the states condensed
+/// out, `optim::eqp`) against the QP's step with the exact Hessian's blocks made positive definite
+/// one by one (`equality_augmentation(false)`, which changes the reduced Hessian wherever a block
+/// is indefinite — here every block, −λ dt cos θ): the same optimum, in fewer iterations.
+#[test]
+fn eqp_steps_restore_newton_convergence_on_the_pendulum() {
+    let _serial = serial();
+    let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
+    let mut w0 = vec![0.0; p.dims().variables];
+    for k in 0..=p.n {
+        w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
+    }
+    let solve = |p: &mut Shooting, eqp: bool| {
+        let settings = SqpSettings::builder()
+            .hessian(HessianMode::Exact)
+            .equality_augmentation(false)
+            .eqp_step(eqp)
+            .tolerance(1e-7)
+            .max_iterations(400)
+            .verbose(std::env::var("ESG_VERBOSE").is_ok())
+            .build()
+            .unwrap();
+        let solution = SqpSolver::new(settings).solve(p, &w0).unwrap();
+        println!(
+            "pendulum, eqp {eqp}: {:?}, {} iterations, objective {:.9}, counts {:?}",
+            solution.status, solution.iterations, solution.objective, solution.counts
+        );
+        solution
+    };
+    let blockwise = solve(&mut p, false);
+    let newton = solve(&mut p, true);
+    assert_eq!(blockwise.status, SqpStatus::Converged);
+    assert_eq!(newton.status, SqpStatus::Converged);
+    assert!(
+        (newton.objective - blockwise.objective).abs() < 1e-6 * blockwise.objective.abs(),
+        "{} vs {}",
+        newton.objective,
+        blockwise.objective
+    );
+    let (a, b) = (newton.optimal().unwrap(), blockwise.optimal().unwrap());
+    let gap = a.x.iter().zip(b.x).fold(0.0f64, |m, (u, v)| m.max((u - v).abs()));
+    assert!(gap < 1e-4, "the two solves end at different points: {gap:e}");
+    assert!(newton.counts.eqp_steps > 0, "no EQP step was taken");
+    assert!(newton.iterations < blockwise.iterations, "{} EQP iterations, {} blockwise", newton.iterations, blockwise.iterations);
 }
 
 /// A warm start from a neighbouring problem's solution (as `esg verify` will do from one direction to

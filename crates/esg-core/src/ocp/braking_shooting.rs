@@ -28,7 +28,7 @@ use super::braking_problem::BrakingOcpProblem;
 use super::settings::OcpSettings;
 use super::shooting_grid::ShootingGrid;
 use crate::error::Result;
-use crate::optim::{Nlp, NlpDims};
+use crate::optim::{Nlp, NlpDims, StageLayout};
 
 /// The shooting NLP of one [`BrakingOcpProblem`] (see the [module documentation](self)).
 #[derive(Debug)]
@@ -148,5 +148,9 @@ impl Nlp for BrakingShootingNlp {
 
     fn hessian_blocks(&self) -> Option<Vec<Range<usize>>> {
         Some(self.grid.hessian_blocks())
+    }
+
+    fn stage_layout(&self) -> Option<StageLayout> {
+        Some(self.grid.stage_layout())
     }
 }

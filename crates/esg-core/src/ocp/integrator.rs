@@ -408,6 +408,100 @@ impl ElasticDynamics {
         Ok(hessian)
     }
 
+    /// [`ElasticDynamics::weighted_hessian`] for one RK4 step per interval and no sub-step weights —
+    /// the Hessian (m × m) of αᵀΦ(z), Φ the RK4 step of length h = t_f/N — by the second-order
+    /// adjoint of the step instead of one hyper-dual pass of the whole step per pair of variables.
+    ///
+    /// With the stages y₁ = x, y_{s+1} = x + c_{s+1} h k_s (c = ½, ½, 1), k_s = f(y_s, w),
+    /// Φ = x + (h/6) Σ b_s k_s (b = 1, 2, 2, 1), the only nonlinear operations are the four f
+    /// evaluations and the four products h·k_s. Their adjoints, from the last stage back,
+    ///
+    /// ```text
+    ///   μ_s = (b_s/6) α + c_{s+1} ȳ_{s+1}   (μ₄ = α/6),   ν_s = h μ_s,   ȳ_s = (∂f/∂y)(y_s)ᵀ ν_s,
+    /// ```
+    ///
+    /// give (Griewank & Walther, *Evaluating Derivatives*, 2nd ed., SIAM 2008, §5.4)
+    ///
+    /// ```text
+    ///   ∇²(αᵀΦ) = Σ_s E_sᵀ ∇²_{(y,w)}(ν_sᵀ f)(y_s, w) E_s + (1/N) Σ_s (e_T μ_sᵀ dk_s + dk_sᵀ μ_s e_Tᵀ),
+    /// ```
+    ///
+    /// E_s = ∂(y_s, w)/∂z and dk_s = ∂k_s/∂z the first-order sensitivities of the stages (as in
+    /// [`ElasticDynamics::sensitivities`]), and ∇²(ν_sᵀ f) the structured Hessian of the right-hand
+    /// side of [`ElasticDynamics::weighted_euler_hessian`]: 4 n(2n + 1) hyper-dual and 4n dual passes
+    /// of f where the pass per pair costs 2 (4n + 1)(2n + 1) passes of the whole step — 3.8× fewer
+    /// right-hand sides for n = 3, 3.9× for n = 7.
+    pub fn weighted_rk4_hessian(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, end_weights: &[f64]) -> Result<DMatrix<f64>> {
+        self.check(x, w, tf)?;
+        let n = self.dof();
+        let (dim, m) = (3 * n, 4 * n + 1);
+        ensure_len("end-state weights", end_weights, dim)?;
+        let dh = 1.0 / intervals as f64;
+        let h = tf * dh;
+        let alpha = nalgebra::DVector::from_column_slice(end_weights);
+        // Forward: the stages, their Jacobians J_f = ∂f/∂(y, w) and the sensitivities E_s, dk_s.
+        let mut jfs: Vec<DMatrix<f64>> = Vec::with_capacity(4);
+        let mut exts: Vec<DMatrix<f64>> = Vec::with_capacity(4);
+        let mut dks: Vec<DMatrix<f64>> = Vec::with_capacity(4);
+        let mut ys: Vec<Vec<f64>> = Vec::with_capacity(4);
+        let mut ks: Vec<Vec<f64>> = Vec::with_capacity(4);
+        for s in 0..4 {
+            let c = [0.0, 0.5, 0.5, 1.0][s];
+            let mut y = x.to_vec();
+            let mut ext = DMatrix::zeros(4 * n, m);
+            for a in 0..dim {
+                ext[(a, a)] = 1.0;
+            }
+            for i in 0..n {
+                ext[(dim + i, dim + i)] = 1.0;
+            }
+            if s > 0 {
+                let (k, dk) = (&ks[s - 1], &dks[s - 1]);
+                for a in 0..dim {
+                    y[a] += c * h * k[a];
+                    for j in 0..m {
+                        ext[(a, j)] += c * h * dk[(a, j)];
+                    }
+                    ext[(a, m - 1)] += c * k[a] * dh;
+                }
+            }
+            let mut jf = DMatrix::zeros(dim, 4 * n);
+            let k = self.stage_jacobian(&y, w, &mut jf)?;
+            dks.push(&jf * &ext);
+            jfs.push(jf);
+            exts.push(ext);
+            ys.push(y);
+            ks.push(k);
+        }
+        // Backward: the adjoints μ_s of the products h·k_s (ν_s = h μ_s of the f evaluations).
+        let b = [1.0, 2.0, 2.0, 1.0];
+        let c_next = [0.5, 0.5, 1.0, 0.0];
+        let mut mus = vec![nalgebra::DVector::zeros(dim); 4];
+        let mut y_bar_next = nalgebra::DVector::zeros(dim);
+        for s in (0..4).rev() {
+            let mu = &alpha * (b[s] / 6.0) + &y_bar_next * c_next[s];
+            let nu = &mu * h;
+            y_bar_next = jfs[s].columns(0, dim).tr_mul(&nu);
+            mus[s] = mu;
+        }
+        // ∇²(αᵀΦ).
+        let mut hessian = DMatrix::zeros(m, m);
+        for s in 0..4 {
+            let nu: Vec<f64> = mus[s].iter().map(|v| v * h).collect();
+            // ∇²_{(y,w)}(νᵀf): the (x, w) block of the Euler-model Hessian with t_f/N = 1.
+            let full = self.weighted_euler_hessian(&ys[s][..], w, 1.0, 1, &nu)?;
+            let f_hessian = full.view((0, 0), (4 * n, 4 * n));
+            let ext = &exts[s];
+            hessian += ext.transpose() * (f_hessian * ext);
+            let row = dks[s].tr_mul(&mus[s]) * dh;
+            for j in 0..m {
+                hessian[(m - 1, j)] += row[j];
+                hessian[(j, m - 1)] += row[j];
+            }
+        }
+        Ok((&hessian + hessian.transpose()) * 0.5)
+    }
+
     /// The Hessian (m × m) with respect to z = [x, w, t_f] of Σₐ αₐ F^E_a(z) for the explicit-Euler
     /// model of the interval, F^E = x + (t_f / N) f(x, w): a cheap model of the curvature of the
     /// RK4 map (one right-hand side per pass instead of 4S).
@@ -682,6 +776,33 @@ mod tests {
                 }
             }
             assert!(fast.iter().filter(|v| **v != 0.0).count() > 3 * n * n, "the test must see nonzero curvature");
+        }
+    }
+
+    /// The second-order adjoint of one RK4 step against one hyper-dual pass of the whole step per
+    /// pair of variables ([`ElasticDynamics::weighted_hessian`], an independent computation), on the
+    /// 7-DOF arm with and without damping and on the 3R.
+    #[test]
+    fn rk4_adjoint_hessian_equals_one_pass_per_pair() {
+        for (file, q) in [("arm7.urdf", vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]), ("planar3r.urdf", vec![1.9, -1.2, -1.2])] {
+            let urdf = format!("{}/../../data/{file}", env!("CARGO_MANIFEST_DIR"));
+            let robot = Arc::new(Robot::from_urdf_file(&urdf, &ChainOptions::default()).unwrap());
+            let n = robot.dof();
+            let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q.iter().copied()).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
+            let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
+            let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
+            for damping in [vec![0.0; n], vec![2.0; n]] {
+                let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
+                let adjoint = dynamics.weighted_rk4_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
+                let every = dynamics.weighted_hessian(&x, &w, 0.7, 40, 1, &alpha, &vec![0.0; n]).unwrap();
+                let largest = every.amax();
+                let error = (&adjoint - &every).amax();
+                assert!(error <= 1e-11 * largest, "{file}, damping {}: max error {error:e} of {largest:e}", damping[0]);
+                assert!(
+                    every.iter().filter(|v| v.abs() > 1e-9 * largest).count() > (4 * n) * (4 * n) / 2,
+                    "the test must see dense curvature"
+                );
+            }
         }
     }
 }

@@ -17,10 +17,14 @@ use crate::optim::{HessianMode, SqpSettings};
 #[non_exhaustive]
 pub enum OcpHessian {
     /// The exact Hessian of the Lagrangian, ∇²f − Σ λ_k ∇²F_k + Σ μ_s ∇²s (continuity and sub-step
-    /// deflection constraints), per node block by second-order forward mode (hyper-dual numbers,
-    /// Fike & Alonso, AIAA 2011-886): exact to rounding, m(m+1)/2 passes per interval for the
-    /// m = 4n + 1 block variables. The solver convexifies it where needed
-    /// ([`HessianMode::Exact`]). Newton-type local convergence.
+    /// deflection constraints), per node block, of the map of [`OcpSettings::hessian_substeps`] RK4
+    /// steps: with one step (the default) and no sub-step weights by the step's second-order
+    /// adjoint ([`crate::ocp::ElasticDynamics::weighted_rk4_hessian`]: four structured Hessians of
+    /// the right-hand side), else by second-order forward mode (hyper-dual numbers, Fike & Alonso,
+    /// AIAA 2011-886), m(m+1)/2 passes of the whole map per interval for the m = 4n + 1 block
+    /// variables; exact to rounding either way. The solver convexifies it where needed
+    /// ([`HessianMode::Exact`]). Newton-type local convergence with
+    /// [`OcpSettingsBuilder::eqp_step`].
     Exact,
     /// The exact Hessian of the explicit-Euler model x + (t_f/N) f(x, w) of each interval instead
     /// of the RK4 map ([`crate::ocp::ElasticDynamics::weighted_euler_hessian`]): the same
@@ -56,6 +60,7 @@ pub struct OcpSettings {
     pub(crate) substep_deflection: bool,
     pub(crate) adaptive_check_points: bool,
     pub(crate) equality_augmentation: bool,
+    pub(crate) eqp_step: bool,
     pub(crate) sqp: SqpSettings,
 }
 
@@ -138,6 +143,10 @@ impl OcpSettings {
     pub fn equality_augmentation(&self) -> bool {
         self.equality_augmentation
     }
+    /// Whether the SQP takes Newton's step on the QP's active set ([`OcpSettingsBuilder::eqp_step`]).
+    pub fn eqp_step(&self) -> bool {
+        self.eqp_step
+    }
     /// The SQP settings.
     pub fn sqp(&self) -> &SqpSettings {
         &self.sqp
@@ -189,6 +198,7 @@ impl OcpSettingsBuilder {
                 substep_deflection: true,
                 adaptive_check_points: true,
                 equality_augmentation: false,
+                eqp_step: false,
                 sqp: sqp.unwrap_or_default(),
             },
         }
@@ -280,9 +290,21 @@ impl OcpSettingsBuilder {
         self.settings.equality_augmentation = on;
         self
     }
+    /// Whether the SQP replaces the QP's step, where it can, by Newton's step on the QP's active set
+    /// with the exact Hessian of the shooting NLP, the states condensed out, or by a step along
+    /// negative curvature to the next constraint ([`crate::optim::eqp`]; default off). Needs
+    /// [`OcpHessian::Exact`] ([`OcpSettingsBuilder::build`] refuses it otherwise: Newton's step on
+    /// the Euler model's curvature is not Newton's — on the paper's 3R at [110, −70, −70]°, 270°,
+    /// weak sense, the solve then ended at the iteration limit). What it buys is measured in the
+    /// README ("Newton steps on the active set"): fewer SQP iterations, not less time.
+    pub fn eqp_step(mut self, on: bool) -> Self {
+        self.settings.eqp_step = on;
+        self
+    }
     /// The SQP settings (their Hessian mode is replaced by [`HessianMode::Exact`]: the problem
     /// always supplies its Hessian, see [`OcpHessian`]; their equality augmentation by
-    /// [`OcpSettingsBuilder::equality_augmentation`]).
+    /// [`OcpSettingsBuilder::equality_augmentation`], their EQP step by
+    /// [`OcpSettingsBuilder::eqp_step`]).
     pub fn sqp(mut self, sqp: SqpSettings) -> Self {
         self.settings.sqp = sqp;
         self
@@ -319,7 +341,15 @@ impl OcpSettingsBuilder {
         )?;
         check("max_refinements", s.max_refinements as f64, s.max_refinements <= 4, "at most 4")?;
         check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
+        if s.eqp_step && s.hessian != OcpHessian::Exact {
+            return Err(Error::OutOfRange {
+                what: "optimal-control setting eqp_step".to_owned(),
+                requirement: "with the Hessian OcpHessian::Exact".to_owned(),
+                value: 1.0,
+            });
+        }
         s.sqp = rebuild_exact(&s.sqp, s.equality_augmentation);
+        s.sqp.eqp_step = s.eqp_step;
         Ok(s)
     }
 }

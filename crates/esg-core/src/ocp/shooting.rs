@@ -30,7 +30,7 @@ use super::problem::OcpProblem;
 use super::settings::OcpSettings;
 use super::shooting_grid::ShootingGrid;
 use crate::error::Result;
-use crate::optim::{Nlp, NlpDims};
+use crate::optim::{Nlp, NlpDims, StageLayout};
 
 /// The shooting NLP of one [`OcpProblem`] (see the [module documentation](self)).
 #[derive(Debug)]
@@ -183,5 +183,9 @@ impl Nlp for ShootingNlp {
 
     fn hessian_blocks(&self) -> Option<Vec<Range<usize>>> {
         Some(self.grid.hessian_blocks())
+    }
+
+    fn stage_layout(&self) -> Option<StageLayout> {
+        Some(self.grid.stage_layout())
     }
 }

@@ -43,6 +43,7 @@ use super::integrator::{ElasticDynamics, IntervalSensitivities};
 use super::settings::{OcpHessian, OcpSettings};
 use super::solution::Trajectory;
 use crate::error::Result;
+use crate::optim::{Stage, StageLayout};
 
 /// The layout, interval rows and integrator of a multiple-shooting NLP (see the
 /// [module documentation](self)).
@@ -410,6 +411,31 @@ impl ShootingGrid {
             .collect()
     }
 
+    /// The stages of the grid for the SQP's stage-wise convexification: the states of stage k are
+    /// x_k and, after the first, the time copy T_k; its controls w_k, and on the first stage T_0
+    /// (free, not fixed by the initial rows); its dynamics rows the continuity rows of interval k
+    /// and T_{k+1} − T_k.
+    pub(crate) fn stage_layout(&self) -> StageLayout {
+        let n = self.n;
+        let stages = (0..self.intervals())
+            .map(|k| {
+                let x = self.state_index(k);
+                let mut states: Vec<usize> = (x..x + 3 * n).collect();
+                let mut controls: Vec<usize> = (self.control_index(k)..self.control_index(k) + n).collect();
+                if k == 0 {
+                    controls.push(self.time_index(k));
+                } else {
+                    states.push(self.time_index(k));
+                }
+                let start = self.group_starts[k];
+                let dynamics_rows = (start..start + self.head_rows(k)).collect();
+                Stage { states, controls, dynamics_rows }
+            })
+            .collect();
+        let xn = self.state_index(self.intervals());
+        StageLayout { initial_rows: (0..3 * n).collect(), stages, final_states: (xn..xn + 3 * n).collect() }
+    }
+
     /// The node blocks, one per interval and the final state x_N.
     pub(crate) fn hessian_blocks(&self) -> Vec<Range<usize>> {
         let m = self.block_size();
@@ -453,7 +479,12 @@ impl ShootingGrid {
                         let rows = self.sub_rows_of(k);
                         full_sub[..rows].copy_from_slice(&lambda[sub_start..sub_start + rows]);
                     }
-                    self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub)
+                    if hessian_steps == 1 && full_sub.iter().all(|v| *v == 0.0) {
+                        // The same matrix, by the second-order adjoint of the step.
+                        self.dynamics.weighted_rk4_hessian(xs, w, t, n_int, &end_weights)
+                    } else {
+                        self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub)
+                    }
                 }
                 OcpHessian::EulerModel => self.dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights),
                 OcpHessian::GaussNewton => Ok(DMatrix::from_diagonal_element(m, m, self.settings.proximal)),

@@ -244,6 +244,12 @@ impl HessianModel {
         Ok(model)
     }
 
+    /// The problem's Hessian blocks as last given to [`Self::set_exact`] (before convexification),
+    /// and the variables of each block.
+    pub(crate) fn raw_blocks(&self) -> (&[DMatrix<f64>], &[Vec<usize>]) {
+        (&self.raw, &self.blocks)
+    }
+
     /// Whether the model uses the problem's Hessian.
     pub(crate) fn is_exact(&self) -> bool {
         self.exact.is_some()

@@ -6,8 +6,9 @@
 //! is an [`SqpSolution`] whose answer is behind [`SqpSolution::optimal`], which fails unless the
 //! status is [`SqpStatus::Converged`]. The algorithm, with its choices and their references, is
 //! described in [`sqp`] (the iteration), [`qp`] (the subproblem and Clarabel), [`hessian`] (the
-//! quadratic model) and [`filter`] (the filter), the form of the problem and the signs of the
-//! multipliers in [`problem`].
+//! quadratic model), [`filter`] (the filter) and [`eqp`] (the optional Newton step on the QP's
+//! active set, for problems that state their [`stage_layout`]), the form of the problem and the
+//! signs of the multipliers in [`problem`].
 //!
 //! ```
 //! use esg_core::optim::{Nlp, NlpDims, SqpSettings, SqpSolver};
@@ -31,6 +32,7 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
+pub mod eqp;
 pub mod filter;
 pub mod hessian;
 pub mod problem;
@@ -39,6 +41,7 @@ pub mod settings;
 pub mod solution;
 pub mod sparse;
 pub mod sqp;
+pub mod stage_layout;
 pub mod status;
 
 pub use problem::{Nlp, NlpDims};
@@ -47,4 +50,5 @@ pub use settings::{Globalization, HessianMode, SqpSettings, SqpSettingsBuilder};
 pub use solution::{KktResiduals, Point, SqpCounts, SqpSolution};
 pub use sparse::SparseMatrix;
 pub use sqp::SqpSolver;
+pub use stage_layout::{Stage, StageLayout};
 pub use status::SqpStatus;

@@ -19,6 +19,8 @@
 
 use std::ops::Range;
 
+use super::stage_layout::StageLayout;
+
 /// The sizes of a nonlinear program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct NlpDims {
@@ -100,6 +102,15 @@ pub trait Nlp {
     /// tens of variables, not for thousands). Ranges that overlap, leave a gap or reach past n are
     /// refused by the solver.
     fn hessian_blocks(&self) -> Option<Vec<Range<usize>>> {
+        None
+    }
+
+    /// The stages of an optimal-control problem — states, controls, initial and dynamics rows —
+    /// if it is one ([`StageLayout`], whose contract the solver checks when it uses it). With it
+    /// and [`crate::optim::SqpSettingsBuilder::eqp_step`], the SQP replaces the QP's step by
+    /// Newton's step on the QP's active set where it can ([`super::eqp`]). `None` (the default):
+    /// the QP's step.
+    fn stage_layout(&self) -> Option<StageLayout> {
         None
     }
 }

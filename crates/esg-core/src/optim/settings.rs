@@ -66,6 +66,7 @@ pub struct SqpSettings {
     pub(crate) max_penalty: f64,
     pub(crate) second_order_correction: bool,
     pub(crate) equality_augmentation: bool,
+    pub(crate) eqp_step: bool,
     pub(crate) qp: QpSettings,
     pub(crate) verbose: bool,
 }
@@ -152,6 +153,12 @@ impl SqpSettings {
     pub fn equality_augmentation(&self) -> bool {
         self.equality_augmentation
     }
+
+    /// Whether the exact mode replaces the QP's step by the EQP step on its active set (see
+    /// [`SqpSettingsBuilder::eqp_step`]).
+    pub fn eqp_step(&self) -> bool {
+        self.eqp_step
+    }
 }
 
 /// The builder of [`SqpSettings`]; [`SqpSettingsBuilder::build`] checks every value.
@@ -190,6 +197,7 @@ impl SqpSettingsBuilder {
                 max_penalty: 1e10,
                 second_order_correction: true,
                 equality_augmentation: true,
+                eqp_step: false,
                 qp: QpSettings::default(),
                 verbose: false,
             },
@@ -298,6 +306,15 @@ impl SqpSettingsBuilder {
     /// that null space, such as the speed problem of [`crate::ocp`].
     pub fn equality_augmentation(mut self, on: bool) -> Self {
         self.settings.equality_augmentation = on;
+        self
+    }
+
+    /// Whether the exact Hessian mode replaces the QP's step, where it can, by Newton's step on the
+    /// QP's active set with the problem's own Hessian ([`crate::optim::eqp`]): one extra sparse
+    /// factorization per iteration, for the local rate of the unmodified reduced Hessian. Off by
+    /// default.
+    pub fn eqp_step(mut self, on: bool) -> Self {
+        self.settings.eqp_step = on;
         self
     }
 

@@ -40,6 +40,10 @@ pub struct SqpCounts {
     pub elastic_iterations: u64,
     /// Full steps accepted through a second-order correction.
     pub second_order_corrections: u64,
+    /// Iterations whose step is Newton's on the QP's active set ([`crate::optim::eqp`]).
+    pub eqp_steps: u64,
+    /// Iterations whose step is the QP's moved along negative curvature ([`crate::optim::eqp`]).
+    pub curvature_steps: u64,
     /// Quasi-Newton resets (after a failed line search).
     pub hessian_resets: u64,
 }

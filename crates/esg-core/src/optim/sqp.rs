@@ -77,6 +77,7 @@
 use std::ops::Range;
 use std::time::Instant;
 
+use super::eqp::{CondensedEqp, EqpData, EqpOutcome, Side};
 use super::filter::{self, Filter};
 use super::hessian::HessianModel;
 use super::problem::{Nlp, NlpDims};
@@ -84,8 +85,19 @@ use super::qp::{BoundKind, QpStatus, QpSubproblem};
 use super::settings::{Globalization, HessianMode, SqpSettings};
 use super::solution::{KktResiduals, SqpCounts, SqpSolution};
 use super::sparse::SparseMatrix;
+use super::stage_layout::StageLayout;
 use super::status::SqpStatus;
 use crate::error::{Error, Result};
+
+/// The relative slack of the EQP step's inactive linearizations (about Clarabel's tolerance).
+const EQP_SLACK: f64 = 1e-8;
+
+/// Which EQP step an iteration took.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum EqpKind {
+    Newton,
+    Curvature,
+}
 
 /// Iterates or values beyond this magnitude count as diverged.
 const DIVERGENCE: f64 = 1e20;
@@ -107,6 +119,7 @@ struct Structure {
     jacobian: Vec<(usize, usize)>,
     hessian: Option<Vec<(usize, usize)>>,
     blocks: Option<Vec<Range<usize>>>,
+    stages: Option<StageLayout>,
     exact: bool,
     row_kinds: Vec<BoundKind>,
     var_kinds: Vec<BoundKind>,
@@ -121,6 +134,9 @@ struct Workspace {
     hess_entries: Vec<f64>,
     model: HessianModel,
     qp: QpSubproblem,
+    eqp: Option<CondensedEqp>,
+    active_rows: Vec<(usize, Side)>,
+    active_bounds: Vec<(usize, Side)>,
     elastic: Option<QpSubproblem>,
     x: Vec<f64>,
     trial: Vec<f64>,
@@ -219,6 +235,7 @@ impl SqpSolver {
             jacobian: problem.jacobian_structure(),
             hessian,
             blocks: problem.hessian_blocks(),
+            stages: if exact && self.settings.eqp_step { problem.stage_layout() } else { None },
             exact,
             row_kinds: cl.iter().zip(&cu).map(|(&l, &u)| BoundKind::of(l, u)).collect(),
             var_kinds: xl.iter().zip(&xu).map(|(&l, &u)| BoundKind::of(l, u)).collect(),
@@ -277,11 +294,18 @@ impl Workspace {
         let augment = settings.equality_augmentation.then_some((&jac, &equality[..]));
         let model = HessianModel::new(n, structure.hessian.as_deref(), structure.blocks.as_deref(), structure.exact, augment)?;
         let qp = QpSubproblem::new(model.matrix(), &jac, &structure.row_kinds, &structure.var_kinds, false, settings.qp)?;
+        let eqp = match &structure.stages {
+            Some(layout) => Some(CondensedEqp::new(layout, &jac, &equality)?),
+            None => None,
+        };
         let hess_len = structure.hessian.as_ref().map_or(0, Vec::len);
         Ok(Self {
             jac_prev: jac.clone(),
             jac_entries: vec![0.0; structure.jacobian.len()],
             hess_entries: vec![0.0; hess_len],
+            eqp,
+            active_rows: Vec::new(),
+            active_bounds: Vec::new(),
             jac,
             model,
             qp,
@@ -466,11 +490,18 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
             w.model.write(shift, Some(&w.jac));
         }
         let theta = violation(&w.c, &w.cl, &w.cu);
+        let mut eqp_kind = None;
         let mode = match outcome {
             Some(mode) => {
                 w.p.copy_from_slice(w.qp.step());
                 w.lambda_qp.copy_from_slice(w.qp.row_multipliers());
                 w.z_qp.copy_from_slice(w.qp.bound_multipliers());
+                eqp_kind = eqp_step(w);
+                match eqp_kind {
+                    Some(EqpKind::Newton) => counts.eqp_steps += 1,
+                    Some(EqpKind::Curvature) => counts.curvature_steps += 1,
+                    None => {}
+                }
                 mode
             }
             None => {
@@ -507,7 +538,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
                 penalty = trial.min(settings.max_penalty);
             }
             // The multipliers of the exact Hessian's QP, λ̂ = λ' + ρ (J p)_E (see the Hessian model).
-            if rho > 0.0 {
+            if rho > 0.0 && eqp_kind != Some(EqpKind::Newton) {
                 for (i, kind) in w.structure.row_kinds.iter().enumerate() {
                     if *kind == BoundKind::Equality {
                         w.lambda_qp[i] += rho * w.jp[i];
@@ -515,6 +546,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
                 }
             }
         }
+        let eqp_taken = eqp_kind == Some(EqpKind::Newton);
         let mut derivative = gp + penalty * (theta_lin - theta);
         if derivative >= 0.0 {
             // An inexact QP solution; ask for a decrease of the model's curvature term at least.
@@ -581,7 +613,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
                 && !w.c.is_empty()
                 && theta_t >= 0.1 * theta
             {
-                if let Some((fs, theta_s)) = second_order_correction(w, problem, &mut counts)? {
+                if let Some((fs, theta_s)) = second_order_correction(w, problem, &mut counts, eqp_taken)? {
                     if test(1.0, fs, theta_s) {
                         w.trial.copy_from_slice(&w.work_n);
                         w.c_trial.copy_from_slice(&w.work_m);
@@ -663,10 +695,14 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
             w.model.bfgs_update(&w.s, &w.y);
         }
         if settings.verbose {
-            let tag = match (mode, corrected) {
-                (Mode::Regular, false) => "qp",
-                (Mode::Regular, true) => "qp+soc",
-                (Mode::Elastic, _) => "elastic",
+            let tag = match (mode, eqp_kind, corrected) {
+                (Mode::Regular, None, false) => "qp",
+                (Mode::Regular, None, true) => "qp+soc",
+                (Mode::Regular, Some(EqpKind::Newton), false) => "eqp",
+                (Mode::Regular, Some(EqpKind::Newton), true) => "eqp+soc",
+                (Mode::Regular, Some(EqpKind::Curvature), false) => "curvature",
+                (Mode::Regular, Some(EqpKind::Curvature), true) => "curvature+soc",
+                (Mode::Elastic, _, _) => "elastic",
             };
             eprintln!(
                 "{:>4} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {tag}",
@@ -675,6 +711,67 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         }
     };
     finish(settings, w, status, iterations, f, residuals, penalty, counts, start, qp_before, elastic_before)
+}
+
+/// Replaces the QP's step (and multipliers) in the workspace by the EQP's on the QP's active set
+/// (see [`super::eqp`]) where the settings ask for it and the EQP step passes its tests.
+fn eqp_step(w: &mut Workspace) -> Option<EqpKind> {
+    let eqp = w.eqp.as_ref()?;
+    // Active: a multiplier above 10⁻⁶ of the largest, or the QP's step ending on the bound (weakly
+    // active constraints block directions too).
+    let largest = w.lambda_qp.iter().chain(&w.z_qp).fold(0.0f64, |a, v| a.max(v.abs()));
+    let threshold = 1e-6 * largest;
+    w.jp.fill(0.0);
+    w.jac.mul_add(&w.p, &mut w.jp);
+    let on = |v: f64, b: f64| b.is_finite() && (v - b).abs() <= 1e-8 * (1.0 + b.abs());
+    w.active_rows.clear();
+    for (i, kind) in w.structure.row_kinds.iter().enumerate() {
+        let (l, v) = (w.lambda_qp[i], w.c[i] + w.jp[i]);
+        match kind {
+            BoundKind::Equality => w.active_rows.push((i, Side::Equality)),
+            _ if (l > threshold || on(v, w.cu[i])) && w.cu[i].is_finite() => w.active_rows.push((i, Side::Upper)),
+            _ if (l < -threshold || on(v, w.cl[i])) && w.cl[i].is_finite() => w.active_rows.push((i, Side::Lower)),
+            _ => {}
+        }
+    }
+    w.active_bounds.clear();
+    for (j, kind) in w.structure.var_kinds.iter().enumerate() {
+        let (z, v) = (w.z_qp[j], w.x[j] + w.p[j]);
+        match kind {
+            BoundKind::Equality => w.active_bounds.push((j, Side::Equality)),
+            _ if (z > threshold || on(v, w.xu[j])) && w.xu[j].is_finite() => w.active_bounds.push((j, Side::Upper)),
+            _ if (z < -threshold || on(v, w.xl[j])) && w.xl[j].is_finite() => w.active_bounds.push((j, Side::Lower)),
+            _ => {}
+        }
+    }
+    let (hessian, blocks) = w.model.raw_blocks();
+    let data = EqpData {
+        hessian,
+        blocks,
+        g: &w.g,
+        jac: &w.jac,
+        c: &w.c,
+        cl: &w.cl,
+        cu: &w.cu,
+        x: &w.x,
+        xl: &w.xl,
+        xu: &w.xu,
+        qp_step: &w.p,
+        tol: EQP_SLACK,
+    };
+    match eqp.solve(&data, &w.active_rows, &w.active_bounds) {
+        Ok(EqpOutcome::Newton(solution)) => {
+            w.p.copy_from_slice(&solution.step);
+            w.lambda_qp.copy_from_slice(&solution.row_multipliers);
+            w.z_qp.copy_from_slice(&solution.bound_multipliers);
+            Some(EqpKind::Newton)
+        }
+        Ok(EqpOutcome::Curvature(step)) => {
+            w.p.copy_from_slice(&step);
+            Some(EqpKind::Curvature)
+        }
+        Err(_) => None,
+    }
 }
 
 fn evaluate_derivatives<P: Nlp + ?Sized>(w: &mut Workspace, problem: &mut P, counts: &mut SqpCounts) {
@@ -748,7 +845,44 @@ fn elastic_step(settings: &SqpSettings, w: &mut Workspace, theta: f64, penalty: 
 /// The second-order correction of a rejected full step (see the module documentation): the
 /// corrected point in `w.work_n`, its constraints in `w.work_m`, and its (objective, violation), or
 /// `None` if the correction QP fails or the values there are not finite.
-fn second_order_correction<P: Nlp + ?Sized>(w: &mut Workspace, problem: &mut P, counts: &mut SqpCounts) -> Result<Option<(f64, f64)>> {
+fn second_order_correction<P: Nlp + ?Sized>(
+    w: &mut Workspace,
+    problem: &mut P,
+    counts: &mut SqpCounts,
+    eqp: bool,
+) -> Result<Option<(f64, f64)>> {
+    if eqp {
+        // The EQP again on the same active set, with c(x + p) − Jp in place of c(x).
+        let Some(solver) = w.eqp.as_ref() else { return Ok(None) };
+        for i in 0..w.c.len() {
+            w.work_m[i] = w.c_trial[i] - w.jp[i];
+        }
+        let (hessian, blocks) = w.model.raw_blocks();
+        let data = EqpData {
+            hessian,
+            blocks,
+            g: &w.g,
+            jac: &w.jac,
+            c: &w.work_m,
+            cl: &w.cl,
+            cu: &w.cu,
+            x: &w.x,
+            xl: &w.xl,
+            xu: &w.xu,
+            qp_step: &w.p,
+            tol: EQP_SLACK,
+        };
+        let Ok(EqpOutcome::Newton(solution)) = solver.solve(&data, &w.active_rows, &w.active_bounds) else {
+            return Ok(None);
+        };
+        for (j, &dj) in solution.step.iter().enumerate() {
+            w.work_n[j] = (w.x[j] + dj).clamp(w.xl[j], w.xu[j]);
+        }
+        let fs = problem.objective(&w.work_n);
+        problem.constraints(&w.work_n, &mut w.work_m);
+        counts.function_evaluations += 1;
+        return Ok((fs.is_finite() && all_finite(&w.work_m)).then(|| (fs, violation(&w.work_m, &w.cl, &w.cu))));
+    }
     // cl ≤ c(x + p) + J(d − p) ≤ cu.
     for i in 0..w.c.len() {
         let shifted = w.c_trial[i] - w.jp[i];
