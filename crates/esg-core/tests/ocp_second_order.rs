@@ -55,6 +55,50 @@ fn reduced_hessian(nlp: &mut ShootingNlp, structure: &[(usize, usize)], x: &[f64
     (&reduced + reduced.transpose()) * 0.5
 }
 
+/// The constraints of the NLP at a solution: the Jacobian (dense), the equality rows, and the
+/// strongly active inequality rows and bounds — multipliers above 10⁻⁶ of the largest.
+struct ActiveSet {
+    jac: DMatrix<f64>,
+    equalities: Vec<usize>,
+    rows: Vec<usize>,
+    bounds: Vec<usize>,
+}
+
+impl ActiveSet {
+    fn at(nlp: &mut ShootingNlp, structure: &[(usize, usize)], x: &[f64], lambda: &[f64], z: &[f64]) -> Self {
+        let dims = nlp.dims();
+        let (n, m) = (dims.variables, dims.constraints);
+        let mut values = vec![0.0; structure.len()];
+        nlp.jacobian_values(x, &mut values);
+        let mut jac = DMatrix::<f64>::zeros(m, n);
+        for (&(i, j), v) in structure.iter().zip(&values) {
+            jac[(i, j)] += v;
+        }
+        let (mut cl, mut cu, mut xl, mut xu) = (vec![0.0; m], vec![0.0; m], vec![0.0; n], vec![0.0; n]);
+        nlp.constraint_bounds(&mut cl, &mut cu);
+        nlp.variable_bounds(&mut xl, &mut xu);
+        let largest = lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
+        let active = |v: f64| v.abs() > 1e-6 * largest;
+        Self {
+            jac,
+            equalities: (0..m).filter(|&i| cl[i] == cu[i]).collect(),
+            rows: (0..m).filter(|&i| cl[i] != cu[i] && active(lambda[i])).collect(),
+            bounds: (0..n).filter(|&j| xl[j] != xu[j] && active(z[j])).collect(),
+        }
+    }
+
+    /// The equality rows, and with `with_active` the active rows and bounds, stacked.
+    fn stack(&self, with_active: bool) -> DMatrix<f64> {
+        let n = self.jac.ncols();
+        let mut a: Vec<DVector<f64>> = self.equalities.iter().map(|&i| self.jac.row(i).transpose()).collect();
+        if with_active {
+            a.extend(self.rows.iter().map(|&i| self.jac.row(i).transpose()));
+            a.extend(self.bounds.iter().map(|&j| DVector::from_fn(n, |k, _| f64::from(u8::from(k == j)))));
+        }
+        DMatrix::from_columns(&a).transpose()
+    }
+}
+
 #[test]
 fn converged_solve_satisfies_the_second_order_sufficient_condition() {
     let robot = common::planar3r();
@@ -75,52 +119,29 @@ fn converged_solve_satisfies_the_second_order_sufficient_condition() {
     let (lambda, z) = solution.multipliers();
     assert_eq!((x.len(), lambda.len(), z.len()), (n, m, n));
     let structure = nlp.jacobian_structure();
-    let mut values = vec![0.0; structure.len()];
-    nlp.jacobian_values(&x, &mut values);
-    let mut jac = DMatrix::<f64>::zeros(m, n);
-    for (&(i, j), v) in structure.iter().zip(&values) {
-        jac[(i, j)] += v;
-    }
-    let (mut cl, mut cu, mut xl, mut xu) = (vec![0.0; m], vec![0.0; m], vec![0.0; n], vec![0.0; n]);
-    nlp.constraint_bounds(&mut cl, &mut cu);
-    nlp.variable_bounds(&mut xl, &mut xu);
+    let set = ActiveSet::at(&mut nlp, &structure, &x, lambda, z);
 
     // Stationarity at the returned point, with the returned multipliers.
     let stationarity = lagrangian_gradient(&mut nlp, &structure, &x, lambda) + DVector::from_column_slice(z);
     assert!(stationarity.amax() < 1e-3, "‖∇L‖∞ = {:e}", stationarity.amax());
 
-    // Strongly active constraints: multipliers above 10⁻⁶ of the largest.
-    let largest = lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
-    let active = |v: f64| v.abs() > 1e-6 * largest;
-    let equalities: Vec<usize> = (0..m).filter(|&i| cl[i] == cu[i]).collect();
-    let rows: Vec<usize> = (0..m).filter(|&i| cl[i] != cu[i] && active(lambda[i])).collect();
-    let bounds: Vec<usize> = (0..n).filter(|&j| xl[j] != xu[j] && active(z[j])).collect();
-    let stack = |with_active: bool| {
-        let mut a: Vec<DVector<f64>> = equalities.iter().map(|&i| jac.row(i).transpose()).collect();
-        if with_active {
-            a.extend(rows.iter().map(|&i| jac.row(i).transpose()));
-            a.extend(bounds.iter().map(|&j| DVector::from_fn(n, |k, _| f64::from(u8::from(k == j)))));
-        }
-        DMatrix::from_columns(&a).transpose()
-    };
-
-    let z_active = null_space(&stack(true));
+    let z_active = null_space(&set.stack(true));
     assert!(z_active.ncols() > 0, "the active constraints leave no free direction");
     let reduced = reduced_hessian(&mut nlp, &structure, &x, lambda, &z_active);
     let eigenvalues = SymmetricEigen::new(reduced.clone()).eigenvalues;
     let (min, max) = (eigenvalues.min(), eigenvalues.max());
     println!(
         "{} equalities, {} active rows, {} active bounds: null space of dimension {}, reduced Hessian eigenvalues {min:.3e} … {max:.3e}",
-        equalities.len(),
-        rows.len(),
-        bounds.len(),
+        set.equalities.len(),
+        set.rows.len(),
+        set.bounds.len(),
         z_active.ncols()
     );
     // Positive with a margin: the differences' error in these entries is about 10⁻⁸ (rounding of
     // ∇L ~ 10⁻¹³ over the step 10⁻⁵), the eigenvalues were 1.3·10⁻⁴ … 6·10⁻³ when written.
     assert!(max > 0.0 && min > 1e-3 * max, "not a strict local minimum: reduced eigenvalues {min:e} … {max:e}");
 
-    let z_equalities = null_space(&stack(false));
+    let z_equalities = null_space(&set.stack(false));
     let eigenvalues = SymmetricEigen::new(reduced_hessian(&mut nlp, &structure, &x, lambda, &z_equalities)).eigenvalues;
     println!(
         "on the null space of the equalities alone (dimension {}): eigenvalues {:.3e} … {:.3e}, {} negative",
@@ -155,25 +176,12 @@ fn local_rates_of_the_qp_models() {
         for hessian in [OcpHessian::EulerModel, OcpHessian::Exact] {
             let last = OcpSettings::builder().substeps(solution.trajectory.substeps).hessian(hessian).build().unwrap();
             let mut nlp = ShootingNlp::with_checked_intervals(problem.clone(), last, solution.checked_intervals().to_vec()).unwrap();
-            let (n, m) = (nlp.dims().variables, nlp.dims().constraints);
+            let n = nlp.dims().variables;
             let x = solution.variables().to_vec();
             let (lambda, z) = solution.multipliers();
             let structure = nlp.jacobian_structure();
-            let mut values = vec![0.0; structure.len()];
-            nlp.jacobian_values(&x, &mut values);
-            let mut jac = DMatrix::<f64>::zeros(m, n);
-            for (&(i, j), v) in structure.iter().zip(&values) {
-                jac[(i, j)] += v;
-            }
-            let (mut cl, mut cu, mut xl, mut xu) = (vec![0.0; m], vec![0.0; m], vec![0.0; n], vec![0.0; n]);
-            nlp.constraint_bounds(&mut cl, &mut cu);
-            nlp.variable_bounds(&mut xl, &mut xu);
-            let largest = lambda.iter().chain(z).fold(0.0f64, |a, v| a.max(v.abs()));
-            let active = |v: f64| v.abs() > 1e-6 * largest;
-            let mut a: Vec<DVector<f64>> =
-                (0..m).filter(|&i| cl[i] == cu[i] || active(lambda[i])).map(|i| jac.row(i).transpose()).collect();
-            a.extend((0..n).filter(|&j| xl[j] != xu[j] && active(z[j])).map(|j| DVector::from_fn(n, |k, _| f64::from(u8::from(k == j)))));
-            let z_a = null_space(&DMatrix::from_columns(&a).transpose());
+            let set = ActiveSet::at(&mut nlp, &structure, &x, lambda, z);
+            let z_a = null_space(&set.stack(true));
             let w = reduced_hessian(&mut nlp, &structure, &x, lambda, &z_a);
             let hs = nlp.hessian_structure().unwrap();
             let mut hv = vec![0.0; hs.len()];

@@ -47,6 +47,15 @@ struct Shooting {
 }
 
 impl Shooting {
+    /// The swing-up's initial guess: states on the straight line from (0, 0) to (π, 0), zero
+    /// controls.
+    fn swing_up_guess(&self) -> Vec<f64> {
+        let mut w0 = vec![0.0; self.dims().variables];
+        for k in 0..=self.n {
+            w0[self.x(k)] = std::f64::consts::PI * k as f64 / self.n as f64;
+        }
+        w0
+    }
     fn x(&self, k: usize) -> usize {
         k * NW
     }
@@ -278,12 +287,7 @@ fn linear_quadratic_matches_riccati() {
 fn pendulum_swing_up_with_bounded_controls() {
     let _serial = serial();
     let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
-    let nvar = p.dims().variables;
-    // Initial guess: states on the straight line from (0, 0) to (π, 0), zero controls.
-    let mut w0 = vec![0.0; nvar];
-    for k in 0..=p.n {
-        w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
-    }
+    let w0 = p.swing_up_guess();
     let solve = |p: &mut Shooting, globalization: Globalization| {
         let settings = SqpSettings::builder()
             .hessian(HessianMode::Exact)
@@ -327,10 +331,7 @@ fn pendulum_swing_up_with_bounded_controls() {
 fn eqp_steps_restore_newton_convergence_on_the_pendulum() {
     let _serial = serial();
     let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
-    let mut w0 = vec![0.0; p.dims().variables];
-    for k in 0..=p.n {
-        w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
-    }
+    let w0 = p.swing_up_guess();
     let solve = |p: &mut Shooting, eqp: bool| {
         let settings = SqpSettings::builder()
             .hessian(HessianMode::Exact)
@@ -373,10 +374,7 @@ fn eqp_steps_restore_newton_convergence_on_the_pendulum() {
 fn warm_start_from_a_neighbouring_solution() {
     let _serial = serial();
     let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
-    let mut w0 = vec![0.0; p.dims().variables];
-    for k in 0..=p.n {
-        w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
-    }
+    let w0 = p.swing_up_guess();
     let settings = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).build().unwrap();
     let mut solver = SqpSolver::new(settings);
     let first = solver.solve(&mut p, &w0).unwrap();
@@ -420,10 +418,7 @@ fn allocations_per_iteration() {
         let mut table = Vec::new();
         for n in [50, 100] {
             let mut p = Shooting { n, dt: 10.0 / n as f64, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
-            let mut w0 = vec![0.0; p.dims().variables];
-            for k in 0..=p.n {
-                w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
-            }
+            let w0 = p.swing_up_guess();
             let mut count = |iterations: usize| {
                 let mut solver = SqpSolver::new(SqpSettings::builder().hessian(mode).max_iterations(iterations).build().unwrap());
                 let _ = solver.solve(&mut p, &w0);
@@ -452,10 +447,7 @@ fn scaling_with_the_number_of_intervals() {
     let _serial = serial();
     for n in [200usize, 500, 1000] {
         let mut p = Shooting { n, dt: 10.0 / n as f64, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
-        let mut w0 = vec![0.0; p.dims().variables];
-        for k in 0..=p.n {
-            w0[p.x(k)] = std::f64::consts::PI * k as f64 / p.n as f64;
-        }
+        let w0 = p.swing_up_guess();
         let settings = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).max_iterations(200).build().unwrap();
         let solution = SqpSolver::new(settings).solve(&mut p, &w0).unwrap();
         println!(

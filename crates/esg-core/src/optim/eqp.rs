@@ -6,10 +6,10 @@
 //! [`super::hessian`]); where the Hessian H of the Lagrangian is indefinite its blocks are modified,
 //! and the QP's step is no longer Newton's. Second-order sufficiency asks only that H be positive
 //! definite on the null space of the active constraints, and on the multiple-shooting problems of
-//! [`crate::ocp`] it is there while the blocks are not: the modified reduced Hessian is up to 5
-//! times too stiff, a linear rate of 0.8 on the paper's 3R (design notes §4). So the QP is kept for
-//! what it does well — finding the active set 𝒜 — and the step is then the solution of the
-//! equality-constrained QP on 𝒜 with H itself,
+//! [`crate::ocp`] it is there while the blocks are not: the modified reduced Hessian is 2–6 times
+//! too stiff in some direction, a linear rate of 0.55–0.81 on the paper's 3R (design notes §4).
+//! So the QP is kept for what it does well — finding the active set 𝒜 — and the step is then the
+//! solution of the equality-constrained QP on 𝒜 with H itself,
 //!
 //! ```text
 //!   min ½ pᵀHp + ∇fᵀp   s.t.   J_i p = r_i  (the equalities and the rows in 𝒜; r_i = bound − c_i)
@@ -55,9 +55,11 @@
 //! Comput. 7, 2015). No multipliers come with it: the QP's are kept (`EqpOutcome::Curvature`).
 //!
 //! Near a solution whose active set the QP has found this gives Newton's local rate; elsewhere the
-//! iteration is the QP's or a step along negative curvature. The cost: a dense Cholesky
-//! factorization of the size of the controls, and T (states × controls) — for N = 40 intervals of
-//! the 3R, 121 controls.
+//! iteration is the QP's or a step along negative curvature. The cost: T (states × controls), the
+//! dense W, an SVD and a symmetric eigendecomposition of the size of the controls (121 for N = 40
+//! intervals of the 3R), a Cholesky factorization, and up to four EQPs where multipliers change
+//! sign. Measured on eight 3R solves (README, "Newton steps on the active set"): 30 % fewer SQP
+//! iterations, 24 % more time — which is why it is an option.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
 

@@ -14,6 +14,12 @@
 //!    estimates λ̂, ẑ. If Clarabel finds it unbounded, B + δI is tried with δ = 10⁻⁴, 10⁻³, … up
 //!    to 10 (the "add δI until the QP solve succeeds" safeguard); a persisting failure ends the
 //!    solve with [`SqpStatus::QpFailed`].
+//!
+//!    With [`SqpSettingsBuilder::eqp_step`](super::SqpSettingsBuilder::eqp_step) and a problem that
+//!    states its stages ([`Nlp::stage_layout`]), the QP's step is then replaced, where it passes its
+//!    tests, by Newton's step on the QP's active set with the problem's own Hessian, or moved along
+//!    negative curvature to the next constraint ([`super::eqp`]); its second-order correction is
+//!    the EQP's too.
 //! 4. **Inconsistent linearization**: if the QP is infeasible — or Clarabel fails on it otherwise
 //!    (insufficient progress, numerical error, its iteration limit), which is how it ends on
 //!    nearly inconsistent constraints — its elastic form (§18.3, (18.12)) is
@@ -72,7 +78,8 @@
 //! Clarabel solvers) between solves of problems with the same structure, as in a sweep over
 //! directions; one iteration allocates only in the eigendecomposition of modified exact Hessian
 //! blocks, the BFGS block temporaries, the first positive-definiteness test (QDLDL's symbolic
-//! analysis, kept afterwards), the filter's entries, and inside Clarabel.
+//! analysis, kept afterwards), the filter's entries, inside Clarabel, and in the dense condensed
+//! matrices of the EQP step when it is on.
 
 use std::ops::Range;
 use std::time::Instant;
@@ -723,43 +730,19 @@ fn eqp_step(w: &mut Workspace) -> Option<EqpKind> {
     let threshold = 1e-6 * largest;
     w.jp.fill(0.0);
     w.jac.mul_add(&w.p, &mut w.jp);
-    let on = |v: f64, b: f64| b.is_finite() && (v - b).abs() <= 1e-8 * (1.0 + b.abs());
     w.active_rows.clear();
     for (i, kind) in w.structure.row_kinds.iter().enumerate() {
-        let (l, v) = (w.lambda_qp[i], w.c[i] + w.jp[i]);
-        match kind {
-            BoundKind::Equality => w.active_rows.push((i, Side::Equality)),
-            _ if (l > threshold || on(v, w.cu[i])) && w.cu[i].is_finite() => w.active_rows.push((i, Side::Upper)),
-            _ if (l < -threshold || on(v, w.cl[i])) && w.cl[i].is_finite() => w.active_rows.push((i, Side::Lower)),
-            _ => {}
+        if let Some(side) = active_side(*kind, w.lambda_qp[i], w.c[i] + w.jp[i], w.cl[i], w.cu[i], threshold) {
+            w.active_rows.push((i, side));
         }
     }
     w.active_bounds.clear();
     for (j, kind) in w.structure.var_kinds.iter().enumerate() {
-        let (z, v) = (w.z_qp[j], w.x[j] + w.p[j]);
-        match kind {
-            BoundKind::Equality => w.active_bounds.push((j, Side::Equality)),
-            _ if (z > threshold || on(v, w.xu[j])) && w.xu[j].is_finite() => w.active_bounds.push((j, Side::Upper)),
-            _ if (z < -threshold || on(v, w.xl[j])) && w.xl[j].is_finite() => w.active_bounds.push((j, Side::Lower)),
-            _ => {}
+        if let Some(side) = active_side(*kind, w.z_qp[j], w.x[j] + w.p[j], w.xl[j], w.xu[j], threshold) {
+            w.active_bounds.push((j, side));
         }
     }
-    let (hessian, blocks) = w.model.raw_blocks();
-    let data = EqpData {
-        hessian,
-        blocks,
-        g: &w.g,
-        jac: &w.jac,
-        c: &w.c,
-        cl: &w.cl,
-        cu: &w.cu,
-        x: &w.x,
-        xl: &w.xl,
-        xu: &w.xu,
-        qp_step: &w.p,
-        tol: EQP_SLACK,
-    };
-    match eqp.solve(&data, &w.active_rows, &w.active_bounds) {
+    match eqp.solve(&eqp_data(w, &w.c), &w.active_rows, &w.active_bounds) {
         Ok(EqpOutcome::Newton(solution)) => {
             w.p.copy_from_slice(&solution.step);
             w.lambda_qp.copy_from_slice(&solution.row_multipliers);
@@ -772,6 +755,25 @@ fn eqp_step(w: &mut Workspace) -> Option<EqpKind> {
         }
         Err(_) => None,
     }
+}
+
+/// The side on which a row or bound of kind `kind`, with multiplier `multiplier` and value
+/// `value` after the QP's step, is in the EQP's active set, if it is: equalities always;
+/// inequalities with a multiplier above `threshold` or a value on the bound.
+fn active_side(kind: BoundKind, multiplier: f64, value: f64, lower: f64, upper: f64, threshold: f64) -> Option<Side> {
+    let on = |bound: f64| bound.is_finite() && (value - bound).abs() <= 1e-8 * (1.0 + bound.abs());
+    match kind {
+        BoundKind::Equality => Some(Side::Equality),
+        _ if (multiplier > threshold || on(upper)) && upper.is_finite() => Some(Side::Upper),
+        _ if (multiplier < -threshold || on(lower)) && lower.is_finite() => Some(Side::Lower),
+        _ => None,
+    }
+}
+
+/// The EQP's data at the workspace's iterate, with constraint values `c`.
+fn eqp_data<'a>(w: &'a Workspace, c: &'a [f64]) -> EqpData<'a> {
+    let (hessian, blocks) = w.model.raw_blocks();
+    EqpData { hessian, blocks, g: &w.g, jac: &w.jac, c, cl: &w.cl, cu: &w.cu, x: &w.x, xl: &w.xl, xu: &w.xu, qp_step: &w.p, tol: EQP_SLACK }
 }
 
 fn evaluate_derivatives<P: Nlp + ?Sized>(w: &mut Workspace, problem: &mut P, counts: &mut SqpCounts) {
@@ -857,22 +859,7 @@ fn second_order_correction<P: Nlp + ?Sized>(
         for i in 0..w.c.len() {
             w.work_m[i] = w.c_trial[i] - w.jp[i];
         }
-        let (hessian, blocks) = w.model.raw_blocks();
-        let data = EqpData {
-            hessian,
-            blocks,
-            g: &w.g,
-            jac: &w.jac,
-            c: &w.work_m,
-            cl: &w.cl,
-            cu: &w.cu,
-            x: &w.x,
-            xl: &w.xl,
-            xu: &w.xu,
-            qp_step: &w.p,
-            tol: EQP_SLACK,
-        };
-        let Ok(EqpOutcome::Newton(solution)) = solver.solve(&data, &w.active_rows, &w.active_bounds) else {
+        let Ok(EqpOutcome::Newton(solution)) = solver.solve(&eqp_data(w, &w.work_m), &w.active_rows, &w.active_bounds) else {
             return Ok(None);
         };
         for (j, &dj) in solution.step.iter().enumerate() {
