@@ -103,6 +103,7 @@ class _OcpSettings(TypedDict):
     regularization: float
     time_weight: float
     max_time: float
+    max_iterations: int
 
 class _Verification(TypedDict):
     """What :func:`verify` returns (a plain ``dict`` at run time), the layout of ``esg verify``'s JSON."""
@@ -389,6 +390,7 @@ def verify(
     regularization: float = 0.1,
     time_weight: float = 1e-3,
     max_time: float = 3.0,
+    max_iterations: int = 300,
 ) -> _Verification:
     """Verifies the speed hypotheses by optimal control (paper 000 Sec. IV) — ``esg verify``: per sense
     and direction u the largest TCP speed the undamped elastic-joint robot reaches along u, starting at
@@ -405,10 +407,11 @@ def verify(
     phi_max φmax: one number or one per joint (linear springs). motor_velocity: overrides the URDF
     limits. hypothesis: "all", one of ``HYPOTHESES`` or a comma-separated list. intervals N: shooting
     intervals (2..10000); substeps: RK4 steps per interval (default 6; doubled when the discretization
-    error needs it); max_time: the bound T_max on t_f (s).
+    error needs it); max_time: the bound T_max on t_f (s); max_iterations: the SQP iteration limit of
+    each solve (a solve that reaches it has the status "iteration_limit" and no speed).
 
     Returns ``{"directions": (D, d) unit directions, "settings": {"intervals", "substeps",
-    "regularization", "time_weight", "max_time"}, "solves": {sense: [one dict per direction:
+    "regularization", "time_weight", "max_time", "max_iterations"}, "solves": {sense: [one dict per direction:
     "direction" (its row), "speed" (m/s), "status", "iterations", "seconds", "final_time" (s),
     "substeps", "max_deflection", "max_deflection_ratio", "discretization_error", "trajectory": {"t":
     (N+1,), "theta", "q", "qd": (N+1, n), "w": (N, n)}]}, "speeds": {sense: {hypothesis: (D,)}},

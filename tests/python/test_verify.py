@@ -78,6 +78,7 @@ def test_layout_shapes_and_settings(weak):
         "regularization": 1e-4,
         "time_weight": 1e-5,
         "max_time": 2.0,
+        "max_iterations": 300,
     }
     assert set(weak["solves"]) == {"weak"} and set(weak["speeds"]) == {"weak"} and set(weak["mape"]) == {"weak"}
     assert list(weak["speeds"]["weak"]) == [h for h in esg.HYPOTHESES if h != "h2c-simple"]
@@ -186,6 +187,8 @@ def test_tangent_direction_away_from_zero(one_joint):
         ([[0.0, 1.0]], {"intervals": -3}, ValueError, r"^intervals must be non-negative, got -3$"),
         ([[0.0, 1.0]], {"regularization": np.nan}, esg.EsgError, r"^optimal-control setting regularization must be"),
         ([[0.0, 1.0]], {"max_time": 0.0}, esg.EsgError, r"^optimal-control setting max_time must be"),
+        ([[0.0, 1.0]], {"max_iterations": 0}, esg.EsgError, r"^optimal-control setting max_iterations must be at least 1, got 0$"),
+        ([[0.0, 1.0]], {"max_iterations": -1}, ValueError, r"^max_iterations must be non-negative, got -1$"),
         ([[0.0, 1.0]], {"motor_velocity": 0.0}, esg.EsgError, r"^motor velocity limit must be positive, got 0$"),
         ([[0.0, 1.0]], {"sense": "sideways"}, esg.EsgError, r"^unknown sense 'sideways'"),
         ([[0.0, 1.0]], {"hypothesis": "h9"}, esg.EsgError, r"^unknown hypothesis 'h9'"),

@@ -292,6 +292,10 @@ pub struct VerifyArgs {
     /// Upper bound on the final time t_f [s].
     #[arg(long, value_name = "T", default_value_t = 3.0, allow_hyphen_values = true)]
     pub max_time: f64,
+    /// SQP iteration limit of each solve (a direction runs several: check-point rounds, refinements,
+    /// the final polish); a solve that reaches it has no speed (status iteration_limit).
+    #[arg(long, value_name = "N", default_value_t = 300, allow_hyphen_values = true)]
+    pub max_iterations: usize,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,

@@ -95,7 +95,7 @@ fn one_joint_reaches_the_hand_derived_speed() {
     let v = run_json(&one_joint_args(
         &urdf,
         "0",
-        &["--regularization", "1e-4", "--time-weight", "1e-5", "--max-time", "2", "--intervals", "24"],
+        &["--regularization", "1e-4", "--time-weight", "1e-5", "--max-time", "2", "--intervals", "24", "--max-iterations", "150"],
     ));
     let (k, phi, theta_dot, m, l) = (500.0, 8f64.to_radians(), 2.0, 2.0, 0.5);
     let energy = 0.5 * k * phi * phi;
@@ -110,7 +110,25 @@ fn one_joint_reaches_the_hand_derived_speed() {
     assert_eq!(settings["regularization"], 1e-4);
     assert_eq!(settings["time_weight"], 1e-5);
     assert_eq!(settings["max_time"], 2.0);
+    assert_eq!(settings["max_iterations"], 150);
     assert!(v["solves"].get("strong").is_none(), "only the weak sense was asked for");
+}
+
+/// `--max-iterations 1`: no solve of the one-joint robot converges in one SQP iteration from its
+/// pumping guess, so the solve ends at the limit — reported with the status `iteration_limit`, no
+/// speed, and the command fails.
+#[test]
+fn the_iteration_limit_ends_a_solve_without_a_speed() {
+    let (_dir, urdf) = robot_file(ONE_JOINT);
+    let out = run(&one_joint_args(&urdf, "0", &["--max-iterations", "1", "--format", "json"]));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let v: Value = serde_json::from_slice(&out.stdout).expect("the report is written either way");
+    let solve = &v["solves"]["weak"][0];
+    assert_eq!(solve["status"], "iteration_limit", "{solve}");
+    assert!(solve["speed"].is_null(), "{solve}");
+    assert_eq!(v["settings"]["max_iterations"], 1);
+    assert!(stderr.contains("did not converge"), "{stderr}");
 }
 
 /// The JSON document on the Cartesian robot: structure, speeds identical to `esg max-vel`'s block,
@@ -282,6 +300,7 @@ fn bad_inputs_are_one_line_errors() {
         (vec!["--time-weight", "inf"], true, "--time-weight"),
         (vec!["--max-time", "0"], true, "--max-time"),
         (vec!["--max-time", "-2"], true, "--max-time"),
+        (vec!["--max-iterations", "0"], true, "--max-iterations"),
         (vec!["--hypothesis", "h9"], true, "--hypothesis"),
         (vec!["--stiffness", "0", "--phi-max", "0.14"], false, "--stiffness"),
         (vec!["--stiffness", "500", "--phi-max", "-0.1"], false, "--phi-max"),

@@ -43,10 +43,23 @@ fn count(value: i64, name: &str) -> PyResult<usize> {
 }
 
 /// The verifier's numerical settings through esg-core's validated builder.
-fn settings(intervals: i64, substeps: Option<i64>, regularization: f64, time_weight: f64, max_time: f64) -> PyResult<OcpSettings> {
+fn settings(
+    intervals: i64,
+    substeps: Option<i64>,
+    regularization: f64,
+    time_weight: f64,
+    max_time: f64,
+    max_iterations: i64,
+) -> PyResult<OcpSettings> {
     let intervals = count(intervals, "intervals")?;
     let substeps = substeps.map(|s| count(s, "substeps")).transpose()?;
-    let builder = OcpSettings::builder().intervals(intervals).regularization(regularization).time_weight(time_weight).max_time(max_time);
+    let max_iterations = count(max_iterations, "max_iterations")?;
+    let builder = OcpSettings::builder()
+        .intervals(intervals)
+        .regularization(regularization)
+        .time_weight(time_weight)
+        .max_time(max_time)
+        .max_iterations(max_iterations);
     match substeps {
         Some(s) => builder.substeps(s),
         None => builder,
@@ -89,7 +102,7 @@ fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) 
 #[pyfunction]
 #[pyo3(signature = (
     robot, q, directions, *, stiffness, phi_max, sense="both", hypothesis="all", motor_velocity=None, axes="xyz",
-    intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0
+    intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=300
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn verify<'py>(
@@ -108,6 +121,7 @@ pub(crate) fn verify<'py>(
     regularization: f64,
     time_weight: f64,
     max_time: f64,
+    max_iterations: i64,
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = &robot.get().inner;
     let n = robot.dof();
@@ -125,7 +139,7 @@ pub(crate) fn verify<'py>(
     let phi_max = convert::per_joint(Some(phi_max), "maximum deflection", "phi_max")?.unwrap_or_default();
     let motor_velocity = convert::per_joint(motor_velocity, "motor velocity limits", "motor_velocity")?;
     let springs = ElasticJoints::from_stiffness(robot, &stiffness, &phi_max).py()?;
-    let settings = settings(intervals, substeps, regularization, time_weight, max_time)?;
+    let settings = settings(intervals, substeps, regularization, time_weight, max_time, max_iterations)?;
     let options = AnalysisOptions::builder().motor_velocity_if(motor_velocity.as_deref()).springs(springs).axes(axes).build();
     let report = py
         .detach(|| {
@@ -143,6 +157,7 @@ pub(crate) fn verify<'py>(
     used.set_item("regularization", settings.regularization())?;
     used.set_item("time_weight", settings.time_weight())?;
     used.set_item("max_time", settings.max_time())?;
+    used.set_item("max_iterations", settings.max_iterations())?;
     out.set_item("settings", used)?;
     let solves = PyDict::new(py);
     for (sense, list) in &report.solves {

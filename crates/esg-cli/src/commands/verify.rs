@@ -97,11 +97,12 @@ fn linear_springs(robot: &Robot, args: &VerifyArgs) -> Result<ElasticJoints> {
 
 /// The solver settings, each value checked with the flag that gave it named.
 fn settings(args: &VerifyArgs) -> Result<OcpSettings> {
-    let checks: [(&str, OcpSettingsBuilder); 4] = [
+    let checks: [(&str, OcpSettingsBuilder); 5] = [
         ("--intervals", OcpSettings::builder().intervals(args.intervals)),
         ("--regularization", OcpSettings::builder().regularization(args.regularization)),
         ("--time-weight", OcpSettings::builder().time_weight(args.time_weight)),
         ("--max-time", OcpSettings::builder().max_time(args.max_time)),
+        ("--max-iterations", OcpSettings::builder().max_iterations(args.max_iterations)),
     ];
     for (flag, builder) in checks {
         builder.build().context(flag)?;
@@ -111,8 +112,9 @@ fn settings(args: &VerifyArgs) -> Result<OcpSettings> {
         .regularization(args.regularization)
         .time_weight(args.time_weight)
         .max_time(args.max_time)
+        .max_iterations(args.max_iterations)
         .build()
-        .context("--intervals/--regularization/--time-weight/--max-time")
+        .context("--intervals/--regularization/--time-weight/--max-time/--max-iterations")
 }
 
 /// `--direction` (checked: one finite component per task axis, not zero) or `--directions N`.
@@ -235,6 +237,7 @@ fn report_json(analysis: &VelocityAnalysis, report: &Verification, settings: &Oc
             "regularization": settings.regularization(),
             "time_weight": settings.time_weight(),
             "max_time": settings.max_time(),
+            "max_iterations": settings.max_iterations(),
         },
         "solves": Value::Object(solves),
         "speeds": speeds_block(&report.speeds),

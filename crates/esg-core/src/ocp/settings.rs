@@ -6,6 +6,9 @@
 //! let settings = OcpSettings::builder().intervals(30).regularization(0.1).time_weight(1e-3).max_time(2.0).build()?;
 //! assert_eq!(settings.intervals(), 30);
 //! assert!(OcpSettings::builder().intervals(0).build().is_err());
+//! assert_eq!(OcpSettings::builder().max_iterations(2000).build()?.max_iterations(), 2000);
+//! assert_eq!(OcpSettings::default().max_iterations(), 300);
+//! assert!(OcpSettings::builder().max_iterations(0).build().is_err());
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
@@ -61,6 +64,7 @@ pub struct OcpSettings {
     pub(crate) adaptive_check_points: bool,
     pub(crate) equality_augmentation: bool,
     pub(crate) eqp_step: bool,
+    pub(crate) max_iterations: Option<usize>,
     pub(crate) sqp: SqpSettings,
 }
 
@@ -147,6 +151,10 @@ impl OcpSettings {
     pub fn eqp_step(&self) -> bool {
         self.eqp_step
     }
+    /// The SQP iteration limit of each solve ([`OcpSettingsBuilder::max_iterations`]).
+    pub fn max_iterations(&self) -> usize {
+        self.sqp.max_iterations()
+    }
     /// The SQP settings.
     pub fn sqp(&self) -> &SqpSettings {
         &self.sqp
@@ -199,6 +207,7 @@ impl OcpSettingsBuilder {
                 adaptive_check_points: true,
                 equality_augmentation: false,
                 eqp_step: false,
+                max_iterations: None,
                 sqp: sqp.unwrap_or_default(),
             },
         }
@@ -301,10 +310,19 @@ impl OcpSettingsBuilder {
         self.settings.eqp_step = on;
         self
     }
+    /// The SQP iteration limit of each SQP solve (a direction's solve runs several: check-point
+    /// rounds, refinements, the final polish); at least 1, default 300. A solve that reaches it is
+    /// reported with the status `iteration_limit`, without a speed. The Panda's weak-sense solve of
+    /// the README needs 1231 iterations in all (the longest single SQP solve 617).
+    pub fn max_iterations(mut self, iterations: usize) -> Self {
+        self.settings.max_iterations = Some(iterations);
+        self
+    }
     /// The SQP settings (their Hessian mode is replaced by [`HessianMode::Exact`]: the problem
     /// always supplies its Hessian, see [`OcpHessian`]; their equality augmentation by
     /// [`OcpSettingsBuilder::equality_augmentation`], their EQP step by
-    /// [`OcpSettingsBuilder::eqp_step`]).
+    /// [`OcpSettingsBuilder::eqp_step`], their iteration limit by
+    /// [`OcpSettingsBuilder::max_iterations`] if it is given).
     pub fn sqp(mut self, sqp: SqpSettings) -> Self {
         self.settings.sqp = sqp;
         self
@@ -347,6 +365,10 @@ impl OcpSettingsBuilder {
                 requirement: "with the Hessian OcpHessian::Exact".to_owned(),
                 value: 1.0,
             });
+        }
+        if let Some(iterations) = s.max_iterations {
+            check("max_iterations", iterations as f64, iterations >= 1, "at least 1")?;
+            s.sqp.max_iterations = iterations;
         }
         s.sqp = rebuild_exact(&s.sqp, s.equality_augmentation);
         s.sqp.eqp_step = s.eqp_step;
