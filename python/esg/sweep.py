@@ -561,6 +561,7 @@ def verify(
     regularization: float = 0.1,
     time_weight: float = 1e-3,
     max_time: float = 3.0,
+    max_iterations: int = 300,
     designs: Optional[Sequence[Dict[str, Any]]] = None,
     client: Any = None,
     chunk_size: Optional[int] = 1,
@@ -589,6 +590,7 @@ def verify(
         "regularization": regularization,
         "time_weight": time_weight,
         "max_time": max_time,
+        "max_iterations": max_iterations,
     }
     count = q.shape[0]
     with _connected(client) as connected:
