@@ -8,7 +8,8 @@ one thread (a single hypothesis in a single sense never enters esg-core's rayon 
 core). It is
 compared with esg.sweep.max_speed on a 2-worker LocalCluster (processes, one thread each; start-up not
 counted), and with the in-process parallel alternative: esg.sweep.max_speed(client=None), Dask's
-threaded scheduler on every core. The serial call and the LocalCluster sweep are timed in turns,
+threaded scheduler on every core, and with a LocalCluster whose two workers are threads of this
+process (processes=False). The serial call and the LocalCluster sweep are timed in turns,
 --repeats times each (the machine's speed drifts between minutes, so a ratio of two single timings
 taken far apart measures the drift as much as the sweep): the figure is the median of the per-turn
 ratios, beside the ratio of the fastest timings. The per-chunk overhead is the time of a sweep of one-configuration
@@ -116,6 +117,15 @@ def main() -> None:
             t_one = time.perf_counter() - t
     overhead = (t_small - t_one) / (len(few) - 1)
     pool.close()
+    # The same 2-worker LocalCluster with its workers as threads of this process (processes=False;
+    # esg releases the GIL), in turns with the serial call.
+    thread_turns = []
+    with LocalCluster(n_workers=2, processes=False, threads_per_worker=1, dashboard_address=None) as cluster:
+        with Client(cluster) as client:
+            sweep(client=client, chunk_size=1000)
+            for _ in range(args.repeats):
+                _, t_serial = run_serial()
+                thread_turns.append((t_serial, sweep(client=client)))
     ratios = [a / b for a, b, _ in turns]
     pool_ratios = [a / c for a, _, c in turns]
     t_serial = float(np.median([a for a, _, _ in turns]))
@@ -132,6 +142,9 @@ def main() -> None:
           f" fastest against fastest {min(a for a, _, _ in turns) / min(b for _, b, _ in turns):.2f}x")
     print(f"  two plain processes:   median of the turns {np.median(pool_ratios):.2f}x"
           f" (the machine's ceiling for two workers; LocalCluster / plain {np.median([c / b for _, b, c in turns]):.2f})")
+    print("LocalCluster, 2 thread workers (processes=False), turns (serial s, cluster s): "
+          + ", ".join(f"({a:.2f}, {b:.2f})" for a, b in thread_turns))
+    print(f"  speed-up: median of the turns {np.median([a / b for a, b in thread_turns]):.2f}x")
     print(f"per-chunk overhead of the LocalCluster {1e3 * overhead:7.3f} ms  (400 one-configuration chunks vs one chunk)")
     print("all results bit-identical to the serial ones")
 
