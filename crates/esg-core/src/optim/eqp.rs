@@ -293,6 +293,10 @@ impl CondensedEqp {
     ) -> std::result::Result<EqpOutcome, EqpRejection> {
         let EqpData { hessian, blocks, g, jac, c, cl, cu, x, xl, xu, .. } = *data;
         let (n, nu) = (x.len(), self.controls);
+        if nu == 0 {
+            // Nothing to condense onto (every variable a state): the QP's step stands.
+            return Err(EqpRejection::Singular);
+        }
         let jv = jac.values();
         // p = T Δu + t, stage by stage.
         let mut t_mat = DMatrix::<f64>::zeros(n, nu);
