@@ -18,7 +18,9 @@
 //!    Lagrangian's negative curvature in the states is what damped BFGS cannot represent; it is
 //!    not asserted here.)
 
-use esg_core::optim::{Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver, SqpStatus, Stage, StageLayout};
+use esg_core::optim::{
+    Globalization, HessianMode, Nlp, NlpDims, SqpSettings, SqpSettingsBuilder, SqpSolver, SqpStatus, Stage, StageLayout,
+};
 use std::ops::Range;
 use std::sync::Mutex;
 
@@ -283,20 +285,19 @@ fn linear_quadratic_matches_riccati() {
     }
 }
 
+/// The swing-up's SQP settings: the exact Hessian, tolerance 10⁻⁷, at most 400 iterations, the
+/// iterations printed with `ESG_VERBOSE` set.
+fn swing_up_settings() -> SqpSettingsBuilder {
+    SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).max_iterations(400).verbose(std::env::var("ESG_VERBOSE").is_ok())
+}
+
 #[test]
 fn pendulum_swing_up_with_bounded_controls() {
     let _serial = serial();
     let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
     let w0 = p.swing_up_guess();
     let solve = |p: &mut Shooting, globalization: Globalization| {
-        let settings = SqpSettings::builder()
-            .hessian(HessianMode::Exact)
-            .globalization(globalization)
-            .tolerance(1e-7)
-            .max_iterations(400)
-            .verbose(std::env::var("ESG_VERBOSE").is_ok())
-            .build()
-            .unwrap();
+        let settings = swing_up_settings().globalization(globalization).build().unwrap();
         let solution = SqpSolver::new(settings).solve(p, &w0).unwrap();
         println!(
             "pendulum, exact Hessian, {globalization:?}: {:?}, {} iterations, {:.1} ms ({:.2} ms/iteration), objective {:.9}, residuals {:?}, counts {:?}",
@@ -333,15 +334,7 @@ fn eqp_steps_restore_newton_convergence_on_the_pendulum() {
     let mut p = Shooting { n: 100, dt: 0.1, pendulum: true, x0: [0.0, 0.0], u_max: 0.5 };
     let w0 = p.swing_up_guess();
     let solve = |p: &mut Shooting, eqp: bool| {
-        let settings = SqpSettings::builder()
-            .hessian(HessianMode::Exact)
-            .equality_augmentation(false)
-            .eqp_step(eqp)
-            .tolerance(1e-7)
-            .max_iterations(400)
-            .verbose(std::env::var("ESG_VERBOSE").is_ok())
-            .build()
-            .unwrap();
+        let settings = swing_up_settings().equality_augmentation(false).eqp_step(eqp).build().unwrap();
         let solution = SqpSolver::new(settings).solve(p, &w0).unwrap();
         println!(
             "pendulum, eqp {eqp}: {:?}, {} iterations, objective {:.9}, counts {:?}",

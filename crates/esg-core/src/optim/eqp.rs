@@ -128,6 +128,16 @@ pub(crate) struct EqpSolution {
     pub(crate) bound_multipliers: Vec<f64>,
 }
 
+/// The EQP's objective in the controls, p = TΔu + t and ½ΔuᵀWΔu + wᵀΔu: what does not depend on
+/// the active set (computed once per [`CondensedEqp::solve`], whatever the rounds of dropping).
+#[derive(Clone, Debug)]
+struct Condensed {
+    t_mat: DMatrix<f64>,
+    t_vec: DVector<f64>,
+    w_mat: DMatrix<f64>,
+    w_vec: DVector<f64>,
+}
+
 /// What a row is to the condensing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Role {
@@ -139,12 +149,12 @@ enum Role {
     Other,
 }
 
-/// What a variable is: the state i of stage k (k = N: the final states), or control number o of
-/// the condensed control vector.
+/// What a variable is: the state i of stage k (k = N: the final states), or a control (its place
+/// in the condensed control vector is in `CondensedEqp::controls`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Variable {
     State(usize, usize),
-    Control(usize),
+    Control,
 }
 
 /// The condensed EQP for a fixed layout and Jacobian pattern (see the [module documentation](self)).
@@ -153,7 +163,8 @@ pub(crate) struct CondensedEqp {
     layout: StageLayout,
     role: Vec<Role>,
     variable: Vec<Variable>,
-    controls: usize,
+    /// The variable of each control of the condensed vector, in its order.
+    controls: Vec<usize>,
     /// Per row: its stored nonzeros as (column, index into the Jacobian's values).
     rows: Vec<Vec<(usize, usize)>>,
 }
@@ -169,7 +180,7 @@ impl CondensedEqp {
         let (n, m) = (jac.ncols(), jac.nrows());
         let n_stages = layout.stages.len();
         let mut variable = vec![None; n];
-        let mut controls = 0;
+        let mut controls = Vec::new();
         let mut claim = |j: usize, v: Variable| -> Result<()> {
             match variable.get_mut(j) {
                 Some(slot @ None) => {
@@ -185,8 +196,8 @@ impl CondensedEqp {
             }
             if let Some(stage) = layout.stages.get(k) {
                 for &j in &stage.controls {
-                    claim(j, Variable::Control(controls))?;
-                    controls += 1;
+                    claim(j, Variable::Control)?;
+                    controls.push(j);
                 }
             }
         }
@@ -258,9 +269,10 @@ impl CondensedEqp {
         active_rows: &[(usize, Side)],
         active_bounds: &[(usize, Side)],
     ) -> std::result::Result<EqpOutcome, EqpRejection> {
+        let condensed = self.condense(data)?;
         let (mut rows, mut bounds) = (active_rows.to_vec(), active_bounds.to_vec());
         for _ in 0..4 {
-            let solution = match self.solve_on(data, &rows, &bounds)? {
+            let solution = match self.solve_on(data, &condensed, &rows, &bounds)? {
                 EqpOutcome::Newton(solution) => solution,
                 curvature => return Ok(curvature),
             };
@@ -284,15 +296,10 @@ impl CondensedEqp {
         Err(EqpRejection::Multiplier)
     }
 
-    /// The EQP on exactly the given active set (see [`Self::solve`]), without the sign test.
-    fn solve_on(
-        &self,
-        data: &EqpData,
-        active_rows: &[(usize, Side)],
-        active_bounds: &[(usize, Side)],
-    ) -> std::result::Result<EqpOutcome, EqpRejection> {
-        let EqpData { hessian, blocks, g, jac, c, cl, cu, x, xl, xu, .. } = *data;
-        let (n, nu) = (x.len(), self.controls);
+    /// T, t, W and w of the data (see [`Condensed`]).
+    fn condense(&self, data: &EqpData) -> std::result::Result<Condensed, EqpRejection> {
+        let EqpData { hessian, blocks, g, jac, c, cl, x, .. } = *data;
+        let (n, nu) = (x.len(), self.controls.len());
         if nu == 0 {
             // Nothing to condense onto (every variable a state): the QP's step stands.
             return Err(EqpRejection::Singular);
@@ -301,10 +308,8 @@ impl CondensedEqp {
         // p = T Δu + t, stage by stage.
         let mut t_mat = DMatrix::<f64>::zeros(n, nu);
         let mut t_vec = DVector::<f64>::zeros(n);
-        for (j, v) in self.variable.iter().enumerate() {
-            if let Variable::Control(o) = *v {
-                t_mat[(j, o)] = 1.0;
-            }
+        for (o, &j) in self.controls.iter().enumerate() {
+            t_mat[(j, o)] = 1.0;
         }
         for &r in &self.layout.initial_rows {
             // Δs = c_L − c: the row's only entry is +1 on its state.
@@ -346,6 +351,24 @@ impl CondensedEqp {
             w_vec.gemv_tr(1.0, &tb, &(h * tv), 1.0);
         }
         w_mat = (&w_mat + w_mat.transpose()) * 0.5;
+        if !w_mat.iter().chain(w_vec.iter()).all(|v| v.is_finite()) {
+            return Err(EqpRejection::Singular);
+        }
+        Ok(Condensed { t_mat, t_vec, w_mat, w_vec })
+    }
+
+    /// The EQP on exactly the given active set (see [`Self::solve`]), without the sign test.
+    fn solve_on(
+        &self,
+        data: &EqpData,
+        condensed: &Condensed,
+        active_rows: &[(usize, Side)],
+        active_bounds: &[(usize, Side)],
+    ) -> std::result::Result<EqpOutcome, EqpRejection> {
+        let EqpData { hessian, blocks, g, jac, c, cl, cu, x, xl, xu, .. } = *data;
+        let Condensed { t_mat, t_vec, w_mat, w_vec } = condensed;
+        let (n, nu) = (x.len(), self.controls.len());
+        let jv = jac.values();
         // C Δu = d: the active rows that are neither initial nor dynamics rows, and the active
         // bounds, through T.
         let others: Vec<(usize, Side)> = active_rows.iter().copied().filter(|&(i, _)| self.role[i] == Role::Other).collect();
@@ -367,7 +390,7 @@ impl CondensedEqp {
             c_mat.set_row(a, &t_mat.row(j));
             d_vec[a] = if side == Side::Upper { xu[j] } else { xl[j] } - x[j] - t_vec[j];
         }
-        if !w_mat.iter().chain(w_vec.iter()).chain(c_mat.iter()).chain(d_vec.iter()).all(|v| v.is_finite()) {
+        if !c_mat.iter().chain(d_vec.iter()).all(|v| v.is_finite()) {
             return Err(EqpRejection::Singular);
         }
 
@@ -392,24 +415,24 @@ impl CondensedEqp {
         let du = if z.ncols() == 0 {
             du_p
         } else {
-            let reduced = z.tr_mul(&(&w_mat * &z));
+            let reduced = z.tr_mul(&(w_mat * &z));
             let reduced = (&reduced + reduced.transpose()) * 0.5;
             match reduced.clone().cholesky() {
                 Some(chol) => {
-                    let rhs = z.tr_mul(&(&w_mat * &du_p + &w_vec));
+                    let rhs = z.tr_mul(&(w_mat * &du_p + w_vec));
                     &du_p - &z * chol.solve(&rhs)
                 }
-                None => return self.curvature_step(data, active_rows, &t_mat, &w_mat, &w_vec, &z, reduced),
+                None => return self.curvature_step(data, active_rows, condensed, &z, reduced),
             }
         };
-        let p = &t_mat * &du + &t_vec;
+        let p = t_mat * &du + t_vec;
         if !p.iter().all(|v| v.is_finite()) {
             return Err(EqpRejection::Singular);
         }
 
         // Multipliers: C's rows by least squares, Cᵀy = −(WΔu + w); then the dynamics and initial
         // rows backwards from stationarity in the state each defines.
-        let y = -(pinv.transpose() * (&w_mat * &du + &w_vec));
+        let y = -(pinv.transpose() * (w_mat * &du + w_vec));
         let mut row_multipliers = vec![0.0; c.len()];
         let mut bound_multipliers = vec![0.0; n];
         for (a, &(i, _)) in others.iter().enumerate() {
@@ -454,23 +477,20 @@ impl CondensedEqp {
     /// The QP's step moved along the most negative eigenvector of the reduced Hessian `reduced`
     /// (over the null-space basis `z` of the active constraints), downhill for the model
     /// ½ΔuᵀWΔu + wᵀΔu at the QP's step, to the first inactive linearization or bound it reaches.
-    #[allow(clippy::too_many_arguments)]
     fn curvature_step(
         &self,
         data: &EqpData,
         active_rows: &[(usize, Side)],
-        t_mat: &DMatrix<f64>,
-        w_mat: &DMatrix<f64>,
-        w_vec: &DVector<f64>,
+        condensed: &Condensed,
         z: &DMatrix<f64>,
         reduced: DMatrix<f64>,
     ) -> std::result::Result<EqpOutcome, EqpRejection> {
+        let Condensed { t_mat, w_mat, w_vec, .. } = condensed;
         let eigen = SymmetricEigen::new(reduced);
         let k = eigen.eigenvalues.imin();
         let mut d = z * eigen.eigenvectors.column(k);
         let base = DVector::from_column_slice(data.qp_step);
-        let u_qp =
-            DVector::from_fn(self.controls, |o, _| self.variable.iter().position(|v| *v == Variable::Control(o)).map_or(0.0, |j| base[j]));
+        let u_qp = DVector::from_iterator(self.controls.len(), self.controls.iter().map(|&j| base[j]));
         if d.dot(&(w_mat * &u_qp + w_vec)) > 0.0 {
             d = -d;
         }
@@ -719,7 +739,11 @@ mod tests {
         let mut convex = self::case(0.2);
         loosen(&mut convex);
         let zero = vec![0.0; 11];
-        let EqpOutcome::Newton(base) = eqp.solve_on(&data(&convex, &zero), rows, &BOUNDS).unwrap() else { panic!() };
+        let EqpOutcome::Newton(base) =
+            eqp.solve_on(&data(&convex, &zero), &eqp.condense(&data(&convex, &zero)).unwrap(), rows, &BOUNDS).unwrap()
+        else {
+            panic!()
+        };
         let outcome = eqp.solve(&data(&case, &base.step), rows, &BOUNDS).unwrap();
         let EqpOutcome::Curvature(step) = outcome else { panic!("expected a curvature step, got {outcome:?}") };
         let (h, j) = dense(&case);
@@ -754,7 +778,10 @@ mod tests {
         let eqp = CondensedEqp::new(&case.layout, &case.jac, &case.equality).unwrap();
         let zero = vec![0.0; 11];
         let EqpOutcome::Newton(expected) = eqp.solve(&data(&case, &zero), &ROWS, &BOUNDS).unwrap() else { panic!() };
-        let EqpOutcome::Newton(forced) = eqp.solve_on(&data(&case, &zero), &ROWS, &[(5, Side::Upper), (8, Side::Upper)]).unwrap() else {
+        let EqpOutcome::Newton(forced) = eqp
+            .solve_on(&data(&case, &zero), &eqp.condense(&data(&case, &zero)).unwrap(), &ROWS, &[(5, Side::Upper), (8, Side::Upper)])
+            .unwrap()
+        else {
             panic!()
         };
         assert!(forced.bound_multipliers[8] < 0.0, "the set-up should give a wrong sign: {}", forced.bound_multipliers[8]);
