@@ -13,7 +13,13 @@ process (processes=False). The serial call and the LocalCluster sweep are timed 
 --repeats times each (the machine's speed drifts between minutes, so a ratio of two single timings
 taken far apart measures the drift as much as the sweep): the figure is the median of the per-turn
 ratios, beside the ratio of the fastest timings. The per-chunk overhead is the time of a sweep of one-configuration
-chunks minus the same work in one chunk, per chunk."""
+chunks minus the same work in one chunk, per chunk.
+
+Two controls, in the same turns, say where a shortfall from 2× comes from: inside the two plain
+processes, the esg kernel on half of the configurations run by one process alone and then by both at
+once (no results transferred), and the same for a pure-Python integer loop that touches no memory.
+If the loop reaches 2× and the kernel not, the two cores share something the kernel needs (cache,
+memory bandwidth); if neither does, the machine does not give two full cores."""
 
 from __future__ import annotations
 
@@ -55,6 +61,30 @@ def _pool_part(part: tuple[int, int]) -> np.ndarray:
     tmp = esg.max_speed(robot, q, u, hypothesis="tmp", sense="weak")
     h2c = esg.max_speed(robot, q, u, hypothesis="h2c", sense="weak", stiffness=500.0, phi_max=np.radians(8.0))
     return np.stack([tmp, h2c], axis=-1)
+
+
+def _pool_timed_part(part: tuple[int, int]) -> float:
+    """Seconds of _pool_part alone in this process: the kernel without the results' transfer."""
+    t = time.perf_counter()
+    _pool_part(part)
+    return time.perf_counter() - t
+
+
+def _pool_spin(_: int) -> float:
+    """Seconds of a pure-Python integer loop: compute without memory traffic, the control."""
+    t = time.perf_counter()
+    total = 0
+    for i in range(10_000_000):
+        total += i * i
+    return time.perf_counter() - t
+
+
+def _pair_scaling(pool, work, arg_alone, args_pair) -> float:
+    """Two cores' throughput against one for `work`: one process alone, then both at once,
+    2 t_alone / max(t_pair) (2.0 when the second core costs the first nothing)."""
+    alone = pool.apply(work, (arg_alone,))
+    pair = pool.map(work, args_pair, chunksize=1)
+    return 2.0 * alone / max(pair)
 
 
 def main() -> None:
@@ -102,11 +132,17 @@ def main() -> None:
     with LocalCluster(n_workers=2, processes=True, threads_per_worker=1, dashboard_address=None) as cluster:
         with Client(cluster) as client:
             sweep(client=client, chunk_size=1000)  # warm-up: workers import esg, receive the robot
-            turns = []
+            turns, controls = [], []
             for _ in range(args.repeats):
                 again, t_serial = run_serial()
                 assert np.array_equal(again, serial)
                 turns.append((t_serial, sweep(client=client), run_pool()))
+                controls.append(
+                    (
+                        _pair_scaling(pool, _pool_timed_part, (0, 2), [(0, 2), (1, 2)]),
+                        _pair_scaling(pool, _pool_spin, 0, [0, 1]),
+                    )
+                )
             # Per-chunk overhead: 400 one-configuration chunks against one chunk of the same 400.
             few = q[:400]
             t = time.perf_counter()
@@ -142,6 +178,12 @@ def main() -> None:
           f" fastest against fastest {min(a for a, _, _ in turns) / min(b for _, b, _ in turns):.2f}x")
     print(f"  two plain processes:   median of the turns {np.median(pool_ratios):.2f}x"
           f" (the machine's ceiling for two workers; LocalCluster / plain {np.median([c / b for _, b, c in turns]):.2f})")
+    print(
+        "two-core scaling inside the plain processes (2 t_alone / t_pair, 2.0 = ideal; median of the turns):"
+        f" the esg kernel without the transfer {np.median([a for a, _ in controls]):.2f}x,"
+        f" a pure-Python integer loop (no memory traffic) {np.median([b for _, b in controls]):.2f}x"
+    )
+    print("  turns (kernel, loop): " + ", ".join(f"({a:.2f}, {b:.2f})" for a, b in controls))
     print("LocalCluster, 2 thread workers (processes=False), turns (serial s, cluster s): "
           + ", ".join(f"({a:.2f}, {b:.2f})" for a, b in thread_turns))
     print(f"  speed-up: median of the turns {np.median([a / b for a, b in thread_turns]):.2f}x")

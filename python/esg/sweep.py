@@ -323,26 +323,32 @@ def _run(
         with bar:
             return list(dask.compute(*tasks, scheduler="threads", num_workers=os.cpu_count() or 1))
 
-    from distributed import as_completed, wait
+    from distributed import as_completed
 
     # Sent once per worker, not once per chunk.
     shared_futures = [client.scatter(value, broadcast=True, hash=False) if isinstance(value, _esg.Robot) else value for value in shared]
     futures = [client.submit(function, *shared_futures, *args, retries=retries, pure=False) for args in per_chunk]
+    position = {future.key: i for i, future in enumerate(futures)}
+    results: List[Tuple[bool, Any]] = [(False, "not run")] * len(futures)
     try:
-        if show:
-            # distributed.progress(futures) hung here (distributed 2026.11, a blocking TextProgressBar in
-            # a synchronous client); a bar over as_completed does the same job.
-            for done, _ in enumerate(as_completed(futures), 1):
-                _bar(done, len(futures))
-            sys.stderr.write("\n")
-        wait(futures)
-        results: List[Tuple[bool, Any]] = []
-        for future in futures:
+        # Each chunk's values are fetched as soon as it finishes, while the other chunks still run:
+        # the transfers overlap the computation (fetching every result after the last chunk, one
+        # round trip each, left both workers idle meanwhile). distributed.progress(futures) hung here
+        # (distributed 2026.11, a blocking TextProgressBar in a synchronous client); the bar is drawn
+        # over the same as_completed.
+        # The client's own loop: as_completed would otherwise take the default client's, which is
+        # another one when a scheduler address was connected beside an existing client.
+        completed = as_completed(futures, loop=client.loop, with_results=True, raise_errors=False)
+        for done, (future, value) in enumerate(completed, 1):
             if future.status == "finished":
-                results.append((True, future.result()))
+                results[position[future.key]] = (True, value)
             else:
                 error = future.exception()
-                results.append((False, f"{type(error).__name__}: {error}"))
+                results[position[future.key]] = (False, f"{type(error).__name__}: {error}")
+            if show:
+                _bar(done, len(futures))
+        if show:
+            sys.stderr.write("\n")
         return results
     finally:
         for future in futures:
