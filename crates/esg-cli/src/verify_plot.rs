@@ -124,6 +124,9 @@ fn draw_panel(
         .x_desc(x_desc)
         .y_desc("maximum TCP speed [m/s]")
         .x_label_formatter(&|&x| if planar || (0.0..count).contains(&x) { format!("{x:.0}") } else { String::new() })
+        // Over the index, a label on every direction while they fit (else plotters labels every
+        // other one and skips 0).
+        .x_labels(if planar { 10 } else { (report.directions.len() + 1).min(26) })
         .label_style(("sans-serif", 14))
         .axis_desc_style(("sans-serif", 15))
         .draw()
