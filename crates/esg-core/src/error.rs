@@ -320,6 +320,9 @@ pub enum NumericalMethod {
     Sqp,
     /// A quadratic subproblem of the SQP method, solved by Clarabel ([`crate::optim::QpSubproblem`]).
     SqpSubproblem,
+    /// The primal-dual interior-point method for smooth nonlinear programs
+    /// ([`crate::optim::InteriorPointSolver`]).
+    InteriorPoint,
 }
 
 impl fmt::Display for NumericalMethod {
@@ -332,6 +335,7 @@ impl fmt::Display for NumericalMethod {
             Self::VertexEnumeration => "the vertex enumeration",
             Self::Sqp => "the SQP method",
             Self::SqpSubproblem => "the SQP method's QP subproblem (Clarabel)",
+            Self::InteriorPoint => "the interior-point method",
         })
     }
 }

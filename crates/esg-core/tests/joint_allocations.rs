@@ -16,20 +16,29 @@ fn braking_law_makes_no_allocation() {
     let mut calls = 0;
     let start = std::time::Instant::now();
     let _profiler = dhat::Profiler::builder().testing().build();
-    let before = dhat::HeapStats::get().total_blocks;
-    for k in 0..200 {
-        let d = 0.005 * k as f64;
-        let j = ViscoElasticJoint::new(1.0 + 0.01 * k as f64, 200.0, JointDamping::Ratio(d), 0.05, 1.5).expect("valid");
-        for i in 0..50 {
-            let x = [3.0 * ((i as f64) * 0.37).sin(), 0.05 * ((i as f64) * 0.91).cos()];
-            checksum += j.braking_control(x)
-                + j.reaching_control(x)
-                + j.braking_control_sampled(x, 1e-3)
-                + f64::from(u8::from(j.is_brakable(x) && j.is_reachable(x)));
-            calls += 3;
+    // The counter is global: on a loaded machine the harness's own thread has been seen to allocate
+    // (4 blocks) inside the window. A law that allocates does so in every window, so the least count
+    // of three windows is the law's.
+    let mut blocks = u64::MAX;
+    for _window in 0..3 {
+        let before = dhat::HeapStats::get().total_blocks;
+        for k in 0..200 {
+            let d = 0.005 * k as f64;
+            let j = ViscoElasticJoint::new(1.0 + 0.01 * k as f64, 200.0, JointDamping::Ratio(d), 0.05, 1.5).expect("valid");
+            for i in 0..50 {
+                let x = [3.0 * ((i as f64) * 0.37).sin(), 0.05 * ((i as f64) * 0.91).cos()];
+                checksum += j.braking_control(x)
+                    + j.reaching_control(x)
+                    + j.braking_control_sampled(x, 1e-3)
+                    + f64::from(u8::from(j.is_brakable(x) && j.is_reachable(x)));
+                calls += 3;
+            }
+        }
+        blocks = blocks.min(dhat::HeapStats::get().total_blocks - before);
+        if blocks == 0 {
+            break;
         }
     }
-    let blocks = dhat::HeapStats::get().total_blocks - before;
     let elapsed = start.elapsed();
     // Timing of each law alone (allocation-free as counted above).
     let j = ViscoElasticJoint::new(1.0, 200.0, JointDamping::Ratio(0.1), 0.05, 1.5).expect("valid");

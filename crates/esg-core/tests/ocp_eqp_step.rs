@@ -6,7 +6,7 @@
 
 mod common;
 
-use esg_core::ocp::{verify_direction, OcpHessian, OcpSettings};
+use esg_core::ocp::{verify_direction, NlpMethod, OcpHessian, OcpSettings};
 use esg_core::{ElasticJoints, Sense};
 
 #[test]
@@ -45,8 +45,9 @@ fn eqp_step_needs_the_exact_hessian() {
 
 /// A measurement, not a check (ignored by default): cold solves of the 3R at [110, −70, −70]°,
 /// directions 0°, 90°, 180°, 270°, both senses, default settings against the exact Hessian with EQP
-/// steps — SQP iterations (all solves of a direction: check-point rounds, refinements, polish) and
-/// seconds, one after the other on one thread.
+/// steps and against the interior-point method (`NlpMethod::InteriorPoint`, exact Hessian) —
+/// iterations (all solves of a direction: check-point rounds, refinements, polish) and seconds, one
+/// after the other on one thread.
 ///
 /// `cargo test --release -p esg-core --test ocp_eqp_step -- --ignored --nocapture`
 #[test]
@@ -60,9 +61,13 @@ fn four_directions_both_senses() {
         ("default (Euler-model Hessian, QP steps)", OcpSettings::default()),
         ("exact Hessian, QP steps", OcpSettings::builder().hessian(OcpHessian::Exact).build().unwrap()),
         ("exact Hessian, EQP steps", OcpSettings::builder().hessian(OcpHessian::Exact).eqp_step(true).build().unwrap()),
+        (
+            "interior point, exact Hessian",
+            OcpSettings::builder().hessian(OcpHessian::Exact).nlp_method(NlpMethod::InteriorPoint).build().unwrap(),
+        ),
     ];
     println!("| sense | direction | {} |", variants.iter().map(|(name, _)| *name).collect::<Vec<_>>().join(" | "));
-    let mut totals = [(0usize, 0.0f64); 3];
+    let mut totals = [(0usize, 0.0f64); 4];
     for sense in [Sense::Weak, Sense::Strong] {
         for degrees in [0.0f64, 90.0, 180.0, 270.0] {
             let u = [degrees.to_radians().cos(), degrees.to_radians().sin()];

@@ -61,3 +61,36 @@ fn the_tangent_away_from_zero_reaches_the_hand_derived_speed() {
         assert!((speed - exact).abs() <= 5e-3 * exact, "direction {u:?}: OC speed {speed} vs hand-derived {exact}");
     }
 }
+
+/// The second NLP method, the interior-point one with the exact Hessian
+/// (`NlpMethod::InteriorPoint`, `OcpHessian::Exact`), reaches the same hand-derived speed: an
+/// optimum found by an algorithm that shares only the transcription with the SQP method.
+#[test]
+fn the_interior_point_method_reaches_the_hand_derived_speed() {
+    use esg_core::ocp::{NlpMethod, OcpHessian};
+    let robot = Robot::from_urdf_str(ONE_JOINT, &ChainOptions::default()).unwrap();
+    let (k, phi, limit, m, l) = (500.0, 8f64.to_radians(), 2.0, 2.0, 0.5);
+    let springs = ElasticJoints::from_stiffness(&robot, &[k], &[phi]).unwrap();
+    let exact = l * limit + (2.0 * 0.5 * k * phi * phi / m).sqrt();
+    let settings = OcpSettings::builder()
+        .intervals(40)
+        .regularization(1e-4)
+        .time_weight(1e-5)
+        .max_time(2.0)
+        .hessian(OcpHessian::Exact)
+        .nlp_method(NlpMethod::InteriorPoint)
+        .build()
+        .unwrap();
+    let solution =
+        verify_direction(&robot, &[0.0], &springs, &[limit], &"xy".parse().unwrap(), &[0.0, 1.0], Sense::Weak, &settings).unwrap();
+    println!(
+        "one joint, interior point: {:?}, {} iterations, {:.3} s, speed {:.5} vs exact {exact:.5} m/s",
+        solution.status,
+        solution.iterations,
+        solution.seconds,
+        solution.speed_at_last_iterate()
+    );
+    let speed = solution.speed().expect("the one-joint problem converges with the interior-point method");
+    assert!((speed - exact).abs() <= 5e-3 * exact, "OC speed {speed} vs hand-derived {exact}");
+    assert!(solution.max_deflection_ratio <= 1.0 + 1e-6);
+}

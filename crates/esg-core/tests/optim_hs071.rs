@@ -102,3 +102,25 @@ fn hs071_exact_hessian() {
 fn hs071_damped_bfgs() {
     check(HessianMode::DampedBfgs);
 }
+
+/// The interior-point method on the same problem (it needs the exact Hessian, which HS071 gives):
+/// the same optimum and active set, reached strictly inside the bounds.
+#[test]
+fn hs071_interior_point() {
+    use esg_core::optim::{InteriorPointSettings, InteriorPointSolver};
+    let settings = InteriorPointSettings::builder().tolerance(1e-8).build().unwrap();
+    let solution = InteriorPointSolver::new(settings).solve(&mut Hs071, &[1.0, 5.0, 5.0, 1.0]).unwrap();
+    assert_eq!(solution.status, SqpStatus::Converged, "{solution:?}");
+    let optimum = solution.optimal().unwrap();
+    assert!((optimum.objective - F_STAR).abs() < 5e-8, "f = {}", optimum.objective);
+    // x₁ sits at the barrier's distance μ/z ≈ 2·10⁻⁹ from its active bound, not on it.
+    for (j, (x, half_digit)) in X_STAR.iter().enumerate() {
+        assert!((optimum.x[j] - x).abs() < half_digit.max(1e-8), "x = {:?}", optimum.x);
+    }
+    assert!(optimum.x.iter().all(|&x| x > 1.0 && x < 5.0), "strictly interior: {:?}", optimum.x);
+    assert!(optimum.constraint_multipliers[0] < 0.0 && optimum.bound_multipliers[0] < 0.0, "{optimum:?}");
+    println!(
+        "HS071 interior point: {} iterations, f = {:.9}, {:?}, counts {:?}",
+        solution.iterations, optimum.objective, solution.residuals, solution.counts
+    );
+}

@@ -62,6 +62,15 @@ impl Nlp for Infeasible {
             *value = if self.kind == 0 { 1.0 } else { 2.0 * x[k % 2] };
         }
     }
+    // For the interior-point method (the SQP runs below use damped BFGS): the Lagrangian's Hessian
+    // is (2 + 2 Σ λᵢ [nonlinear rows]) I.
+    fn hessian_structure(&self) -> Option<Vec<(usize, usize)>> {
+        Some(vec![(0, 0), (1, 1)])
+    }
+    fn hessian_values(&mut self, _x: &[f64], lambda: &[f64], v: &mut [f64]) {
+        let curvature = if self.kind == 0 { 0.0 } else { lambda.iter().sum::<f64>() };
+        v.fill(2.0 + 2.0 * curvature);
+    }
 }
 
 fn check(kind: usize, x0: &[f64]) -> esg_core::optim::SqpSolution {
@@ -104,4 +113,27 @@ fn disk_left_of_a_bound() {
 #[test]
 fn two_circles_that_do_not_meet() {
     check(2, &[0.5, 2.0]);
+}
+
+/// The interior-point method on the same three programs: `LocallyInfeasible` with its own method in
+/// the error, at the stationary points of the violation found above.
+#[test]
+fn interior_point_reports_infeasibility() {
+    use esg_core::optim::{InteriorPointSettings, InteriorPointSolver};
+    for (kind, x0) in [(0, [0.3, -2.0]), (1, [3.0, 1.0]), (2, [0.5, 2.0])] {
+        let mut problem = Infeasible { kind };
+        let solution = InteriorPointSolver::new(InteriorPointSettings::default()).solve(&mut problem, &x0).unwrap();
+        assert_eq!(solution.status, SqpStatus::LocallyInfeasible, "problem {kind}: {solution:?}");
+        assert!(matches!(
+            solution.optimal(),
+            Err(Error::NotConverged { method: NumericalMethod::InteriorPoint, status: SolverStatus::LocallyInfeasible })
+        ));
+        let x = solution.last_iterate().x;
+        match kind {
+            0 => assert!((1.0 - 1e-6..=3.0 + 1e-6).contains(&(x[0] + x[1])), "stopped at {x:?}"),
+            1 => assert!((x[0] - 2.0).abs() < 1e-3 && x[1].abs() < 1e-2, "stopped at {x:?}, expected near (2, 0)"),
+            _ => {}
+        }
+        println!("infeasible {kind}, interior point: {} iterations, point {x:?}", solution.iterations);
+    }
 }

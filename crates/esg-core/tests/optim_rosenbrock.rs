@@ -103,3 +103,33 @@ fn every_evaluated_point_respects_the_bounds() {
         }
     }
 }
+
+/// The interior-point method: the same optimum and multipliers (the hand-derived reference above),
+/// every evaluated point strictly inside the box, and its own iteration-limit error.
+#[test]
+fn interior_point_finds_the_bound_constrained_optimum_strictly_inside() {
+    use esg_core::optim::{InteriorPointSettings, InteriorPointSolver};
+    let mut problem = Rosenbrock::default();
+    let settings = InteriorPointSettings::builder().tolerance(1e-8).build().unwrap();
+    let solution = InteriorPointSolver::new(settings).solve(&mut problem, &[-1.2, 1.0]).unwrap();
+    assert_eq!(solution.status, SqpStatus::Converged, "{solution:?}");
+    let optimum = solution.optimal().unwrap();
+    // x sits at the barrier's distance μ/z ≈ 10⁻⁹ below its active bound.
+    assert!((optimum.x[0] - 0.5).abs() < 1e-8, "x = {:?}", optimum.x);
+    assert!((optimum.x[1] - 0.25).abs() < 1e-6, "x = {:?}", optimum.x);
+    assert!((optimum.objective - 0.25).abs() < 1e-8, "f = {}", optimum.objective);
+    assert!((optimum.bound_multipliers[0] - 1.0).abs() < 1e-5, "z = {:?}", optimum.bound_multipliers);
+    assert!(optimum.bound_multipliers[1].abs() < 1e-6, "z = {:?}", optimum.bound_multipliers);
+    for p in &problem.evaluated {
+        assert!(p[0] < 0.5 && p[1] > -10.0 && p[1] < 10.0, "evaluated at {p:?}, not strictly inside the bounds");
+    }
+    println!("rosenbrock interior point: {} iterations, {:?}, counts {:?}", solution.iterations, solution.residuals, solution.counts);
+
+    let limited = InteriorPointSettings::builder().max_iterations(3).build().unwrap();
+    let solution = InteriorPointSolver::new(limited).solve(&mut Rosenbrock::default(), &[-1.2, 1.0]).unwrap();
+    assert_eq!((solution.status, solution.iterations), (SqpStatus::IterationLimit, 3));
+    match solution.optimal() {
+        Err(Error::NotConverged { method: NumericalMethod::InteriorPoint, status: SolverStatus::IterationLimit { iterations: 3 } }) => {}
+        other => panic!("expected the interior-point iteration-limit error, got {other:?}"),
+    }
+}

@@ -42,12 +42,12 @@ use std::time::Instant;
 use super::braking_problem::BrakingOcpProblem;
 use super::braking_shooting::BrakingShootingNlp;
 use super::resimulation;
-use super::settings::OcpSettings;
+use super::settings::{NlpMethod, OcpSettings};
 use super::solution::Trajectory;
 use crate::control::{simulate_braking, BrakingStatus, SimulationSettings};
 use crate::elastic::ElasticJoints;
-use crate::error::Result;
-use crate::optim::{KktResiduals, SqpCounts, SqpSolver, SqpStatus};
+use crate::error::{NumericalMethod, Result};
+use crate::optim::{InteriorPointSolver, KktResiduals, SqpCounts, SqpSolver, SqpStatus};
 use crate::robot::Robot;
 
 /// The settings of the braking problem in the tests and the README: N = 40 intervals of 4 RK4
@@ -91,13 +91,16 @@ pub struct BrakingOcpSolution {
     pub terminal_violation: f64,
     /// The node trajectory of the last iterate.
     pub trajectory: Trajectory,
+    /// The NLP method of the last solve, named in the error of one that did not converge.
+    pub(crate) method: NumericalMethod,
     pub(crate) variables: Vec<f64>,
 }
 
 impl BrakingOcpSolution {
-    /// The minimum braking time t_f (s), or the [`crate::Error::NotConverged`] of the SQP status.
+    /// The minimum braking time t_f (s), or the [`crate::Error::NotConverged`] of the NLP
+    /// method's status.
     pub fn braking_time(&self) -> Result<f64> {
-        match self.status.error(self.iterations) {
+        match self.status.error_of(self.method, self.iterations) {
             None => Ok(self.final_time),
             Some(error) => Err(error),
         }
@@ -241,7 +244,7 @@ fn from_controls(nlp: &mut BrakingShootingNlp, controls: &[Vec<f64>], tf: f64) -
     nlp.grid_mut().simulate_controls(&problem.start, controls, &problem.motor_limits, tf)
 }
 
-/// One SQP solve from `x0` (and multipliers, if given).
+/// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) from `x0` (and multipliers, if given).
 fn solve_once(
     mut nlp: BrakingShootingNlp,
     settings: &OcpSettings,
@@ -249,12 +252,12 @@ fn solve_once(
     warm: Option<(Vec<f64>, Vec<f64>)>,
 ) -> Result<(BrakingOcpSolution, Multipliers)> {
     let start = Instant::now();
-    let mut solver = SqpSolver::new(settings.sqp.clone());
-    let sqp = match &warm {
-        Some((l, z)) => solver.solve_warm(&mut nlp, x0, Some((l.as_slice(), z.as_slice())))?,
-        None => solver.solve(&mut nlp, x0)?,
+    let multipliers = warm.as_ref().map(|(l, z)| (l.as_slice(), z.as_slice()));
+    let result = match settings.nlp_method {
+        NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut nlp, x0, multipliers)?,
+        NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut nlp, x0, multipliers)?,
     };
-    let point = sqp.last_iterate();
+    let point = result.last_iterate();
     let x = point.x.to_vec();
     let n = nlp.problem().dof();
     let n_int = nlp.grid().intervals();
@@ -285,13 +288,13 @@ fn solve_once(
         interior_rows: nlp.grid().interior_rows(),
     };
     let solution = BrakingOcpSolution {
-        status: sqp.status,
-        iterations: sqp.iterations,
+        status: result.status,
+        iterations: result.iterations,
         seconds: start.elapsed().as_secs_f64(),
         evaluation_seconds: nlp.grid().evaluation_seconds(),
-        counts: sqp.counts,
-        objective: sqp.objective,
-        residuals: sqp.residuals,
+        counts: result.counts,
+        objective: result.objective,
+        residuals: result.residuals,
         final_time: tf,
         guess_time: None,
         discretization_error: f64::NAN,
@@ -299,6 +302,7 @@ fn solve_once(
         max_motor_velocity_ratio: motor,
         terminal_violation: problem.terminal_violation(&last),
         trajectory,
+        method: result.method,
         variables: x,
     };
     Ok((solution, multipliers))

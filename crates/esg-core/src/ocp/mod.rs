@@ -97,7 +97,7 @@ pub use braking_shooting::BrakingShootingNlp;
 pub use braking_solve::{braking_settings, minimum_time_braking, solve_braking, BrakingOcpSolution};
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
 pub use problem::OcpProblem;
-pub use settings::{OcpHessian, OcpSettings, OcpSettingsBuilder};
+pub use settings::{NlpMethod, OcpHessian, OcpSettings, OcpSettingsBuilder};
 pub use shooting::ShootingNlp;
 pub use shooting_grid::ShootingGrid;
 pub use solution::{OcpSolution, Trajectory};

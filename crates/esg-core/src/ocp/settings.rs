@@ -13,7 +13,7 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::optim::{HessianMode, SqpSettings};
+use crate::optim::{HessianMode, InteriorPointSettings, SqpSettings};
 
 /// The quadratic model of the Lagrangian handed to the SQP's QP subproblems.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -45,6 +45,20 @@ pub enum OcpHessian {
     GaussNewton,
 }
 
+/// The method that solves the shooting NLP.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
+#[non_exhaustive]
+pub enum NlpMethod {
+    /// Sequential quadratic programming with Clarabel QPs ([`crate::optim::SqpSolver`]), its
+    /// quadratic model made positive definite block by block. The default.
+    #[default]
+    Sqp,
+    /// The primal-dual interior-point method ([`crate::optim::InteriorPointSolver`]): the
+    /// Hessian of [`OcpSettings::hessian`] used as it is, modified only by IPOPT's inertia
+    /// correction, the deflection bounds as barrier terms.
+    InteriorPoint,
+}
+
 /// Settings of [`crate::ocp::verify_direction`]; build them with [`OcpSettings::builder`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct OcpSettings {
@@ -65,6 +79,7 @@ pub struct OcpSettings {
     pub(crate) equality_augmentation: bool,
     pub(crate) eqp_step: bool,
     pub(crate) max_iterations: Option<usize>,
+    pub(crate) nlp_method: NlpMethod,
     pub(crate) sqp: SqpSettings,
 }
 
@@ -159,6 +174,24 @@ impl OcpSettings {
     pub fn sqp(&self) -> &SqpSettings {
         &self.sqp
     }
+    /// The method that solves the shooting NLP.
+    pub fn nlp_method(&self) -> NlpMethod {
+        self.nlp_method
+    }
+    /// The interior-point settings of [`NlpMethod::InteriorPoint`]: the SQP settings' tolerances,
+    /// iteration and time limits.
+    pub fn interior_point(&self) -> InteriorPointSettings {
+        let s = &self.sqp;
+        InteriorPointSettings::builder()
+            .tol_stationarity(s.tol_stationarity())
+            .tol_feasibility(s.tol_feasibility())
+            .tol_complementarity(s.tol_complementarity())
+            .max_iterations(s.max_iterations())
+            .time_limit(s.time_limit())
+            .verbose(s.verbose())
+            .build()
+            .unwrap_or_default()
+    }
 }
 
 /// The builder of [`OcpSettings`]; [`OcpSettingsBuilder::build`] checks every value.
@@ -208,6 +241,7 @@ impl OcpSettingsBuilder {
                 equality_augmentation: false,
                 eqp_step: false,
                 max_iterations: None,
+                nlp_method: NlpMethod::Sqp,
                 sqp: sqp.unwrap_or_default(),
             },
         }
@@ -316,6 +350,11 @@ impl OcpSettingsBuilder {
     /// the README needs 1231 iterations in all (the longest single SQP solve 617).
     pub fn max_iterations(mut self, iterations: usize) -> Self {
         self.settings.max_iterations = Some(iterations);
+        self
+    }
+    /// The method that solves the shooting NLP (default [`NlpMethod::Sqp`]).
+    pub fn nlp_method(mut self, method: NlpMethod) -> Self {
+        self.settings.nlp_method = method;
         self
     }
     /// The SQP settings (their Hessian mode is replaced by [`HessianMode::Exact`]: the problem

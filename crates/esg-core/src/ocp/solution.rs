@@ -1,6 +1,6 @@
 //! The result of one optimal-control solve.
 
-use crate::error::Result;
+use crate::error::{NumericalMethod, Result};
 use crate::optim::{KktResiduals, SqpCounts, SqpStatus};
 use crate::sets::Sense;
 
@@ -60,6 +60,9 @@ pub struct OcpSolution {
     pub direction: Vec<f64>,
     /// The sense of the terminal condition.
     pub sense: Sense,
+    /// The NLP method of the last solve ([`crate::ocp::NlpMethod`]), named in the error of a
+    /// solve that did not converge.
+    pub(crate) method: NumericalMethod,
     /// uᵀ J_v(q_d) q̇(t_f) at the last iterate, converged or not.
     pub(crate) last_speed: f64,
     pub(crate) variables: Vec<f64>,
@@ -73,9 +76,9 @@ pub struct OcpSolution {
 
 impl OcpSolution {
     /// The TCP speed uᵀ J_v(q_d) q̇(t_f) (m/s) of the optimal trajectory, or the
-    /// [`crate::Error::NotConverged`] of the SQP status when it did not converge.
+    /// [`crate::Error::NotConverged`] of the NLP method's status when it did not converge.
     pub fn speed(&self) -> Result<f64> {
-        match self.status.error(self.iterations) {
+        match self.status.error_of(self.method, self.iterations) {
             None => Ok(self.last_speed),
             Some(error) => Err(error),
         }

@@ -19,12 +19,12 @@ use std::time::Instant;
 use super::initial_guess::pumping_guess;
 use super::problem::OcpProblem;
 use super::resimulation;
-use super::settings::OcpSettings;
+use super::settings::{NlpMethod, OcpSettings};
 use super::shooting::ShootingNlp;
 use super::solution::OcpSolution;
 use crate::elastic::ElasticJoints;
 use crate::error::Result;
-use crate::optim::{Nlp, SqpSolver};
+use crate::optim::{InteriorPointSolver, Nlp, SqpSolver};
 use crate::robot::Robot;
 use crate::sets::{Sense, TaskAxes};
 
@@ -150,38 +150,37 @@ fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: 
     resimulation::discretization_error(&mut dynamics, &start, &solution.trajectory.w, solution.final_time, settings.substeps)
 }
 
-/// One SQP solve of `problem` with `settings` and interior check points on the intervals
+/// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) of `problem` with `settings` and interior check points on the intervals
 /// `checked` (no refinement).
 fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
     let start = Instant::now();
     let mut nlp = ShootingNlp::with_checked_intervals(problem, settings.clone(), checked)?;
     let dims = nlp.dims();
-    let mut solver = SqpSolver::new(settings.sqp.clone());
-    let sqp = match warm.filter(|w| w.variables.len() == dims.variables) {
-        Some(w) => {
-            let lifted = nlp.lift_multipliers(&w.checked, w.interior_rows, &w.constraint_multipliers);
-            let multipliers = lifted.as_deref().map(|l| (l, w.bound_multipliers.as_slice()));
-            solver.solve_warm(&mut nlp, &w.variables, multipliers)?
-        }
-        None => {
-            let x0 = pumping_guess(&mut nlp)?;
-            solver.solve(&mut nlp, &x0)?
-        }
+    let warm = warm.filter(|w| w.variables.len() == dims.variables);
+    let lifted = warm.and_then(|w| nlp.lift_multipliers(&w.checked, w.interior_rows, &w.constraint_multipliers));
+    let multipliers = warm.zip(lifted.as_deref()).map(|(w, l)| (l, w.bound_multipliers.as_slice()));
+    let x0 = match warm {
+        Some(w) => w.variables.clone(),
+        None => pumping_guess(&mut nlp)?,
     };
-    let point = sqp.last_iterate();
+    let result = match settings.nlp_method {
+        NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut nlp, &x0, multipliers)?,
+        NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut nlp, &x0, multipliers)?,
+    };
+    let point = result.last_iterate();
     let x = point.x.to_vec();
     let (trajectory, final_time) = nlp.grid().trajectory(&x);
     let (max_deflection, max_deflection_ratio) = deflection(&mut nlp, &x);
     let problem = nlp.problem();
     let last_speed = problem.speed_along(trajectory.qd.last().map_or(&[][..], |v| v.as_slice()));
     Ok(OcpSolution {
-        status: sqp.status,
-        iterations: sqp.iterations,
+        status: result.status,
+        iterations: result.iterations,
         seconds: start.elapsed().as_secs_f64(),
         evaluation_seconds: nlp.grid().evaluation_seconds(),
-        counts: sqp.counts,
-        objective: sqp.objective,
-        residuals: sqp.residuals,
+        counts: result.counts,
+        objective: result.objective,
+        residuals: result.residuals,
         final_time,
         discretization_error: f64::NAN,
         max_deflection_ratio,
@@ -190,6 +189,7 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         direction: problem.direction().to_vec(),
         sense: problem.sense(),
         last_speed,
+        method: result.method,
         constraint_multipliers: point.constraint_multipliers.to_vec(),
         bound_multipliers: point.bound_multipliers.to_vec(),
         checked: nlp.grid().checked_intervals().to_vec(),

@@ -1,6 +1,8 @@
 //! Nonlinear programming: sparse matrices, a QP subproblem solved by Clarabel, and a sequential
 //! quadratic programming (SQP) method for smooth nonlinear programs with bounds, equality and
-//! inequality constraints.
+//! inequality constraints; beside it, for problems with second derivatives, a primal-dual
+//! interior-point method ([`InteriorPointSolver`], IPOPT's algorithm without its restoration phase,
+//! see [`interior_point`]) that takes the same [`Nlp`] and returns the same [`SqpSolution`].
 //!
 //! The caller states the problem by implementing [`Nlp`] and solves it with [`SqpSolver`]; the result
 //! is an [`SqpSolution`] whose answer is behind [`SqpSolution::optimal`], which fails unless the
@@ -35,6 +37,9 @@
 pub mod eqp;
 pub mod filter;
 pub mod hessian;
+pub mod interior_point;
+pub mod interior_point_settings;
+pub(crate) mod kkt_system;
 pub mod problem;
 pub mod qp;
 pub mod settings;
@@ -44,6 +49,8 @@ pub mod sqp;
 pub mod stage_layout;
 pub mod status;
 
+pub use interior_point::InteriorPointSolver;
+pub use interior_point_settings::{InteriorPointSettings, InteriorPointSettingsBuilder};
 pub use problem::{Nlp, NlpDims};
 pub use qp::{BoundKind, QpSettings, QpStatus, QpSubproblem};
 pub use settings::{Globalization, HessianMode, SqpSettings, SqpSettingsBuilder};

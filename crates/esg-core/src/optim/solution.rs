@@ -1,7 +1,7 @@
 //! The result of an SQP solve: its status, its statistics, and the point it stopped at.
 
 use super::status::SqpStatus;
-use crate::error::Result;
+use crate::error::{NumericalMethod, Result};
 
 /// The first-order optimality measures of a point and multiplier estimate (the convergence test of
 /// IPOPT, Wächter & Biegler, Math. Program. 106, 2006, eqs. (5)–(6)):
@@ -61,7 +61,8 @@ pub struct Point<'a> {
     pub objective: f64,
 }
 
-/// The result of [`SqpSolver::solve`](crate::optim::SqpSolver::solve). The point is reachable only
+/// The result of [`SqpSolver::solve`](crate::optim::SqpSolver::solve) and of
+/// [`InteriorPointSolver::solve`](crate::optim::InteriorPointSolver::solve). The point is reachable only
 /// through [`SqpSolution::optimal`], which fails unless the solve converged, or through
 /// [`SqpSolution::last_iterate`], whose name says what it is.
 #[derive(Clone, Debug, PartialEq)]
@@ -80,6 +81,8 @@ pub struct SqpSolution {
     pub seconds: f64,
     /// Work counts.
     pub counts: SqpCounts,
+    /// The method that produced it ([`NumericalMethod::Sqp`] or [`NumericalMethod::InteriorPoint`]).
+    pub method: NumericalMethod,
     pub(crate) x: Vec<f64>,
     pub(crate) lambda: Vec<f64>,
     pub(crate) z: Vec<f64>,
@@ -89,7 +92,7 @@ impl SqpSolution {
     /// The KKT point, if the solve converged; otherwise the [`crate::Error::NotConverged`] of
     /// [`SqpStatus::error`].
     pub fn optimal(&self) -> Result<Point<'_>> {
-        match self.status.error(self.iterations) {
+        match self.status.error_of(self.method, self.iterations) {
             None => Ok(self.last_iterate()),
             Some(error) => Err(error),
         }

@@ -94,7 +94,7 @@ use super::solution::{KktResiduals, SqpCounts, SqpSolution};
 use super::sparse::SparseMatrix;
 use super::stage_layout::StageLayout;
 use super::status::SqpStatus;
-use crate::error::{Error, Result};
+use crate::error::{Error, NumericalMethod, Result};
 
 /// The relative slack of the EQP step's inactive linearizations (about Clarabel's tolerance).
 const EQP_SLACK: f64 = 1e-8;
@@ -925,6 +925,7 @@ fn finish(
         penalty,
         seconds: start.elapsed().as_secs_f64(),
         counts,
+        method: NumericalMethod::Sqp,
         x: w.x.clone(),
         lambda: w.lambda.clone(),
         z: w.z.clone(),

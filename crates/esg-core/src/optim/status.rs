@@ -5,8 +5,10 @@ use std::fmt;
 use super::qp::QpStatus;
 use crate::error::{Error, NumericalMethod, SolverStatus};
 
-/// How [`SqpSolver::solve`](crate::optim::SqpSolver::solve) ended. Only [`SqpStatus::Converged`]
-/// comes with an answer ([`SqpSolution::optimal`](crate::optim::SqpSolution::optimal)).
+/// How [`SqpSolver::solve`](crate::optim::SqpSolver::solve) — or
+/// [`InteriorPointSolver::solve`](crate::optim::InteriorPointSolver::solve), which shares it —
+/// ended. Only [`SqpStatus::Converged`] comes with an answer
+/// ([`SqpSolution::optimal`](crate::optim::SqpSolution::optimal)).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 #[non_exhaustive]
 pub enum SqpStatus {
@@ -25,7 +27,9 @@ pub enum SqpStatus {
     /// A QP subproblem failed with this status even after regularization.
     QpFailed(QpStatus),
     /// An iterate or its function values became non-finite (or larger than 1e20): the iteration
-    /// diverged (seen with [`Globalization::FullStep`](crate::optim::Globalization::FullStep)).
+    /// diverged (seen with [`Globalization::FullStep`](crate::optim::Globalization::FullStep));
+    /// for the interior-point method also a KKT matrix whose inertia no correction up to 10⁴⁰
+    /// repaired.
     Diverged,
 }
 
@@ -39,13 +43,19 @@ impl SqpStatus {
     /// converged): [`Error::NotConverged`] with [`NumericalMethod::Sqp`], or with
     /// [`NumericalMethod::SqpSubproblem`] and Clarabel's status if a QP failed.
     pub fn error(self, iterations: usize) -> Option<Error> {
+        self.error_of(NumericalMethod::Sqp, iterations)
+    }
+
+    /// [`SqpStatus::error`] of a solve by `method` ([`NumericalMethod::Sqp`] or
+    /// [`NumericalMethod::InteriorPoint`], which share this status).
+    pub fn error_of(self, method: NumericalMethod, iterations: usize) -> Option<Error> {
         let (method, status) = match self {
             Self::Converged => return None,
-            Self::IterationLimit => (NumericalMethod::Sqp, SolverStatus::IterationLimit { iterations }),
-            Self::TimeLimit => (NumericalMethod::Sqp, SolverStatus::TimeLimit),
-            Self::LocallyInfeasible => (NumericalMethod::Sqp, SolverStatus::LocallyInfeasible),
-            Self::LineSearchFailed => (NumericalMethod::Sqp, SolverStatus::LineSearchFailed),
-            Self::Diverged => (NumericalMethod::Sqp, SolverStatus::Diverged),
+            Self::IterationLimit => (method, SolverStatus::IterationLimit { iterations }),
+            Self::TimeLimit => (method, SolverStatus::TimeLimit),
+            Self::LocallyInfeasible => (method, SolverStatus::LocallyInfeasible),
+            Self::LineSearchFailed => (method, SolverStatus::LineSearchFailed),
+            Self::Diverged => (method, SolverStatus::Diverged),
             Self::QpFailed(qp) => (NumericalMethod::SqpSubproblem, qp.as_solver_status().unwrap_or(SolverStatus::Unsolved)),
         };
         Some(Error::NotConverged { method, status })

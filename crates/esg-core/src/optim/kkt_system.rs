@@ -1,0 +1,259 @@
+//! The primal-dual Newton system of the interior-point method, factored with its inertia.
+//!
+//! ```text
+//!   K = ⎡ W + Σ_x + δ_w I     Jᵀ  ⎤      n + m square, symmetric, indefinite
+//!       ⎣ J                  −D_c ⎦
+//! ```
+//!
+//! W is the Hessian of the Lagrangian, Σ_x the barrier's diagonal of the variable bounds, J the
+//! constraint Jacobian and D_c the diagonal of the rows (δ_c on an equality, (Σ_s + δ_w)⁻¹ + δ_c on
+//! an inequality whose slack was eliminated) — Wächter & Biegler, Math. Program. 106 (2006), eq. (13)
+//! with the slacks condensed out. The step is a descent direction of the barrier problem, and the
+//! solve of the barrier problem a Newton method, when K has **inertia (n, m, 0)**: then W + Σ_x + δ_w I
+//! is positive definite on the null space of J (Nocedal & Wright, 2nd ed., Theorem 16.3). The
+//! interior-point iteration raises δ_w until it has (IPOPT's inertia correction).
+//!
+//! The factorization is Clarabel's QDLDL, an LDLᵀ with 1×1 pivots in a fill-reducing (AMD) order
+//! fixed once per pattern, without its static regularization so that the signs of D are the
+//! inertia of K (Sylvester's law of inertia). It does not pivot for stability as MA27/MA57 do in
+//! IPOPT: where K is indefinite a pivot can be small and the factors inaccurate, so every solve is
+//! followed by iterative refinement against K itself, and a solve whose residual stays large
+//! is reported as failed — the caller then treats K as singular and regularizes it. No crate of
+//! the Rust ecosystem offers a sparse Bunch–Kaufman LDLᵀ that reports inertia and is already a
+//! dependency here; QDLDL is one (through Clarabel), and on the shooting problems esg solves it
+//! factors K at every iteration measured.
+
+use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
+
+use super::sparse::SparseMatrix;
+use crate::error::Result;
+
+/// Iterative-refinement steps at most per solve.
+const REFINEMENT_STEPS: usize = 5;
+/// A solve is accepted when ‖K d − r‖∞ ≤ this × (‖r‖∞ + ‖K‖∞ ‖d‖∞).
+const REFINEMENT_TOLERANCE: f64 = 1e-12;
+/// A solve is failed when, after refinement, the relative residual is above this.
+const FAILED_RESIDUAL: f64 = 1e-6;
+
+/// The sparse KKT matrix K of the module documentation, its pattern fixed at construction.
+#[derive(Debug)]
+pub(crate) struct KktSystem {
+    n: usize,
+    hessian: Vec<(usize, usize)>,
+    jacobian: Vec<(usize, usize)>,
+    matrix: SparseMatrix,
+    /// The values in the order of the matrix's entry list: Hessian, x diagonal, Jacobian, row diagonal.
+    values: Vec<f64>,
+    all: Vec<usize>,
+    ldl: Option<QDLDLFactorisation<f64>>,
+    norm: f64,
+    residual: Vec<f64>,
+    correction: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+impl KktSystem {
+    /// The pattern for `n` variables, `m` rows, the Hessian entries `hessian` (either triangle) and
+    /// the Jacobian entries `jacobian` (row, column).
+    pub(crate) fn new(n: usize, m: usize, hessian: &[(usize, usize)], jacobian: &[(usize, usize)]) -> Result<Self> {
+        let mut entries: Vec<(usize, usize)> = hessian.iter().map(|&(i, j)| (i.min(j), i.max(j))).collect();
+        entries.extend((0..n).map(|i| (i, i)));
+        entries.extend(jacobian.iter().map(|&(r, j)| (j, n + r)));
+        entries.extend((0..m).map(|r| (n + r, n + r)));
+        let matrix = SparseMatrix::from_entries("KKT matrix", n + m, n + m, &entries)?;
+        let nnz = matrix.nnz();
+        Ok(Self {
+            n,
+            hessian: hessian.to_vec(),
+            jacobian: jacobian.to_vec(),
+            values: vec![0.0; entries.len()],
+            all: (0..nnz).collect(),
+            matrix,
+            ldl: None,
+            norm: 0.0,
+            residual: vec![0.0; n + m],
+            correction: vec![0.0; n + m],
+            rhs: vec![0.0; n + m],
+        })
+    }
+
+    /// Writes K from the Hessian values `hessian` (in the order of the pattern), the x diagonal
+    /// `diag_x` (Σ_x + δ_w), the Jacobian values `jacobian` and the row diagonal `diag_c` (D_c, entered
+    /// as −D_c). Entries touching a variable with `!var_free[j]` or a row with `!row_used[r]` are
+    /// left out (their diagonals are whatever the caller writes, e.g. 1 and −1).
+    pub(crate) fn write(
+        &mut self,
+        hessian: &[f64],
+        diag_x: &[f64],
+        jacobian: &[f64],
+        diag_c: &[f64],
+        var_free: &[bool],
+        row_used: &[bool],
+    ) -> Result<()> {
+        let (h, n, j) = (self.hessian.len(), self.n, self.jacobian.len());
+        for (k, &(a, b)) in self.hessian.iter().enumerate() {
+            self.values[k] = if var_free[a] && var_free[b] { hessian[k] } else { 0.0 };
+        }
+        self.values[h..h + n].copy_from_slice(diag_x);
+        for (k, &(r, c)) in self.jacobian.iter().enumerate() {
+            self.values[h + n + k] = if row_used[r] && var_free[c] { jacobian[k] } else { 0.0 };
+        }
+        for (v, d) in self.values[h + n + j..].iter_mut().zip(diag_c) {
+            *v = -d;
+        }
+        self.matrix.set_values(&self.values)?;
+        self.norm = self.row_sum_norm();
+        Ok(())
+    }
+
+    /// ‖K‖∞ of the values last written (the row sums in the residual buffer).
+    fn row_sum_norm(&mut self) -> f64 {
+        let sums = &mut self.residual;
+        sums.fill(0.0);
+        for (i, j, k) in self.matrix.iter_nonzeros() {
+            let v = self.matrix.values()[k].abs();
+            sums[i] += v;
+            if i != j {
+                sums[j] += v;
+            }
+        }
+        sums.iter().fold(0.0, |a, &b| a.max(b))
+    }
+
+    /// Factors the values last written: `Some(p)` with p the number of positive pivots (the
+    /// positive inertia of K), `None` for a zero pivot or a non-finite matrix.
+    pub(crate) fn factor(&mut self) -> Option<usize> {
+        if !self.norm.is_finite() {
+            return None;
+        }
+        if self.ldl.is_none() {
+            let settings = QDLDLSettingsBuilder::default().regularize_enable(false).logical(true).build().ok();
+            self.ldl = Some(QDLDLFactorisation::new(self.matrix.csc(), settings).ok()?);
+        }
+        let ldl = self.ldl.as_mut()?;
+        ldl.update_values(&self.all, self.matrix.values());
+        ldl.refactor().ok()?;
+        ldl.D.iter().all(|d| d.is_finite()).then(|| ldl.positive_inertia())
+    }
+
+    /// Solves K d = `rhs` in place with the last factorization, refined iteratively against K.
+    /// `false` if the relative residual stays above 10⁻⁶ (the factors are too inaccurate to use).
+    pub(crate) fn solve(&mut self, rhs: &mut [f64]) -> bool {
+        let Some(ldl) = self.ldl.as_mut() else { return false };
+        self.rhs.copy_from_slice(rhs);
+        ldl.solve(rhs);
+        let scale_r = inf_norm(&self.rhs);
+        for step in 0..=REFINEMENT_STEPS {
+            // r = rhs − K d
+            self.residual.copy_from_slice(&self.rhs);
+            for (i, j, k) in self.matrix.iter_nonzeros() {
+                let v = self.matrix.values()[k];
+                self.residual[i] -= v * rhs[j];
+                if i != j {
+                    self.residual[j] -= v * rhs[i];
+                }
+            }
+            let scale = scale_r + self.norm * inf_norm(rhs);
+            let error = inf_norm(&self.residual);
+            if !error.is_finite() {
+                return false;
+            }
+            if error <= REFINEMENT_TOLERANCE * scale || scale == 0.0 {
+                return true;
+            }
+            if step == REFINEMENT_STEPS {
+                return error <= FAILED_RESIDUAL * scale;
+            }
+            self.correction.copy_from_slice(&self.residual);
+            ldl.solve(&mut self.correction);
+            for (d, c) in rhs.iter_mut().zip(&self.correction) {
+                *d += c;
+            }
+        }
+        true
+    }
+}
+
+fn inf_norm(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |a, b| a.max(b.abs()))
+}
+
+#[cfg(test)]
+mod tests {
+    //! The factorization's inertia against the eigenvalues of the dense K (nalgebra's symmetric
+    //! eigendecomposition, which knows nothing of LDLᵀ or pivots), and its solve against K itself,
+    //! on seeded random systems with an indefinite Hessian: with δ_w = 0 the inertia is wrong, with
+    //! δ_w above the most negative eigenvalue of H it is (n, m, 0).
+
+    use nalgebra::{DMatrix, DVector, SymmetricEigen};
+    use rand_chacha::rand_core::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::KktSystem;
+
+    /// Uniform on [lo, hi).
+    fn uniform(rng: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * ((rng.next_u64() >> 11) as f64 / (1u64 << 53) as f64)
+    }
+
+    #[test]
+    fn inertia_and_solve_agree_with_the_dense_matrix() {
+        let mut rng = ChaCha8Rng::seed_from_u64(7);
+        let mut wrong_inertia_seen = 0;
+        for case in 0..20 {
+            let (n, m) = (6 + case % 4, 2 + case % 3);
+            // Sparse-ish patterns: a tridiagonal H, J with two entries per row (columns r and n − 1 − r).
+            let hessian: Vec<(usize, usize)> = (0..n).flat_map(|i| [(i, i), (i, (i + 1).min(n - 1))]).filter(|(i, j)| i <= j).collect();
+            let hessian: Vec<(usize, usize)> = hessian.into_iter().fold(Vec::new(), |mut v, e| {
+                if !v.contains(&e) {
+                    v.push(e);
+                }
+                v
+            });
+            let jacobian: Vec<(usize, usize)> = (0..m).flat_map(|r| [(r, r), (r, n - 1 - r)]).collect();
+            let h_values: Vec<f64> =
+                hessian.iter().map(|(i, j)| if i == j { uniform(&mut rng, -2.0, 2.0) } else { uniform(&mut rng, -1.0, 1.0) }).collect();
+            let j_values: Vec<f64> =
+                jacobian.iter().map(|_| uniform(&mut rng, 0.5, 1.5) * if uniform(&mut rng, 0.0, 1.0) < 0.5 { 1.0 } else { -1.0 }).collect();
+            let diag_c = vec![1e-9; m];
+            let (free, used) = (vec![true; n], vec![true; m]);
+            let mut system = KktSystem::new(n, m, &hessian, &jacobian).unwrap();
+            let mut h_dense: DMatrix<f64> = DMatrix::zeros(n, n);
+            for (&(i, j), v) in hessian.iter().zip(&h_values) {
+                h_dense[(i, j)] += v;
+                if i != j {
+                    h_dense[(j, i)] += v;
+                }
+            }
+            let most_negative = SymmetricEigen::new(h_dense.clone()).eigenvalues.min();
+            for delta_w in [0.0, (-most_negative).max(0.0) + 0.5] {
+                let diag_x = vec![delta_w; n];
+                system.write(&h_values, &diag_x, &j_values, &diag_c, &free, &used).unwrap();
+                let Some(positive) = system.factor() else { continue };
+                let mut k: DMatrix<f64> = DMatrix::zeros(n + m, n + m);
+                k.view_mut((0, 0), (n, n)).copy_from(&(&h_dense + DMatrix::identity(n, n) * delta_w));
+                for (&(r, c), v) in jacobian.iter().zip(&j_values) {
+                    k[(n + r, c)] += v;
+                    k[(c, n + r)] += v;
+                }
+                for r in 0..m {
+                    k[(n + r, n + r)] = -diag_c[r];
+                }
+                let eigen = SymmetricEigen::new(k.clone()).eigenvalues;
+                let dense_positive = eigen.iter().filter(|&&l| l > 0.0).count();
+                assert_eq!(positive, dense_positive, "case {case}, δ_w = {delta_w}: eigenvalues {eigen}");
+                if delta_w > 0.0 {
+                    assert_eq!(positive, n, "case {case}: H + δ_w I is positive definite, the inertia must be (n, m, 0)");
+                } else if positive != n {
+                    wrong_inertia_seen += 1;
+                }
+                let rhs: Vec<f64> = (0..n + m).map(|_| uniform(&mut rng, -1.0, 1.0)).collect();
+                let mut d = rhs.clone();
+                assert!(system.solve(&mut d), "case {case}: the refined solve failed");
+                let residual = &k * DVector::from_vec(d) - DVector::from_vec(rhs);
+                assert!(residual.amax() < 1e-9, "case {case}, δ_w = {delta_w}: ‖K d − r‖∞ = {}", residual.amax());
+            }
+        }
+        assert!(wrong_inertia_seen >= 5, "only {wrong_inertia_seen} systems of wrong inertia: the test does not exercise the correction");
+    }
+}
