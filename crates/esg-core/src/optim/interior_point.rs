@@ -58,7 +58,7 @@ use std::time::Instant;
 use super::filter::{Filter, GAMMA_F, GAMMA_THETA};
 use super::interior_point_settings::InteriorPointSettings;
 use super::kkt_system::KktSystem;
-use super::problem::{Nlp, NlpDims};
+use super::problem::{Nlp, NlpDims, StartingData};
 use super::qp::{BoundKind, QpSettings, QpSubproblem};
 use super::solution::{KktResiduals, SqpCounts, SqpSolution};
 use super::sparse::SparseMatrix;
@@ -198,21 +198,8 @@ impl InteriorPointSolver {
         multipliers: Option<(&[f64], &[f64])>,
     ) -> Result<SqpSolution> {
         let start = Instant::now();
-        let dims = problem.dims();
+        let StartingData { dims, xl, xu, cl, cu } = StartingData::read(problem, x0, multipliers)?;
         let (n, m) = (dims.variables, dims.constraints);
-        crate::error::ensure_len("initial point x0", x0, n)?;
-        crate::error::ensure_finite("initial point x0", x0)?;
-        let (mut xl, mut xu, mut cl, mut cu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
-        problem.variable_bounds(&mut xl, &mut xu);
-        problem.constraint_bounds(&mut cl, &mut cu);
-        check_bounds("variable", &xl, &xu)?;
-        check_bounds("constraint", &cl, &cu)?;
-        if let Some((lambda0, z0)) = multipliers {
-            crate::error::ensure_len("initial constraint multipliers", lambda0, m)?;
-            crate::error::ensure_len("initial bound multipliers", z0, n)?;
-            crate::error::ensure_finite("initial constraint multipliers", lambda0)?;
-            crate::error::ensure_finite("initial bound multipliers", z0)?;
-        }
         let Some(hessian) = problem.hessian_structure() else {
             return Err(Error::OutOfRange {
                 what: "interior-point method: the problem's Hessian".to_owned(),
@@ -276,22 +263,6 @@ impl InteriorPointSolver {
         }
         run(&self.settings, w, problem, f0, mu0, start)
     }
-}
-
-fn check_bounds(what: &str, lower: &[f64], upper: &[f64]) -> Result<()> {
-    for (i, (&l, &u)) in lower.iter().zip(upper).enumerate() {
-        if l.is_nan() || u.is_nan() {
-            return Err(Error::NotFinite { what: format!("{what} bound {i}"), value: f64::NAN });
-        }
-        if l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
-            return Err(Error::OutOfRange {
-                what: format!("lower {what} bound {i}"),
-                requirement: format!("at most the upper bound {u} and below +∞"),
-                value: l,
-            });
-        }
-    }
-    Ok(())
 }
 
 /// `value` moved strictly inside [lo, up] (WB §3.6): at least p_L = min(κ max(1, |l|), κ (u − l))

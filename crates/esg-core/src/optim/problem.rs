@@ -20,6 +20,7 @@
 use std::ops::Range;
 
 use super::stage_layout::StageLayout;
+use crate::error::{Error, Result};
 
 /// The sizes of a nonlinear program.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -113,4 +114,55 @@ pub trait Nlp {
     fn stage_layout(&self) -> Option<StageLayout> {
         None
     }
+}
+
+/// What a solver reads of a problem before its first iterate: the sizes and the bounds, checked
+/// together with the starting point and multipliers.
+pub(crate) struct StartingData {
+    pub(crate) dims: NlpDims,
+    pub(crate) xl: Vec<f64>,
+    pub(crate) xu: Vec<f64>,
+    pub(crate) cl: Vec<f64>,
+    pub(crate) cu: Vec<f64>,
+}
+
+impl StartingData {
+    /// Reads the sizes and bounds of `problem` and checks them with `x0` (n finite values) and the
+    /// multipliers (λ₀: m, z₀: n finite values), if given.
+    pub(crate) fn read<P: Nlp + ?Sized>(problem: &P, x0: &[f64], multipliers: Option<(&[f64], &[f64])>) -> Result<Self> {
+        let dims = problem.dims();
+        let (n, m) = (dims.variables, dims.constraints);
+        crate::error::ensure_len("initial point x0", x0, n)?;
+        crate::error::ensure_finite("initial point x0", x0)?;
+        let (mut xl, mut xu, mut cl, mut cu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
+        problem.variable_bounds(&mut xl, &mut xu);
+        problem.constraint_bounds(&mut cl, &mut cu);
+        check_bounds("variable", &xl, &xu)?;
+        check_bounds("constraint", &cl, &cu)?;
+        if let Some((lambda0, z0)) = multipliers {
+            crate::error::ensure_len("initial constraint multipliers", lambda0, m)?;
+            crate::error::ensure_len("initial bound multipliers", z0, n)?;
+            crate::error::ensure_finite("initial constraint multipliers", lambda0)?;
+            crate::error::ensure_finite("initial bound multipliers", z0)?;
+        }
+        Ok(Self { dims, xl, xu, cl, cu })
+    }
+}
+
+/// Checks bounds as the solvers read them: no NaN, lower ≤ upper, lower below +∞ and upper above −∞
+/// (`what` names them in the error: "variable" or "constraint").
+fn check_bounds(what: &str, lower: &[f64], upper: &[f64]) -> Result<()> {
+    for (i, (&l, &u)) in lower.iter().zip(upper).enumerate() {
+        if l.is_nan() || u.is_nan() {
+            return Err(Error::NotFinite { what: format!("{what} bound {i}"), value: f64::NAN });
+        }
+        if l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
+            return Err(Error::OutOfRange {
+                what: format!("lower {what} bound {i}"),
+                requirement: format!("at most the upper bound {u} and below +∞"),
+                value: l,
+            });
+        }
+    }
+    Ok(())
 }

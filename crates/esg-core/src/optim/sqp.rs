@@ -87,7 +87,7 @@ use std::time::Instant;
 use super::eqp::{CondensedEqp, EqpData, EqpOutcome, Side};
 use super::filter::{self, Filter};
 use super::hessian::HessianModel;
-use super::problem::{Nlp, NlpDims};
+use super::problem::{Nlp, NlpDims, StartingData};
 use super::qp::{BoundKind, QpStatus, QpSubproblem};
 use super::settings::{Globalization, HessianMode, SqpSettings};
 use super::solution::{KktResiduals, SqpCounts, SqpSolution};
@@ -209,21 +209,7 @@ impl SqpSolver {
         multipliers: Option<(&[f64], &[f64])>,
     ) -> Result<SqpSolution> {
         let start = Instant::now();
-        let dims = problem.dims();
-        let (n, m) = (dims.variables, dims.constraints);
-        crate::error::ensure_len("initial point x0", x0, n)?;
-        crate::error::ensure_finite("initial point x0", x0)?;
-        let (mut xl, mut xu, mut cl, mut cu) = (vec![0.0; n], vec![0.0; n], vec![0.0; m], vec![0.0; m]);
-        problem.variable_bounds(&mut xl, &mut xu);
-        problem.constraint_bounds(&mut cl, &mut cu);
-        check_bounds("variable", &xl, &xu)?;
-        check_bounds("constraint", &cl, &cu)?;
-        if let Some((lambda0, z0)) = multipliers {
-            crate::error::ensure_len("initial constraint multipliers", lambda0, m)?;
-            crate::error::ensure_len("initial bound multipliers", z0, n)?;
-            crate::error::ensure_finite("initial constraint multipliers", lambda0)?;
-            crate::error::ensure_finite("initial bound multipliers", z0)?;
-        }
+        let StartingData { dims, xl, xu, cl, cu } = StartingData::read(problem, x0, multipliers)?;
         let hessian = problem.hessian_structure();
         let exact = match self.settings.hessian {
             HessianMode::Auto => hessian.is_some(),
@@ -275,22 +261,6 @@ impl SqpSolver {
         }
         run(&self.settings, w, problem, start)
     }
-}
-
-fn check_bounds(what: &str, lower: &[f64], upper: &[f64]) -> Result<()> {
-    for (i, (&l, &u)) in lower.iter().zip(upper).enumerate() {
-        if l.is_nan() || u.is_nan() {
-            return Err(Error::NotFinite { what: format!("{what} bound {i}"), value: f64::NAN });
-        }
-        if l > u || l == f64::INFINITY || u == f64::NEG_INFINITY {
-            return Err(Error::OutOfRange {
-                what: format!("lower {what} bound {i}"),
-                requirement: format!("at most the upper bound {u} and below +∞"),
-                value: l,
-            });
-        }
-    }
-    Ok(())
 }
 
 impl Workspace {
