@@ -16,12 +16,15 @@
 //! The factorization is Clarabel's QDLDL, an LDLᵀ with 1×1 pivots in a fill-reducing (AMD) order
 //! fixed once per pattern, without its static regularization so that the signs of D are the
 //! inertia of K (Sylvester's law of inertia). It does not pivot for stability as MA27/MA57 do in
-//! IPOPT: where K is indefinite a pivot can be small and the factors inaccurate, so every solve is
-//! followed by iterative refinement against K itself, and a solve whose residual stays large
-//! is reported as failed — the caller then treats K as singular and regularizes it. No crate of
-//! the Rust ecosystem offers a sparse Bunch–Kaufman LDLᵀ that reports inertia and is already a
-//! dependency here; QDLDL is one (through Clarabel), and on the shooting problems esg solves it
-//! factors K at every iteration measured.
+//! IPOPT, so K is first equilibrated (Ruiz's symmetric scaling, which keeps the inertia: near a
+//! solution the barrier's diagonal spans 10⁻⁸ … 10⁸), every solve is refined iteratively against K
+//! itself, and a solve whose residual stays above 10⁻⁶ of its right-hand side is reported as failed
+//! — the caller then treats K as singular and regularizes it. Measured on the 3R's shooting problems
+//! (design notes §4): without the equilibration, refinement diverged near solutions (residual
+//! 6·10⁻⁴ against a constraint violation of 3·10⁻⁵) and half the solves ended in a failed line
+//! search; with it, no refinement of the 90° solves (both senses) needed a second step, and 6 of
+//! the 8 solves of the README's comparison converge instead of 4. A sparse LDLᵀ with Bunch–Kaufman pivoting
+//! (faer has one, inside supernodes) would be the robust choice; QDLDL is already a dependency.
 
 use clarabel::qdldl::{QDLDLFactorisation, QDLDLSettingsBuilder};
 
@@ -32,8 +35,11 @@ use crate::error::Result;
 const REFINEMENT_STEPS: usize = 5;
 /// A solve is accepted when ‖K d − r‖∞ ≤ this × (‖r‖∞ + ‖K‖∞ ‖d‖∞).
 const REFINEMENT_TOLERANCE: f64 = 1e-12;
-/// A solve is failed when, after refinement, the relative residual is above this.
+/// A solve is failed when, after refinement, ‖K d − r‖∞ is above this × ‖r‖∞: relative to the
+/// right-hand side alone, whose row part is the constraint residual the step must remove.
 const FAILED_RESIDUAL: f64 = 1e-6;
+/// Passes of the equilibration.
+const EQUILIBRATION_PASSES: usize = 5;
 
 /// The sparse KKT matrix K of the module documentation, its pattern fixed at construction.
 #[derive(Debug)]
@@ -46,6 +52,9 @@ pub(crate) struct KktSystem {
     values: Vec<f64>,
     all: Vec<usize>,
     ldl: Option<QDLDLFactorisation<f64>>,
+    /// The symmetric equilibration S of the factored S K S, and its values.
+    scale: Vec<f64>,
+    scaled: Vec<f64>,
     norm: f64,
     residual: Vec<f64>,
     correction: Vec<f64>,
@@ -70,6 +79,8 @@ impl KktSystem {
             all: (0..nnz).collect(),
             matrix,
             ldl: None,
+            scale: vec![1.0; n + m],
+            scaled: vec![0.0; nnz],
             norm: 0.0,
             residual: vec![0.0; n + m],
             correction: vec![0.0; n + m],
@@ -130,10 +141,49 @@ impl KktSystem {
             let settings = QDLDLSettingsBuilder::default().regularize_enable(false).logical(true).build().ok();
             self.ldl = Some(QDLDLFactorisation::new(self.matrix.csc(), settings).ok()?);
         }
+        self.equilibrate();
         let ldl = self.ldl.as_mut()?;
-        ldl.update_values(&self.all, self.matrix.values());
+        ldl.update_values(&self.all, &self.scaled);
         ldl.refactor().ok()?;
         ldl.D.iter().all(|d| d.is_finite()).then(|| ldl.positive_inertia())
+    }
+
+    /// Ruiz's symmetric equilibration (Ruiz, *A scaling algorithm to equilibrate both rows and
+    /// columns norms in matrices*, RAL-TR-2001-034; as Clarabel and OSQP scale their KKT systems):
+    /// S = diag(s) with every row of S K S of largest entry about 1, by EQUILIBRATION_PASSES passes
+    /// of sᵢ ← sᵢ / √(maxⱼ |sᵢ Kᵢⱼ sⱼ|). The barrier's diagonal spans 10⁻⁸ … 10⁸ near a solution;
+    /// without it the pivots of the unpivoted LDLᵀ lose the accuracy the Newton step needs.
+    /// S is positive, so S K S has the inertia of K.
+    fn equilibrate(&mut self) {
+        self.scale.fill(1.0);
+        let values = self.matrix.values();
+        for _ in 0..EQUILIBRATION_PASSES {
+            self.residual.fill(0.0);
+            for (i, j, k) in self.matrix.iter_nonzeros() {
+                let v = (self.scale[i] * values[k] * self.scale[j]).abs();
+                self.residual[i] = self.residual[i].max(v);
+                self.residual[j] = self.residual[j].max(v);
+            }
+            for (s, &largest) in self.scale.iter_mut().zip(&self.residual) {
+                if largest > 0.0 && largest.is_finite() {
+                    *s /= largest.sqrt();
+                }
+            }
+        }
+        for (i, j, k) in self.matrix.iter_nonzeros() {
+            self.scaled[k] = self.scale[i] * values[k] * self.scale[j];
+        }
+    }
+
+    /// d ← S (S K S)⁻¹ S d with the last factorization.
+    fn scaled_solve(ldl: &mut QDLDLFactorisation<f64>, scale: &[f64], d: &mut [f64]) {
+        for (v, s) in d.iter_mut().zip(scale) {
+            *v *= s;
+        }
+        ldl.solve(d);
+        for (v, s) in d.iter_mut().zip(scale) {
+            *v *= s;
+        }
     }
 
     /// Solves K d = `rhs` in place with the last factorization, refined iteratively against K.
@@ -141,7 +191,7 @@ impl KktSystem {
     pub(crate) fn solve(&mut self, rhs: &mut [f64]) -> bool {
         let Some(ldl) = self.ldl.as_mut() else { return false };
         self.rhs.copy_from_slice(rhs);
-        ldl.solve(rhs);
+        Self::scaled_solve(ldl, &self.scale, rhs);
         let scale_r = inf_norm(&self.rhs);
         for step in 0..=REFINEMENT_STEPS {
             // r = rhs − K d
@@ -162,10 +212,10 @@ impl KktSystem {
                 return true;
             }
             if step == REFINEMENT_STEPS {
-                return error <= FAILED_RESIDUAL * scale;
+                return error <= FAILED_RESIDUAL * scale_r;
             }
             self.correction.copy_from_slice(&self.residual);
-            ldl.solve(&mut self.correction);
+            Self::scaled_solve(ldl, &self.scale, &mut self.correction);
             for (d, c) in rhs.iter_mut().zip(&self.correction) {
                 *d += c;
             }
