@@ -703,8 +703,7 @@ fn run<P: Nlp + ?Sized>(
 
         // 3. The Newton step with inertia correction.
         problem.hessian_values(&w.v[..n], &w.y, &mut w.hess_entries);
-        if let Some(&value) = w.hess_entries.iter().find(|v| !v.is_finite()) {
-            let _ = value;
+        if w.hess_entries.iter().any(|v| !v.is_finite()) {
             break SqpStatus::Diverged;
         }
         w.barrier_diagonal();
@@ -795,13 +794,14 @@ fn run<P: Nlp + ?Sized>(
             if !w.free[i] {
                 continue;
             }
+            // (max/min, not clamp: a distance rounded to zero must not panic.)
             if w.lo[i].is_finite() {
                 let d = w.v[i] - w.lo[i];
-                w.zl[i] = w.zl[i].clamp(mu / (KAPPA_SIGMA * d), KAPPA_SIGMA * mu / d);
+                w.zl[i] = w.zl[i].max(mu / (KAPPA_SIGMA * d)).min(KAPPA_SIGMA * mu / d);
             }
             if w.up[i].is_finite() {
                 let d = w.up[i] - w.v[i];
-                w.zu[i] = w.zu[i].clamp(mu / (KAPPA_SIGMA * d), KAPPA_SIGMA * mu / d);
+                w.zu[i] = w.zu[i].max(mu / (KAPPA_SIGMA * d)).min(KAPPA_SIGMA * mu / d);
             }
         }
         iterations += 1;
