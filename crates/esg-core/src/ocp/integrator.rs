@@ -64,6 +64,40 @@ pub struct ElasticDynamics {
     ws: Workspace<f64>,
     ws_dual: Workspace<Dual64>,
     ws_hyper: Workspace<HyperDual64>,
+    scratch: StageScratch,
+}
+
+/// The temporaries of one stage Jacobian (`stage_jacobian`), kept between calls.
+#[derive(Clone, Debug)]
+struct StageScratch {
+    cholesky: DMatrix<f64>,
+    column: nalgebra::DVector<f64>,
+    shifted: Vec<f64>,
+    y_dual: Vec<Dual64>,
+    w_dual: Vec<Dual64>,
+    f_dual: Vec<Dual64>,
+}
+
+impl StageScratch {
+    fn new(n: usize) -> Self {
+        Self {
+            cholesky: DMatrix::zeros(n, n),
+            column: nalgebra::DVector::zeros(n),
+            shifted: vec![0.0; n],
+            y_dual: vec![Dual64::from_re(0.0); 3 * n],
+            w_dual: vec![Dual64::from_re(0.0); n],
+            f_dual: vec![Dual64::from_re(0.0); 3 * n],
+        }
+    }
+}
+
+/// dk = J_f · E for a stage (J_f 3n × 4n, E 4n × m, dk 3n × m), written in place and using the
+/// structure of J_f: its θ̇ rows pick the w rows of E (θ̇ = w) and its q rows the q̇ rows of E, so
+/// only the q̈ rows are a product.
+fn stage_product(jf: &DMatrix<f64>, ext: &DMatrix<f64>, n: usize, dk: &mut DMatrix<f64>) {
+    dk.rows_mut(0, n).copy_from(&ext.rows(3 * n, n));
+    dk.rows_mut(n, n).copy_from(&ext.rows(2 * n, n));
+    dk.rows_mut(2 * n, n).gemm(1.0, &jf.rows(2 * n, n), ext, 0.0);
 }
 
 /// F(x, w, t_f) of one interval and its first derivatives, the columns ordered as the inputs
@@ -94,6 +128,7 @@ impl ElasticDynamics {
             ws: Workspace::new(&robot),
             ws_dual: Workspace::new(&robot),
             ws_hyper: Workspace::new(&robot),
+            scratch: StageScratch::new(n),
             robot,
             stiffness: stiffness.to_vec(),
             damping: damping.to_vec(),
@@ -243,9 +278,9 @@ impl ElasticDynamics {
                         dy[(a, m - 1)] += c * ks[r][a] * dh;
                     }
                 }
-                ks[s] = self.stage_jacobian(&y, w, &mut jf)?;
+                self.stage_jacobian(&y, w, &mut jf, &mut ks[s])?;
                 ext.rows_mut(0, dim).copy_from(&dy);
-                dks[s] = &jf * &ext;
+                stage_product(&jf, &ext, n, &mut dks[s]);
             }
             for a in 0..dim {
                 let k = ks[0][a] + 2.0 * ks[1][a] + 2.0 * ks[2][a] + ks[3][a];
@@ -290,26 +325,27 @@ impl ElasticDynamics {
     /// that its central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up
     /// to rounding: two f64 Newton–Euler passes at the kinematics already computed, instead of a
     /// dual-number pass of the whole right-hand side (s = max(1, ‖q̇‖∞) rad/s keeps the rounding at
-    /// a few ε relative).
-    fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>) -> Result<Vec<f64>> {
+    /// a few ε relative). Writes f into `f`; the temporaries are the dynamics' own scratch (no
+    /// allocation here).
+    fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>, f: &mut [f64]) -> Result<()> {
         let n = self.dof();
-        let mut f = vec![0.0; 3 * n];
-        rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws, y, w, &mut f)?;
+        rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws, y, w, f)?;
         jf.fill(0.0);
         for i in 0..n {
             jf[(i, 3 * n + i)] = 1.0;
             jf[(n + i, 2 * n + i)] = 1.0;
         }
-        let Some(l) = self.ws.cholesky_factor() else {
-            return Err(crate::Error::Internal { what: "the stage's mass matrix was not factorized".to_owned() });
-        };
-        let l = l.clone();
+        let scratch = &mut self.scratch;
+        match self.ws.cholesky_factor() {
+            Some(l) => scratch.cholesky.copy_from(l),
+            None => return Err(crate::Error::Internal { what: "the stage's mass matrix was not factorized".to_owned() }),
+        }
         // M⁻¹ K e_i and M⁻¹ D e_i from the Cholesky factor of the f64 evaluation.
-        let mut e = nalgebra::DVector::zeros(n);
+        let e = &mut scratch.column;
         for i in 0..n {
             e.fill(0.0);
             e[i] = 1.0;
-            crate::dynamics::cholesky::cholesky_solve_in_place(&l, &mut e);
+            crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
             for r in 0..n {
                 jf[(2 * n + r, i)] = self.stiffness[i] * e[r];
                 jf[(2 * n + r, 3 * n + i)] = self.damping[i] * e[r];
@@ -318,35 +354,40 @@ impl ElasticDynamics {
         // ∂q̈/∂q̇: the exact central difference of the quadratic C(q, q̇)q̇ (kinematics of the pass above).
         let qd = &y[2 * n..];
         let step = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-        let mut shifted = qd.to_vec();
+        let shifted = &mut scratch.shifted;
+        shifted.copy_from_slice(qd);
         for j in 0..n {
             shifted[j] = qd[j] + step;
-            e.copy_from(self.ws.coriolis(&shifted)?);
+            e.copy_from(self.ws.coriolis(shifted)?);
             shifted[j] = qd[j] - step;
-            let minus = self.ws.coriolis(&shifted)?;
+            let minus = self.ws.coriolis(shifted)?;
             for r in 0..n {
                 e[r] = -(e[r] - minus[r]) / (2.0 * step);
             }
             e[j] -= self.damping[j];
             shifted[j] = qd[j];
-            crate::dynamics::cholesky::cholesky_solve_in_place(&l, &mut e);
+            crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
             for r in 0..n {
                 jf[(2 * n + r, 2 * n + j)] = e[r];
             }
         }
         // ∂q̈/∂q by dual numbers.
-        let mut yd: Vec<Dual64> = y.iter().map(|&v| Dual64::from_re(v)).collect();
-        let wd: Vec<Dual64> = w.iter().map(|&v| Dual64::from_re(v)).collect();
-        let mut fd = vec![Dual64::from_re(0.0); 3 * n];
+        let (yd, wd, fd) = (&mut scratch.y_dual, &mut scratch.w_dual, &mut scratch.f_dual);
+        for (d, &v) in yd.iter_mut().zip(y) {
+            *d = Dual64::from_re(v);
+        }
+        for (d, &v) in wd.iter_mut().zip(w) {
+            *d = Dual64::from_re(v);
+        }
         for j in n..2 * n {
             yd[j] = Dual64::from_re(y[j]).derivative();
-            rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_dual, &yd, &wd, &mut fd)?;
+            rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_dual, yd, wd, fd)?;
             yd[j] = Dual64::from_re(y[j]);
             for r in 0..n {
                 jf[(2 * n + r, j)] = fd[2 * n + r].eps;
             }
         }
-        Ok(f)
+        Ok(())
     }
 
     /// The Hessian (m × m, m = 4n + 1, full symmetric) with respect to z = [x, w, t_f] of the
@@ -466,7 +507,8 @@ impl ElasticDynamics {
                 }
             }
             let mut jf = DMatrix::zeros(dim, 4 * n);
-            let k = self.stage_jacobian(&y, w, &mut jf)?;
+            let mut k = vec![0.0; dim];
+            self.stage_jacobian(&y, w, &mut jf, &mut k)?;
             dks.push(&jf * &ext);
             jfs.push(jf);
             exts.push(ext);
