@@ -23,7 +23,7 @@ struct LinearSprings {
 }
 
 impl ElasticJoints {
-    /// Spring energies U_i [J]: one value for every joint, or one per joint; all ≥ 0.
+    /// Spring energies U_i \[J\]: one value for every joint, or one per joint; all ≥ 0.
     pub fn from_energy(robot: &Robot, energy: &[f64]) -> Result<Self> {
         let energy = crate::robot::chain::broadcast("spring energy", energy, robot.dof())?;
         crate::robot::chain::ensure_non_negative("spring energy", &energy)?;
@@ -85,12 +85,12 @@ impl ElasticJoints {
         self.linear.as_ref().and_then(|l| l.damping.as_deref())
     }
 
-    /// U_i per joint [J].
+    /// U_i per joint \[J\].
     pub fn energy(&self) -> &[f64] {
         &self.energy
     }
 
-    /// U = Σ U_i [J].
+    /// U = Σ U_i \[J\].
     pub fn total_energy(&self) -> f64 {
         self.energy.iter().sum()
     }

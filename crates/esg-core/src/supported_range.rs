@@ -27,15 +27,15 @@ pub struct SupportedRange {
 
 /// Motor velocity limits θ̇max [rad/s, m/s for prismatic joints].
 pub const MOTOR_VELOCITY: SupportedRange = SupportedRange { min: 1e-6, max: 1e6, zero_allowed: false, unit: "rad/s" };
-/// Exploitable spring energy U_i per joint [J]; zero means a rigid joint.
+/// Exploitable spring energy U_i per joint \[J\]; zero means a rigid joint.
 pub const SPRING_ENERGY: SupportedRange = SupportedRange { min: 1e-9, max: 1e9, zero_allowed: true, unit: "J" };
 /// Joint speed bounds derived from the springs, θ̇max + √(2Uᵢ/mᵢ) of H2a/H2b [rad/s].
 pub const JOINT_SPEED: SupportedRange = SupportedRange { min: 1e-6, max: 1e9, zero_allowed: false, unit: "rad/s" };
-/// Lengths: joint origins, inertial origins, the TCP offset, prismatic joint positions [m].
+/// Lengths: joint origins, inertial origins, the TCP offset, prismatic joint positions \[m\].
 pub const LENGTH: SupportedRange = SupportedRange { min: 0.0, max: 1e3, zero_allowed: true, unit: "m" };
-/// Revolute joint positions [rad] (angles are periodic; the bound only keeps sin/cos arguments sane).
+/// Revolute joint positions \[rad\] (angles are periodic; the bound only keeps sin/cos arguments sane).
 pub const ANGLE: SupportedRange = SupportedRange { min: 0.0, max: 1e6, zero_allowed: true, unit: "rad" };
-/// Link masses [kg].
+/// Link masses \[kg\].
 pub const MASS: SupportedRange = SupportedRange { min: 0.0, max: 1e6, zero_allowed: true, unit: "kg" };
 /// Entries of link inertia tensors [kg m²].
 pub const INERTIA: SupportedRange = SupportedRange { min: 0.0, max: 1e6, zero_allowed: true, unit: "kg m²" };

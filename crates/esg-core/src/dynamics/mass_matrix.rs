@@ -8,7 +8,7 @@ use crate::robot::Robot;
 use crate::workspace::Workspace;
 
 impl Robot {
-    /// The mass matrix M(q) by the composite rigid body algorithm ([`crba_into`]). Paper 000 eq. (1a).
+    /// The mass matrix M(q) by the composite rigid body algorithm (`crba_into`). Paper 000 eq. (1a).
     ///
     /// Allocates a [`Workspace`] per call. [`Error::WrongLength`](crate::Error::WrongLength) unless `q`
     /// has [`Robot::dof`] entries.

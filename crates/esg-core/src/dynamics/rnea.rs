@@ -8,7 +8,7 @@ use crate::robot::Robot;
 use crate::workspace::Workspace;
 
 impl Robot {
-    /// The Coriolis/centrifugal torque vector C(q, q̇) q̇ ([`rnea_into`] with q̈ = 0 and zero gravity).
+    /// The Coriolis/centrifugal torque vector C(q, q̇) q̇ (`rnea_into` with q̈ = 0 and zero gravity).
     /// Paper 000 eq. (1a) with g = 0. [`Error::WrongLength`](crate::Error::WrongLength) unless `q` and
     /// `qd` have [`Robot::dof`] entries.
     pub fn coriolis<T: RealField + Copy>(&self, q: &[T], qd: &[T]) -> Result<DVector<T>> {

@@ -13,7 +13,7 @@ pub struct ChainOptions {
     pub base: Option<String>,
     /// TCP link (default: the single leaf below the base).
     pub tcp: Option<String>,
-    /// TCP point in the TCP link frame [m] (default: the link origin).
+    /// TCP point in the TCP link frame \[m\] (default: the link origin).
     pub tcp_offset: Option<[f64; 3]>,
 }
 
@@ -115,7 +115,7 @@ impl Robot {
         self.tcp_offset.into()
     }
 
-    /// Total mass moved by the chain (every body) [kg].
+    /// Total mass moved by the chain (every body) \[kg\].
     pub fn moving_mass(&self) -> f64 {
         self.bodies.iter().map(|b| b.inertia.mass).sum()
     }

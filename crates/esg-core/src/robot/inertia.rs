@@ -10,7 +10,7 @@ use super::Pose;
 /// frame add entry by entry.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RigidInertia {
-    /// Mass m [kg].
+    /// Mass m \[kg\].
     pub mass: f64,
     /// First moment of mass h = m c [kg m].
     pub first_moment: Vector3<f64>,

@@ -24,7 +24,7 @@ impl<T: RealField + Copy> Pose<T> {
     }
 
     /// A rotation by `angle` about the unit `axis` (Rodrigues' formula
-    /// R = I + sin(a) [k]× + (1 − cos(a)) [k]×²).
+    /// R = I + sin(a) \[k\]× + (1 − cos(a)) \[k\]×²).
     pub fn from_axis_angle(axis: &Vector3<T>, angle: T) -> Self {
         let k = axis.cross_matrix();
         let rotation = Matrix3::identity() + k * angle.sin() + k * k * (T::one() - angle.cos());

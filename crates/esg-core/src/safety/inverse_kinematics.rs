@@ -50,13 +50,13 @@ impl IkSettingsBuilder {
         self
     }
 
-    /// Position tolerance [m] (positive; default 1e-7 of the robot's reach).
+    /// Position tolerance \[m\] (positive; default 1e-7 of the robot's reach).
     pub fn tolerance(mut self, metres: f64) -> Self {
         self.0.tolerance = Some(metres);
         self
     }
 
-    /// Largest joint step of one iteration [rad] (positive; prismatic joints: this fraction of the reach).
+    /// Largest joint step of one iteration \[rad\] (positive; prismatic joints: this fraction of the reach).
     pub fn max_step(mut self, radians: f64) -> Self {
         self.0.max_step = radians;
         self
@@ -89,7 +89,7 @@ pub enum IkStatus {
     /// The iteration limit was reached, or no step reduced the error any more (a target out of reach,
     /// or one the joint limits forbid from this seed).
     NotConverged {
-        /// The remaining distance to the target [m].
+        /// The remaining distance to the target \[m\].
         residual: f64,
     },
 }
@@ -142,7 +142,7 @@ impl InverseKinematics {
         }
     }
 
-    /// The position tolerance in use [m].
+    /// The position tolerance in use \[m\].
     pub fn tolerance(&self) -> f64 {
         self.tolerance
     }

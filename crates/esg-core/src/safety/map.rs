@@ -121,11 +121,11 @@ impl SafetyMapSettingsBuilder {
 /// One (configuration, direction) pair of the map.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
 pub struct MapPoint {
-    /// Reflected mass of the elastic robot (link-side M) [kg]; ∞ where the TCP cannot move along u.
+    /// Reflected mass of the elastic robot (link-side M) \[kg\]; ∞ where the TCP cannot move along u.
     pub elastic_mass: f64,
     /// Maximum speed of the elastic robot along u (the chosen hypothesis and sense) [m/s].
     pub elastic_speed: f64,
-    /// Reflected mass of the rigid counterpart (M + diag(B_i r_i²)) [kg].
+    /// Reflected mass of the rigid counterpart (M + diag(B_i r_i²)) \[kg\].
     pub rigid_mass: f64,
     /// Maximum speed of the rigid counterpart along u (TMP, same sense and motors) [m/s].
     pub rigid_speed: f64,

@@ -16,7 +16,7 @@ use crate::workspace::Workspace;
 pub const RANK_DEFICIENT: f64 = 1e-11;
 
 /// The rotor inertias reflected through the gears, one per joint: B_i·r_i² [kg m²] for a revolute
-/// joint with rotor inertia B_i and gear ratio r_i (a mass [kg] for a prismatic joint).
+/// joint with rotor inertia B_i and gear ratio r_i (a mass \[kg\] for a prismatic joint).
 ///
 /// Paper 000 Sec. V: on the elastic robot the springs decouple the rotors from the links, so the
 /// link-side M(q) is what an impact feels; the rigid counterpart's links are driven by the motors
@@ -46,9 +46,9 @@ impl RotorInertia {
 /// The reflected masses at one configuration along one direction.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReflectedMasses {
-    /// The elastic robot (link-side M(q)) [kg]; `f64::INFINITY` where the TCP cannot move along u.
+    /// The elastic robot (link-side M(q)) \[kg\]; `f64::INFINITY` where the TCP cannot move along u.
     pub elastic: f64,
-    /// The rigid counterpart (M(q) + diag(B_i r_i²)) [kg]; infinite where the elastic one is.
+    /// The rigid counterpart (M(q) + diag(B_i r_i²)) \[kg\]; infinite where the elastic one is.
     pub rigid: f64,
 }
 
@@ -58,7 +58,7 @@ pub struct ReflectedMasses {
 ///     m_u = 1 / (uᵀ J_v(q) M(q)⁻¹ J_v(q)ᵀ u)
 /// ```
 ///
-/// (Khatib's operational-space inertia Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹ seen along u; paper 000 Sec. V, ref. [21]),
+/// (Khatib's operational-space inertia Λ_v = (J_v M⁻¹ J_vᵀ)⁻¹ seen along u; paper 000 Sec. V, ref. \[21\]),
 /// with the Cholesky factor M = L Lᵀ: m_u = 1 / ‖L⁻¹ J_vᵀ u‖², one triangular solve, no inverse.
 /// J_v is the translational part of the TCP Jacobian (the angular velocity is free, as in the weak
 /// sense), u is in the base frame.

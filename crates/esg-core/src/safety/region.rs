@@ -19,7 +19,7 @@ pub struct WorkspaceBox {
 }
 
 impl WorkspaceBox {
-    /// The box of centre `center` [m] and edge lengths `size` [m] (finite, positive).
+    /// The box of centre `center` \[m\] and edge lengths `size` \[m\] (finite, positive).
     pub fn new(center: [f64; 3], size: [f64; 3]) -> Result<Self> {
         ensure_finite("box centre", &center)?;
         ensure_finite("box size", &size)?;
@@ -31,12 +31,12 @@ impl WorkspaceBox {
         Ok(Self { center, size })
     }
 
-    /// The centre [m].
+    /// The centre \[m\].
     pub fn center(&self) -> [f64; 3] {
         self.center
     }
 
-    /// The edge lengths [m].
+    /// The edge lengths \[m\].
     pub fn size(&self) -> [f64; 3] {
         self.size
     }
@@ -189,7 +189,7 @@ impl RegionSettingsBuilder {
 pub struct RegionConfiguration {
     /// Joint positions, within the joint limits.
     pub q: Vec<f64>,
-    /// TCP position [m], base frame (forward kinematics of `q`).
+    /// TCP position \[m\], base frame (forward kinematics of `q`).
     pub tcp: [f64; 3],
     /// The grid point it was solved for (IK sampling), or `None` (joint-space sampling).
     pub grid_point: Option<usize>,

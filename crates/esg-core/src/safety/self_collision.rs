@@ -58,7 +58,7 @@ pub struct CollisionPair<'a> {
 pub struct Collision<'a> {
     /// The two links.
     pub pair: CollisionPair<'a>,
-    /// The distance between their geometries [m]: 0 when they touch or overlap, at most the margin.
+    /// The distance between their geometries \[m\]: 0 when they touch or overlap, at most the margin.
     pub distance: f64,
 }
 
@@ -151,7 +151,7 @@ impl SelfCollisionBuilder {
         self
     }
 
-    /// Safety margin [m] (default 0): two links closer than this count as in collision. Finite and
+    /// Safety margin \[m\] (default 0): two links closer than this count as in collision. Finite and
     /// non-negative, at most 1e3 m.
     pub fn margin(mut self, margin: f64) -> Self {
         self.margin = margin;
@@ -345,7 +345,7 @@ impl SelfCollision {
         Ok(Self::builder(text, path.parent()))
     }
 
-    /// The safety margin [m].
+    /// The safety margin \[m\].
     pub fn margin(&self) -> f64 {
         self.margin
     }

@@ -22,9 +22,9 @@ use crate::error::Result;
 use super::chest_model::ChestModel;
 use super::injury_limit::check_reflected_mass;
 
-/// The smallest tabulated mass [kg].
+/// The smallest tabulated mass \[kg\].
 pub const TABLE_MIN_MASS: f64 = 1e-3;
-/// The largest tabulated finite mass [kg].
+/// The largest tabulated finite mass \[kg\].
 pub const TABLE_MAX_MASS: f64 = 1e5;
 /// Tabulated masses per decade.
 pub const POINTS_PER_DECADE: usize = 24;
@@ -69,7 +69,7 @@ impl ChestThresholdCurve {
         &self.model
     }
 
-    /// The tabulated masses [kg] and threshold speeds [m/s] (without m = +∞).
+    /// The tabulated masses \[kg\] and threshold speeds [m/s] (without m = +∞).
     pub fn points(&self) -> Vec<(f64, f64)> {
         self.ln_masses.iter().zip(&self.ln_speeds).map(|(m, v)| (m.exp(), v.exp())).collect()
     }
@@ -79,7 +79,7 @@ impl ChestThresholdCurve {
         self.speed_at_infinity
     }
 
-    /// The threshold speed [m/s] at `mass` [kg] (+∞ allowed), interpolated (module documentation).
+    /// The threshold speed [m/s] at `mass` \[kg\] (+∞ allowed), interpolated (module documentation).
     ///
     /// # Errors
     /// As [`super::InjuryLimit::permissible_speed`]; below [`TABLE_MIN_MASS`] those of

@@ -96,9 +96,9 @@ pub struct ChestModel {
     pub name: String,
     /// Where the parameters come from (for reports).
     pub source: String,
-    /// Sternum mass m₂ [kg] (positive).
+    /// Sternum mass m₂ \[kg\] (positive).
     pub sternum_mass_kg: f64,
-    /// Spine/back mass m₃ [kg] (positive).
+    /// Spine/back mass m₃ \[kg\] (positive).
     pub spine_mass_kg: f64,
     /// Interface (skin) spring k₁₂ between impactor and sternum [N/m] (positive).
     pub interface_stiffness_n_per_m: f64,
@@ -110,27 +110,27 @@ pub struct ChestModel {
     pub maxwell_stiffness_n_per_m: f64,
     /// Damper c_e of the Maxwell element [N s/m] (non-negative; 0: the element carries no force).
     pub maxwell_damping_ns_per_m: f64,
-    /// The injury threshold on the peak chest deflection [m] (positive; the Compression Criterion: 0.022).
+    /// The injury threshold on the peak chest deflection \[m\] (positive; the Compression Criterion: 0.022).
     pub deflection_threshold_m: f64,
 }
 
 /// One sample of a simulated impact ([`ChestModel::simulate`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChestSample {
-    /// Time since first contact [s].
+    /// Time since first contact \[s\].
     pub time: f64,
-    /// Positions of impactor, sternum, spine [m].
+    /// Positions of impactor, sternum, spine \[m\].
     pub position: [f64; 3],
     /// Velocities of impactor, sternum, spine [m/s].
     pub velocity: [f64; 3],
-    /// The force of the Maxwell element [N] (compressive positive).
+    /// The force of the Maxwell element \[N\] (compressive positive).
     pub maxwell_force: f64,
     /// Whether the impactor touches the sternum (interface compressed).
     pub in_contact: bool,
 }
 
 impl ChestSample {
-    /// The chest deflection d = x₂ − x₃ [m] (compression positive).
+    /// The chest deflection d = x₂ − x₃ \[m\] (compression positive).
     pub fn deflection(&self) -> f64 {
         self.position[1] - self.position[2]
     }
@@ -139,11 +139,11 @@ impl ChestSample {
 /// The outcome of one impact ([`ChestModel::impact`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ChestImpact {
-    /// The peak chest deflection [m].
+    /// The peak chest deflection \[m\].
     pub peak_deflection: f64,
-    /// When it occurred [s].
+    /// When it occurred \[s\].
     pub time_of_peak: f64,
-    /// When the simulation ended [s].
+    /// When the simulation ended \[s\].
     pub end_time: f64,
     /// How many steps it took.
     pub steps: usize,
@@ -283,7 +283,7 @@ impl ChestModel {
         Ok(1.0 / impactor_mass)
     }
 
-    /// Simulates an impact of `impactor_mass` [kg] (+∞ allowed) at `speed` [m/s] for `duration` [s],
+    /// Simulates an impact of `impactor_mass` \[kg\] (+∞ allowed) at `speed` [m/s] for `duration` \[s\],
     /// returning the state after every step (and the initial one), whatever the contact does.
     ///
     /// # Errors
@@ -308,7 +308,7 @@ impl ChestModel {
         Ok(samples)
     }
 
-    /// Simulates an impact of `impactor_mass` [kg] (+∞ allowed) at `speed` [m/s] until no later
+    /// Simulates an impact of `impactor_mass` \[kg\] (+∞ allowed) at `speed` [m/s] until no later
     /// deflection can exceed the peak (module documentation) and returns the peak deflection.
     ///
     /// # Errors
@@ -362,7 +362,7 @@ impl ChestModel {
         })
     }
 
-    /// The peak chest deflection [m] of an impact ([`ChestModel::impact`]).
+    /// The peak chest deflection \[m\] of an impact ([`ChestModel::impact`]).
     ///
     /// # Errors
     /// As [`ChestModel::impact`].

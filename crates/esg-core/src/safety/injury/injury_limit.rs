@@ -9,7 +9,7 @@ use super::chest_curve::ChestThresholdCurve;
 use super::iso_ts_15066::BodyRegion;
 use super::threshold_table::ThresholdTable;
 
-/// The smallest reflected mass [kg] an injury limit accepts (1 mg). Below it the ISO formula's speed and
+/// The smallest reflected mass \[kg\] an injury limit accepts (1 mg). Below it the ISO formula's speed and
 /// the chest model's time step leave the range esg computes in; no robot has a smaller reflected mass.
 pub const MIN_REFLECTED_MASS: f64 = 1e-6;
 
@@ -60,7 +60,7 @@ impl InjuryLimit {
         Ok(Self::ChestModel(ChestThresholdCurve::lobdell()?))
     }
 
-    /// The highest permissible impact speed [m/s] for a robot of reflected mass `reflected_mass` [kg]
+    /// The highest permissible impact speed [m/s] for a robot of reflected mass `reflected_mass` \[kg\]
     /// (`f64::INFINITY` allowed); `None` when the limit has no answer there (a table outside its mass
     /// range).
     ///

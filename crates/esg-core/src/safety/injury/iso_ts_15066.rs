@@ -87,11 +87,11 @@ pub struct RegionValues {
     pub name: &'static str,
     /// The region as the standard names it.
     pub label: &'static str,
-    /// Effective mass m_H [kg] (Table A.3).
+    /// Effective mass m_H \[kg\] (Table A.3).
     pub effective_mass_kg: f64,
     /// Effective spring constant K [N/mm] (Table A.3; the standard's unit, 1 N/mm = 1000 N/m).
     pub spring_constant_n_per_mm: f64,
-    /// Maximum permissible quasi-static force F [N] (Table A.2).
+    /// Maximum permissible quasi-static force F \[N\] (Table A.2).
     pub quasi_static_force_n: f64,
     /// Whether Table A.2 permits transient contact (factor 2 on the force); `false` for the head.
     pub transient_permitted: bool,
@@ -149,7 +149,7 @@ impl BodyRegion {
         self.values().name
     }
 
-    /// Effective mass m_H [kg].
+    /// Effective mass m_H \[kg\].
     pub fn effective_mass(self) -> f64 {
         self.values().effective_mass_kg
     }
@@ -159,7 +159,7 @@ impl BodyRegion {
         self.values().spring_constant_n_per_mm * 1000.0
     }
 
-    /// Maximum permissible quasi-static force F [N].
+    /// Maximum permissible quasi-static force F \[N\].
     pub fn quasi_static_force(self) -> f64 {
         self.values().quasi_static_force_n
     }
@@ -169,20 +169,20 @@ impl BodyRegion {
         self.values().transient_permitted
     }
 
-    /// Maximum permissible transient force F_T = 2 F [N], `None` where transient contact is not
+    /// Maximum permissible transient force F_T = 2 F \[N\], `None` where transient contact is not
     /// permitted.
     pub fn transient_force(self) -> Option<f64> {
         self.transient_contact_permitted().then(|| TRANSIENT_FACTOR * self.quasi_static_force())
     }
 
-    /// The highest permissible energy transferred to the region, E = F_T² / (2K) [J] (ISO/TS 15066
+    /// The highest permissible energy transferred to the region, E = F_T² / (2K) \[J\] (ISO/TS 15066
     /// Annex A.5), `None` where transient contact is not permitted.
     pub fn transferable_energy(self) -> Option<f64> {
         self.transient_force().map(|f| f * f / (2.0 * self.spring_constant()))
     }
 
     /// The highest permissible relative impact speed [m/s] for a robot of effective mass
-    /// `reflected_mass` [kg]: v = F_T / sqrt(μ K) with μ = (1/m_H + 1/m_R)⁻¹; `f64::INFINITY` is allowed
+    /// `reflected_mass` \[kg\]: v = F_T / sqrt(μ K) with μ = (1/m_H + 1/m_R)⁻¹; `f64::INFINITY` is allowed
     /// (μ = m_H). 0 where transient contact is not permitted.
     ///
     /// # Errors

@@ -11,7 +11,7 @@
 //! ```
 //!
 //! The first non-comment line is a header (its text is free, it must have two columns); every further
-//! line is one point: the mass [kg] and the permissible speed [m/s], both finite and positive, the masses
+//! line is one point: the mass \[kg\] and the permissible speed [m/s], both finite and positive, the masses
 //! strictly increasing; at least two points.
 //!
 //! # Interpolation
@@ -42,7 +42,7 @@ pub struct ThresholdTable {
 }
 
 impl ThresholdTable {
-    /// A table from points (mass [kg], speed [m/s]); `source` names where they come from (for reports).
+    /// A table from points (mass \[kg\], speed [m/s]); `source` names where they come from (for reports).
     ///
     /// # Errors
     /// [`Error::TableRow`] naming the point (as "line" = its 1-based index + 1, as if line 1 were a
@@ -150,7 +150,7 @@ impl ThresholdTable {
         Ok(self)
     }
 
-    /// The tabulated masses [kg], increasing.
+    /// The tabulated masses \[kg\], increasing.
     pub fn masses(&self) -> &[f64] {
         &self.masses
     }
@@ -165,7 +165,7 @@ impl ThresholdTable {
         &self.source
     }
 
-    /// The permissible speed [m/s] at `mass` [kg], interpolated log–log; `None` outside the table's mass
+    /// The permissible speed [m/s] at `mass` \[kg\], interpolated log–log; `None` outside the table's mass
     /// range (no extrapolation; +∞ is outside).
     ///
     /// # Errors
