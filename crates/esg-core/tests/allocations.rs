@@ -18,12 +18,22 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
     SERIAL.lock().unwrap_or_else(|e| e.into_inner())
 }
 
-/// Heap blocks allocated by `f` (call it while holding [`serial`]).
-fn allocations(f: impl FnOnce()) -> u64 {
+/// Heap blocks allocated by `f` (call it while holding [`serial`]): the least count of up to three
+/// runs. The counter is the whole process's, and the test harness's main thread reports a finished
+/// test (and allocates for it, 4 blocks seen in a clean-clone CI run) while the next one may
+/// already count; code that allocates does so in every run.
+fn allocations(mut f: impl FnMut()) -> u64 {
     let _profiler = dhat::Profiler::builder().testing().build();
-    let before = dhat::HeapStats::get().total_blocks;
-    f();
-    dhat::HeapStats::get().total_blocks - before
+    let mut least = u64::MAX;
+    for _run in 0..3 {
+        let before = dhat::HeapStats::get().total_blocks;
+        f();
+        least = least.min(dhat::HeapStats::get().total_blocks - before);
+        if least == 0 {
+            break;
+        }
+    }
+    least
 }
 
 fn arm7() -> Robot {
