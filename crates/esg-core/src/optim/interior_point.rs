@@ -158,10 +158,11 @@ struct Workspace {
     diag_c: Vec<f64>,
     rhs: Vec<f64>,
     rhs_s: Vec<f64>,
+    /// Jᵀy at the iterate ([`Self::lagrangian_gradient`]).
+    jty: Vec<f64>,
     /// h(v) at the iterate, and the second-order correction's.
     h: Vec<f64>,
     h_soc: Vec<f64>,
-    work_n: Vec<f64>,
 }
 
 impl InteriorPointSolver {
@@ -320,9 +321,9 @@ impl Workspace {
             diag_c: vec![0.0; m],
             rhs: vec![0.0; n + m],
             rhs_s: vec![0.0; m],
+            jty: vec![0.0; n],
             h: vec![0.0; m],
             h_soc: vec![0.0; m],
-            work_n: vec![0.0; n],
             structure,
         })
     }
@@ -390,11 +391,15 @@ impl Workspace {
         phi
     }
 
-    /// ∇_v L = (∇f + Jᵀy − z_L + z_U, −y − z_L + z_U) into `grad_lag`.
+    /// ∇_v L = (∇f + Jᵀy − z_L + z_U, −y − z_L + z_U) into `grad_lag`, and Jᵀy into `jty` (which the
+    /// Newton step's right-hand side reads).
     fn lagrangian_gradient(&mut self) {
         let n = self.n();
-        self.grad_lag[..n].copy_from_slice(&self.g);
-        self.jac.mul_transpose_add(&self.y, &mut self.grad_lag[..n]);
+        self.jty.fill(0.0);
+        self.jac.mul_transpose_add(&self.y, &mut self.jty);
+        for ((l, g), jty) in self.grad_lag[..n].iter_mut().zip(&self.g).zip(&self.jty) {
+            *l = g + jty;
+        }
         for r in 0..self.m() {
             self.grad_lag[n + r] = if self.rows[r] == Row::Inequality { -self.y[r] } else { 0.0 };
         }
@@ -491,7 +496,7 @@ impl Workspace {
     fn newton_step(&mut self, mu: f64, delta_w: f64, soc: bool) -> bool {
         let n = self.n();
         for j in 0..n {
-            self.rhs[j] = if self.free[j] { -(self.barrier_gradient(j, mu) + self.grad_lag_y(j)) } else { 0.0 };
+            self.rhs[j] = if self.free[j] { -(self.barrier_gradient(j, mu) + self.jty[j]) } else { 0.0 };
         }
         for r in 0..self.m() {
             let i = n + r;
@@ -522,17 +527,6 @@ impl Workspace {
             }
         }
         target.iter().all(|d| d.is_finite())
-    }
-
-    /// (Jᵀy)_j, from the buffer filled by [`Self::prepare_jty`].
-    fn grad_lag_y(&self, j: usize) -> f64 {
-        self.work_n[j]
-    }
-
-    /// Fills the buffer of Jᵀy.
-    fn prepare_jty(&mut self) {
-        self.work_n.fill(0.0);
-        self.jac.mul_transpose_add(&self.y, &mut self.work_n);
     }
 
     /// The steps of the bound multipliers for the step `dv` (WB eq. (12)).
@@ -589,8 +583,8 @@ impl Workspace {
     /// fixed variable −(∇f + Jᵀλ)_j.
     fn nlp_multipliers(&mut self) -> (Vec<f64>, Vec<f64>) {
         let n = self.n();
-        self.prepare_jty();
-        let z = (0..n).map(|j| if self.free[j] { self.zu[j] - self.zl[j] } else { -(self.g[j] + self.work_n[j]) }).collect();
+        self.lagrangian_gradient();
+        let z = (0..n).map(|j| if self.free[j] { self.zu[j] - self.zl[j] } else { -(self.g[j] + self.jty[j]) }).collect();
         (self.y.clone(), z)
     }
 
@@ -707,7 +701,6 @@ fn run<P: Nlp + ?Sized>(
             break SqpStatus::Diverged;
         }
         w.barrier_diagonal();
-        w.prepare_jty();
         for r in 0..m {
             w.h[r] = w.residual_of(r, &w.c, &w.v);
         }
@@ -758,12 +751,7 @@ fn run<P: Nlp + ?Sized>(
         let outcome = if tiny {
             // A step at the level of rounding: take it without the line search, and lower μ.
             force_mu_decrease = true;
-            for i in 0..n + m {
-                w.v_trial[i] = w.v[i] + alpha_max * w.dv[i];
-            }
-            let ft = problem.objective(&w.v_trial[..n]);
-            problem.constraints(&w.v_trial[..n], &mut w.c_trial);
-            counts.function_evaluations += 1;
+            let ft = try_point(w, problem, &mut counts, alpha_max, false);
             Search::Accepted { alpha: alpha_max, f: ft, soc: false, f_type: true }
         } else {
             let mut outcome = line_search(w, problem, &mut counts, &filter, mu, tau, theta, phi, slope, alpha_max, delta_w);
@@ -857,7 +845,7 @@ fn line_search<P: Nlp + ?Sized>(
     alpha_max: f64,
     delta_w: f64,
 ) -> Search {
-    let (n, m) = (w.n(), w.m());
+    let m = w.m();
     let theta_min = filter.theta_min();
     // The smallest step length (WB eq. (23)).
     let alpha_min = GAMMA_ALPHA
@@ -872,12 +860,7 @@ fn line_search<P: Nlp + ?Sized>(
     let mut first = true;
     let relax = 10.0 * f64::EPSILON * phi.abs();
     while alpha >= alpha_min.min(alpha_max) {
-        for i in 0..n + m {
-            w.v_trial[i] = w.v[i] + alpha * w.dv[i];
-        }
-        let ft = problem.objective(&w.v_trial[..n]);
-        problem.constraints(&w.v_trial[..n], &mut w.c_trial);
-        counts.function_evaluations += 1;
+        let ft = try_point(w, problem, counts, alpha, false);
         let (theta_t, phi_t) = trial_measures(w, ft, mu);
         if let Some(f_type) = acceptable(filter, theta, phi, slope, alpha, theta_t, phi_t, theta_min, relax) {
             return Search::Accepted { alpha, f: ft, soc: false, f_type };
@@ -889,12 +872,7 @@ fn line_search<P: Nlp + ?Sized>(
             }
             if w.newton_step(mu, delta_w, true) {
                 let alpha_soc = w.primal_fraction_to_boundary(&w.dv_soc, tau);
-                for i in 0..n + m {
-                    w.v_trial[i] = w.v[i] + alpha_soc * w.dv_soc[i];
-                }
-                let fs = problem.objective(&w.v_trial[..n]);
-                problem.constraints(&w.v_trial[..n], &mut w.c_trial);
-                counts.function_evaluations += 1;
+                let fs = try_point(w, problem, counts, alpha_soc, true);
                 let (theta_s, phi_s) = trial_measures(w, fs, mu);
                 if let Some(f_type) = acceptable(filter, theta, phi, slope, alpha, theta_s, phi_s, theta_min, relax) {
                     counts.second_order_corrections += 1;
@@ -907,6 +885,20 @@ fn line_search<P: Nlp + ?Sized>(
         alpha *= 0.5;
     }
     Search::Failed
+}
+
+/// Evaluates the trial point v + α Δv (with `soc`, the second-order correction's step) into
+/// `v_trial`, `c_trial`, and returns its objective.
+fn try_point<P: Nlp + ?Sized>(w: &mut Workspace, problem: &mut P, counts: &mut SqpCounts, alpha: f64, soc: bool) -> f64 {
+    let n = w.n();
+    let step = if soc { &w.dv_soc } else { &w.dv };
+    for ((t, v), d) in w.v_trial.iter_mut().zip(&w.v).zip(step) {
+        *t = v + alpha * d;
+    }
+    let f = problem.objective(&w.v_trial[..n]);
+    problem.constraints(&w.v_trial[..n], &mut w.c_trial);
+    counts.function_evaluations += 1;
+    f
 }
 
 /// θ and φ_μ at the trial point in `v_trial`, `c_trial` (∞ where a value is not finite).
