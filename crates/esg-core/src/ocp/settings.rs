@@ -13,7 +13,7 @@
 //! ```
 
 use crate::error::{Error, Result};
-use crate::optim::{HessianMode, InteriorPointSettings, SqpSettings};
+use crate::optim::{HessianMode, InteriorPointSettings, QpSettings, SqpSettings};
 
 /// The quadratic model of the Lagrangian handed to the SQP's QP subproblems.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -210,17 +210,22 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) with at most 300 iterations (cold solves on the 3R took 14–150).
+    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) with at most 300 iterations (cold solves on the 3R took 14–150), QPs without iterative refinement ([`QpSettings::iterative_refinement`]).
     pub fn new() -> Self {
         // Stationarity 10⁻⁴ (feasibility and complementarity 10⁻⁶): the SQP converges linearly near the
         // optimum (see the module docs), and on the 3R at [110, −70, −70]° the speed moved by 1.7·10⁻⁷
         // (0°) and 3.2·10⁻⁷ (90°) relative between 10⁻⁴ and 10⁻⁶, for 10–25 % fewer iterations.
+        // The QPs without Clarabel's iterative refinement: on the 3R at [110, −70, −70]°, 4 cold
+        // directions × 2 senses, the same SQP iterations (661) and speeds to 10⁻¹⁰ in 24 % less time
+        // (20.2 → 15.4 s, one run each; see QpSettings::iterative_refinement).
+        let qp = QpSettings { iterative_refinement: false, ..QpSettings::default() };
         let sqp = SqpSettings::builder()
             .hessian(HessianMode::Exact)
             .tolerance(1e-6)
             .tol_stationarity(1e-4)
             .max_iterations(300)
             .equality_augmentation(false)
+            .qp(qp)
             .build();
         Self {
             settings: OcpSettings {

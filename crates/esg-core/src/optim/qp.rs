@@ -165,11 +165,18 @@ pub struct QpSettings {
     pub max_iterations: u32,
     /// Refill one Clarabel solver through its update API (true) or build a new one at every solve.
     pub reuse_solver: bool,
+    /// Clarabel's iterative refinement of every KKT solve (its `iterative_refinement_enable`).
+    /// Without it each Clarabel iteration saves a residual of the KKT system per solve and the
+    /// refinement step, and its directions carry the error of Clarabel's static regularization
+    /// (10⁻⁸ on the KKT diagonal): enough for the optimal-control verifier's SQP tolerances
+    /// (10⁻⁶, 10⁻⁴), which turn it off ([`crate::ocp::OcpSettings`]), not for tolerances near 10⁻¹⁰.
+    pub iterative_refinement: bool,
 }
 
 impl Default for QpSettings {
+    /// Tolerance 10⁻⁹, 200 iterations, one reused solver, iterative refinement on.
     fn default() -> Self {
-        Self { tolerance: 1e-9, max_iterations: 200, reuse_solver: true }
+        Self { tolerance: 1e-9, max_iterations: 200, reuse_solver: true, iterative_refinement: true }
     }
 }
 
@@ -500,6 +507,7 @@ impl QpSubproblem {
                 .tol_gap_abs(tol)
                 .tol_gap_rel(tol)
                 .max_iter(self.settings.max_iterations)
+                .iterative_refinement_enable(self.settings.iterative_refinement)
                 .build()
                 .map_err(|e| internal("the Clarabel settings are invalid", &e))?;
             let solver = DefaultSolver::new(self.p.csc(), &self.q, self.a.csc(), &self.b, &self.cones, settings)
