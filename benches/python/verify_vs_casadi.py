@@ -13,8 +13,9 @@ Per direction and sense: esg.verify on that one direction (a cold solve from esg
 "seconds" esg reports for it, all its re-solves included); IPOPT from the same pumping guess (rebuilt
 by the peer: CasadiVerifier.pumping_guess); and IPOPT from esg's optimal trajectory — does another
 transcription and another algorithm stay at esg's optimum? Printed: speeds, their differences from
-esg's, IPOPT's status and iterations, and the seconds of every solve (IPOPT's t_wall_total: the
-solve alone, the symbolic set-up excluded); then median seconds per solve and the ratios of this run.
+esg's, IPOPT's status and iterations, and the seconds of every solve (the wall clock of the solver
+call, the symbolic set-up of the NLP excluded, once per sense); then median seconds per solve and
+the ratios of this run.
 """
 
 from __future__ import annotations

@@ -81,7 +81,7 @@ class ChainModel:
         path.reverse()  # base ... tcp
         movable = [joints[c] for c in path[1:] if joints[c].get("type") != "fixed"]
         if any(j.get("type") not in ("revolute", "continuous") for j in movable):
-            raise SystemExit("this peer model handles revolute joints only")
+            raise ValueError("this peer model handles revolute joints only")
         self.n = len(movable)
         self.velocity_limits = np.array([float(j.find("limit").get("velocity")) for j in movable])
         q, qd = ca.SX.sym("q", self.n), ca.SX.sym("qd", self.n)
@@ -119,7 +119,6 @@ class ChainModel:
             mass_matrix += m * j_c.T @ j_c + j_w.T @ r_com @ ca.DM(inertia) @ r_com.T @ j_w
             if i > 0:
                 bodies.append((i - 1, com, r_com, m, inertia))
-        self.tcp_position = position
         j_v = ca.jacobian(position, q)
         j_w = ca.horzcat(*axes_world)
         coriolis = ca.jacobian(mass_matrix @ qd, q) @ qd - 0.5 * ca.gradient(qd.T @ mass_matrix @ qd, q)
@@ -127,7 +126,6 @@ class ChainModel:
         self.coriolis = ca.Function("Cqd", [q, qd], [coriolis])
         self.jacobian = ca.Function("J", [q], [ca.vertcat(j_v, j_w)])
         self.inverse_dynamics = ca.Function("rnea", [q, qd, qdd := ca.SX.sym("qdd", self.n)], [self._newton_euler(origins, axes_world, bodies, qd, qdd)])
-        self.q, self.qd = q, qd
 
     def difference_from(self, robot, samples: int = 20, seed: int = 3) -> float:
         """max |ΔM|, |Δ(C q̇)|, |Δτ| against an esg.Robot at random states (uniform q in [−π, π])."""
@@ -212,8 +210,8 @@ class CasadiVerifier:
         jac = np.array(model.jacobian(q_d))
         self.j_task = jac[axes, :]
         self.j_omega = jac[3:, :]
-        self.rows = len(axes) - 1 + (self.rank(self.j_omega) if sense == "strong" else 0)
-        tau, c_mat, d_vec = collocation(3)
+        self.rows = len(axes) - 1 + (len(self.row_space(self.j_omega)) if sense == "strong" else 0)
+        self.tau, c_mat, d_vec = collocation(3)
         theta, q, qd, w = ca.SX.sym("th", n), ca.SX.sym("q", n), ca.SX.sym("qd", n), ca.SX.sym("w", n)
         # The collocation residual in the implicit form h ẋ = Σ_r C[r, j] x_r, the link rows through
         # the inverse dynamics: h (τ(q, q̇, Σ_r C[r, j] q̇_r / h) − K (θ − q)) = 0 — no symbolic M⁻¹ (whose
@@ -250,9 +248,11 @@ class CasadiVerifier:
             return x
 
         self.w_offsets = []
+        controls = []
         for k in range(big_n):
             wk = ca.SX.sym(f"w{k}", n)
             z.append(wk)
+            controls.append(wk)
             lbz.extend(-w_max)
             ubz.extend(w_max)
             self.w_offsets.append(offset)
@@ -274,8 +274,7 @@ class CasadiVerifier:
         g += [q_end - q_d, terminal @ qd_end, ca.dot(speed_row, qd_end)]
         lbg += [0.0] * n + [0.0] * self.rows + [0.0]
         ubg += [0.0] * n + [0.0] * self.rows + [np.inf]
-        controls = ca.vertcat(*[z[1 + (k * (1 + 4 * sub))] for k in range(big_n)])
-        objective = -ca.dot(speed_row, qd_end) + eps * tf + 0.5 * r_weight * ca.sumsqr(controls) * tf / big_n
+        objective = -ca.dot(speed_row, qd_end) + eps * tf + 0.5 * r_weight * ca.sumsqr(ca.vertcat(*controls)) * tf / big_n
         nlp = {"x": ca.vertcat(*z), "p": ca.vertcat(speed_row, ca.vec(terminal)), "f": objective, "g": ca.vertcat(*g)}
         options = {"ipopt.print_level": 0, "print_time": False, "ipopt.max_iter": args.ipopt_max_iter, "ipopt.tol": 1e-8,
                    "ipopt.mu_strategy": args.mu_strategy, "ipopt.sb": "yes"}
@@ -294,9 +293,10 @@ class CasadiVerifier:
         self.setup_seconds = time.perf_counter() - start
 
     @staticmethod
-    def rank(a: np.ndarray) -> int:
-        s = np.linalg.svd(a, compute_uv=False)
-        return int(np.sum(s > 1e-9 * max(s.max(), 1e-300)))
+    def row_space(a: np.ndarray) -> np.ndarray:
+        """An orthonormal basis of the rows of a: its right singular vectors with σ > 10⁻⁹ σ_max (as esg)."""
+        _, singular, vt = np.linalg.svd(a)
+        return vt[: int(np.sum(singular > 1e-9 * max(singular.max(), 1e-300)))]
 
     def parameters(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """c = uᵀ J_v(q_d) and E: an orthonormal basis of the row space of the terminal rows (as esg)."""
@@ -305,16 +305,14 @@ class CasadiVerifier:
         rows = complement @ self.j_task
         if self.sense == "strong":
             rows = np.vstack([rows, self.j_omega])
-        _, s, vt = np.linalg.svd(rows)
-        basis = vt[: self.rank(rows)]
-        return speed_row, basis
+        return speed_row, self.row_space(rows)
 
     def solve(self, u: np.ndarray, guess: np.ndarray, warm: bool = False) -> dict:
         """IPOPT from `guess` for direction u: speed, IPOPT's status, iterations, seconds, t_f.
         warm: the start is near an optimum (a small initial barrier; see __init__)."""
         speed_row, basis = self.parameters(u)
         if basis.shape[0] != self.rows:
-            raise SystemExit("terminal rows of unexpected rank")
+            raise ValueError(f"the terminal rows have rank {basis.shape[0]}, the solver was built for {self.rows}")
         p = np.concatenate([speed_row, basis.flatten(order="F")])
         start = time.perf_counter()
         solver = self.warm_solver if warm else self.solver
@@ -328,7 +326,7 @@ class CasadiVerifier:
             "status": stats["return_status"],
             "success": bool(stats["success"]),
             "iterations": int(stats["iter_count"]),
-            "seconds": float(stats.get("t_wall_total", wall)),
+            "seconds": wall,
             "final_time": float(z[0]),
         }
 
@@ -342,7 +340,7 @@ class CasadiVerifier:
 
         n, model = self.n, self.model
         controls = np.clip(np.asarray(controls, dtype=float), -self.w_max, self.w_max)
-        tau = collocation(3)[0]
+        tau = self.tau
         h = final_time / (self.big_n * self.sub)
         dt = final_time / self.big_n
 
