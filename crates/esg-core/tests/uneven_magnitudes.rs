@@ -12,7 +12,11 @@
 //!   same hypothesis (its largest support value over ±eᵢ; H2c for H2c-simple) and the scale the
 //!   program itself uses (`program_scale`, with the angular rows in the strong sense). Its tolerances
 //!   are relative to that data — a needle-shaped zonotope (a 668 m/s generator, ρ = 5.9e-3 m/s across
-//!   it) came back 1.4e-6 relative off from Clarabel, 6e-15 from the exact value;
+//!   it) came back 1.4e-6 relative off from Clarabel, 6e-15 from the exact value. Where a weak set's
+//!   cone program is off by more, the support function minimized over the plane cᵀu = 1 (golden
+//!   section, `radial_by_support_minimization`) is the reference instead: on a 12-joint chain (limits
+//!   over 1e-3…7e2, seeds 1–3 of 1000 random cases, saved as a regression) Clarabel was 1.2e-6
+//!   relative low on weak H1a and H1b where the geometric value and the minimization agreed to 2e-16;
 //! - strong H1a/H1b equal their closed form (`strong_ellipsoid_closed_form`, an exact null space of
 //!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5;
 //! - the orderings of docs/design.md §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
@@ -37,6 +41,55 @@ use proptest::test_runner::TestCaseError;
 
 fn ok<T>(r: esg_core::Result<T>) -> Result<T, TestCaseError> {
     r.map_err(|e| TestCaseError::fail(format!("esg error: {e}")))
+}
+
+/// ρ(u) = min { h(c) : cᵀu = 1 } for a support function `h` of a convex set with the origin in its
+/// interior (2 or 3 dimensions): golden-section search along each direction of the plane's offsets
+/// c = u + Σ tₖ bₖ (bₖ an orthonormal basis of u⊥), nested in 3-D — a minimization of a convex
+/// function, sharing nothing with esg's radial algorithms but the support function.
+fn radial_by_support_minimization(h: impl Fn(&[f64]) -> f64, u: &[f64]) -> f64 {
+    fn golden(f: &dyn Fn(f64) -> f64) -> (f64, f64) {
+        let (mut a, mut b) = (-1.0f64, 1.0f64);
+        while f(a) <= f(0.5 * (a + b)) && a > -1e12 {
+            a *= 2.0;
+        }
+        while f(b) <= f(0.5 * (a + b)) && b < 1e12 {
+            b *= 2.0;
+        }
+        let g = 0.5 * (5f64.sqrt() - 1.0);
+        for _ in 0..120 {
+            let (c, d) = (b - g * (b - a), a + g * (b - a));
+            if f(c) < f(d) {
+                b = d;
+            } else {
+                a = c;
+            }
+        }
+        let t = 0.5 * (a + b);
+        (t, f(t))
+    }
+    let norm = u.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let u: Vec<f64> = u.iter().map(|v| v / norm).collect();
+    // An orthonormal basis of u⊥.
+    let basis: Vec<Vec<f64>> = match u.len() {
+        2 => vec![vec![-u[1], u[0]]],
+        _ => {
+            let u3 = nalgebra::Vector3::new(u[0], u[1], u[2]);
+            let k = u3.iamin();
+            let a = u3.cross(&nalgebra::Vector3::ith(k, 1.0)).normalize();
+            let b = u3.cross(&a);
+            vec![a.as_slice().to_vec(), b.as_slice().to_vec()]
+        }
+    };
+    let at = |t: &[f64]| {
+        let c: Vec<f64> = (0..u.len()).map(|r| u[r] + t.iter().zip(&basis).map(|(tk, bk)| tk * bk[r]).sum::<f64>()).collect();
+        h(&c)
+    };
+    match u.len() {
+        2 => golden(&|t| at(&[t])).1,
+        3 => golden(&|s| golden(&|t| at(&[s, t])).1).1,
+        d => panic!("support minimization in {d} dimensions"),
+    }
 }
 
 /// The random seed: fixed (so that CI runs the same cases every time) unless `ESG_PROPTEST_SEED` is
@@ -171,6 +224,17 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
         };
         let weak = if h == Hypothesis::H2cSimple { Hypothesis::H2c } else { h };
         let scale = extent[&weak].max(ok(program_scale(&analysis, h, sense))?);
+        // Where the cone program is further off than its tolerance, a weak set has a second,
+        // independent reference: its support function minimized over the plane cᵀu = 1 (ρ(u) =
+        // min h(c) there, for a convex set with the origin inside). On a 12-joint chain with limits
+        // over 1e-3…7e2 the cone program came back 1.2e-6 relative low on H1a and H1b while the
+        // geometric value and this minimization agreed to 2e-16.
+        let e = if sense == Sense::Weak && !close(r, e, 1e-6, 1e-9 * scale + 1e-15) {
+            let set = ok(analysis.velocity_set(h, sense))?;
+            radial_by_support_minimization(|c| set.support(c).ok().flatten().unwrap_or(f64::NAN), u)
+        } else {
+            e
+        };
         prop_assert!(close(r, e, 1e-6, 1e-9 * scale + 1e-15), "{sense} {h} u = {u:?}: geometric {r} vs exact {e} (data scale {scale})");
     }
     let le = |a: (f64, f64), b: (f64, f64)| a.0 <= b.0 + 1e-8 * a.0.max(a.1).max(b.1);
