@@ -73,9 +73,9 @@ struct StageScratch {
     cholesky: DMatrix<f64>,
     column: nalgebra::DVector<f64>,
     shifted: Vec<f64>,
-    y_dual: Vec<Dual64>,
-    w_dual: Vec<Dual64>,
-    f_dual: Vec<Dual64>,
+    q_dual: Vec<Dual64>,
+    qd_dual: Vec<Dual64>,
+    qdd_dual: Vec<Dual64>,
 }
 
 impl StageScratch {
@@ -84,9 +84,9 @@ impl StageScratch {
             cholesky: DMatrix::zeros(n, n),
             column: nalgebra::DVector::zeros(n),
             shifted: vec![0.0; n],
-            y_dual: vec![Dual64::from_re(0.0); 3 * n],
-            w_dual: vec![Dual64::from_re(0.0); n],
-            f_dual: vec![Dual64::from_re(0.0); 3 * n],
+            q_dual: vec![Dual64::from_re(0.0); n],
+            qd_dual: vec![Dual64::from_re(0.0); n],
+            qdd_dual: vec![Dual64::from_re(0.0); n],
         }
     }
 }
@@ -320,8 +320,10 @@ impl ElasticDynamics {
     /// f(y, w) and J_f = [∂f/∂x ∂f/∂w] (3n × 4n) at one stage point.
     ///
     /// The θ̇ and q̇ rows are constant. For a = q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇):
-    /// ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves; ∂a/∂q by forward-mode dual numbers (n
-    /// passes of f); ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so
+    /// ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves; ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k) with the
+    /// inverse dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed (the
+    /// q_k-derivative of M a + C q̇ = τ), by forward-mode dual numbers: n passes of the kinematics
+    /// and Newton–Euler, no mass matrix; ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so
     /// that its central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up
     /// to rounding: two f64 Newton–Euler passes at the kinematics already computed, instead of a
     /// dual-number pass of the whole right-hand side (s = max(1, ‖q̇‖∞) rad/s keeps the rounding at
@@ -371,20 +373,27 @@ impl ElasticDynamics {
                 jf[(2 * n + r, 2 * n + j)] = e[r];
             }
         }
-        // ∂q̈/∂q by dual numbers.
-        let (yd, wd, fd) = (&mut scratch.y_dual, &mut scratch.w_dual, &mut scratch.f_dual);
-        for (d, &v) in yd.iter_mut().zip(y) {
-            *d = Dual64::from_re(v);
+        // ∂q̈/∂q_k = M⁻¹(∂τ/∂q_k − ∂ID/∂q_k), ID(q, q̇, a) = M(q)a + c(q, q̇) at a = q̈ held fixed:
+        // the q_k-derivative of M q̈ + c = τ. One dual pass of the kinematics and Newton–Euler per
+        // q_k (no mass matrix, no Cholesky factor in dual numbers).
+        let (q_dual, qd_dual, qdd_dual) = (&mut scratch.q_dual, &mut scratch.qd_dual, &mut scratch.qdd_dual);
+        for r in 0..n {
+            q_dual[r] = Dual64::from_re(y[n + r]);
+            qd_dual[r] = Dual64::from_re(y[2 * n + r]);
+            qdd_dual[r] = Dual64::from_re(f[2 * n + r]);
         }
-        for (d, &v) in wd.iter_mut().zip(w) {
-            *d = Dual64::from_re(v);
-        }
-        for j in n..2 * n {
-            yd[j] = Dual64::from_re(y[j]).derivative();
-            rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_dual, yd, wd, fd)?;
-            yd[j] = Dual64::from_re(y[j]);
+        for k in 0..n {
+            q_dual[k] = q_dual[k].derivative();
+            self.ws_dual.update_kinematics(&self.robot, q_dual)?;
+            q_dual[k] = Dual64::from_re(y[n + k]);
+            let id = self.ws_dual.inverse_dynamics(qd_dual, Some(qdd_dual))?;
             for r in 0..n {
-                jf[(2 * n + r, j)] = fd[2 * n + r].eps;
+                e[r] = -id[r].eps;
+            }
+            e[k] -= self.stiffness[k];
+            crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
+            for r in 0..n {
+                jf[(2 * n + r, n + k)] = e[r];
             }
         }
         Ok(())
@@ -548,62 +557,62 @@ impl ElasticDynamics {
     /// model of the interval, F^E = x + (t_f / N) f(x, w): a cheap model of the curvature of the
     /// RK4 map (one right-hand side per pass instead of 4S).
     ///
-    /// With αᵀf = α_θᵀw + α_qᵀq̇ + α_q̇ᵀq̈ and q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇)
-    /// linear in (θ, q, q̇, w), only these entries can be nonzero:
-    /// - (q, q), (q, q̇), (q̇, q̇): (t_f/N) ∂²(α_q̇ᵀq̈)/∂zᵢ∂zⱼ, one hyper-dual pass each,
-    ///   n(2n + 1) passes.
-    /// - (θⱼ, q_k) and (wⱼ, q_k): with λ = M(q)⁻¹α_q̇, ∂(α_q̇ᵀq̈)/∂θⱼ = Kⱼλⱼ and ∂/∂wⱼ = Dⱼλⱼ, so the
-    ///   entries are (t_f/N) Kⱼ ∂λⱼ/∂q_k and (t_f/N) Dⱼ ∂λⱼ/∂q_k: one dual-number pass of λ per
-    ///   q_k (n passes, no Newton–Euler) for both blocks.
+    /// With αᵀf = α_θᵀw + α_qᵀq̇ + g, g = α_q̇ᵀq̈, q̈ = M(q)⁻¹(τ − c(q, q̇)), c(q, q̇) = C(q, q̇)q̇,
+    /// τ = K(θ − q) + D(w − q̇) linear in (θ, q, q̇, w), and λ = M(q)⁻¹α_q̇ (so g = λᵀ(τ − c)), only
+    /// these entries can be nonzero:
+    /// - (q, q): (t_f/N) ∂²g/∂qᵢ∂qⱼ, one hyper-dual pass of f per pair, n(n + 1)/2 passes.
+    /// - (q̇, q̇): c is a quadratic form in q̇, c(q, v) = Γ_q(v, v) with Γ_q symmetric bilinear, so
+    ///   ∂²g/∂q̇ᵢ∂q̇ⱼ = −λᵀ∂²c/∂vᵢ∂vⱼ = −Pᵢⱼ, constant in q̇, with the polarization
+    ///   Pᵢⱼ = λᵀ(c(eᵢ + eⱼ) − c(eᵢ) − c(eⱼ)) (i ≠ j), Pᵢᵢ = 2λᵀc(eᵢ): n(n + 1)/2 f64 Newton–Euler
+    ///   passes at the node's kinematics, exact up to rounding.
+    /// - (q, q̇): ∂g/∂q̇ⱼ = −Dⱼλⱼ − λᵀ∂c/∂vⱼ(q, q̇), and ∂c/∂vⱼ = (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s
+    ///   exactly (a quadratic's central difference; s = max(1, ‖q̇‖∞) as in the stage Jacobian):
+    ///   its derivative in q_k from one dual-number pass of the kinematics, M and λ per q_k and 2n
+    ///   dual Newton–Euler passes at that kinematics (no mass matrix), n passes for the block.
+    /// - (θⱼ, q_k) and (wⱼ, q_k): ∂g/∂θⱼ = Kⱼλⱼ and ∂g/∂wⱼ = Dⱼλⱼ, so the entries are
+    ///   (t_f/N) Kⱼ ∂λⱼ/∂q_k and (t_f/N) Dⱼ ∂λⱼ/∂q_k, from the same dual passes of λ.
     /// - (θ, θ), (θ, w), (w, w), (θ, q̇), (w, q̇): zero (q̈ is linear in τ, whose coefficient M⁻¹
     ///   depends on q alone).
-    /// - (t_f, zᵢ) = (1/N) αᵀ∂f/∂zᵢ, a first derivative: from the hyper-dual passes' ε parts for q
-    ///   and q̇, Kⱼλⱼ / N for θⱼ, (α_θⱼ + Dⱼλⱼ) / N for wⱼ; (t_f, t_f) = 0.
+    /// - (t_f, zᵢ) = (1/N) αᵀ∂f/∂zᵢ, a first derivative: from the hyper-dual passes' ε parts for q,
+    ///   (α_q,ⱼ − Dⱼλⱼ − Σᵢ Pᵢⱼ q̇ᵢ) / N for q̇ⱼ, Kⱼλⱼ / N for θⱼ, (α_θⱼ + Dⱼλⱼ) / N for wⱼ;
+    ///   (t_f, t_f) = 0.
     ///
-    /// For n = 7: 105 hyper-dual and 7 dual passes where the full matrix has m(m + 1)/2 = 435.
+    /// For n = 7: 28 hyper-dual passes of f, 7 dual passes of the kinematics and M, 98 dual and 28
+    /// f64 Newton–Euler passes, where one hyper-dual pass per pair of the m = 29 inputs would be 435
+    /// (the reference of this module's tests).
     pub fn weighted_euler_hessian(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, end_weights: &[f64]) -> Result<DMatrix<f64>> {
         self.check(x, w, tf)?;
         let n = self.dof();
         let m = 4 * n + 1;
         ensure_len("end-state weights", end_weights, 3 * n)?;
         let scale = 1.0 / intervals as f64;
+        let step = tf * scale;
         let inputs: Vec<f64> = x.iter().chain(w).copied().collect();
+        let (q, qd) = (&x[n..2 * n], &x[2 * n..3 * n]);
         let alpha_qd = &end_weights[2 * n..];
         let mut hessian = DMatrix::zeros(m, m);
-        // (q, q), (q, q̇), (q̇, q̇) by hyper-dual passes; the t_f row of q and q̇ from their ε parts.
-        let mut z = vec![HyperDual64::from_re(0.0); 4 * n];
+        // (q, q) by hyper-dual passes; the t_f entries of q from their ε₁ parts.
+        let mut z: Vec<HyperDual64> = inputs.iter().map(|&v| HyperDual64::from_re(v)).collect();
         let mut f = vec![HyperDual64::from_re(0.0); 3 * n];
-        let mut time_row_done = vec![false; 4 * n];
-        let tf_over_n = HyperDual64::from_re(tf) * scale;
-        for i in n..3 * n {
-            for j in i..3 * n {
-                for (k, zk) in z.iter_mut().enumerate() {
-                    let mut v = HyperDual64::from_re(inputs[k]);
-                    if k == i {
-                        v = v.derivative1();
-                    }
-                    if k == j {
-                        v = v.derivative2();
-                    }
-                    *zk = v;
-                }
+        let step_hyper = HyperDual64::from_re(tf) * scale;
+        for i in n..2 * n {
+            for j in i..2 * n {
+                z[i] = z[i].derivative1();
+                z[j] = z[j].derivative2();
                 rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_hyper, &z[..3 * n], &z[3 * n..], &mut f)?;
-                let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (tf_over_n * *fa).eps1eps2).sum();
+                z[i] = HyperDual64::from_re(inputs[i]);
+                z[j] = HyperDual64::from_re(inputs[j]);
+                let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (step_hyper * *fa).eps1eps2).sum();
                 hessian[(i, j)] = value;
                 hessian[(j, i)] = value;
-                for (k, first) in [(i, true), (j, false)] {
-                    if !time_row_done[k] {
-                        let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (scale * if first { fa.eps1 } else { fa.eps2 })).sum();
-                        hessian[(k, 4 * n)] = value;
-                        hessian[(4 * n, k)] = value;
-                        time_row_done[k] = true;
-                    }
+                if j == i {
+                    let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (scale * fa.eps1)).sum();
+                    hessian[(i, 4 * n)] = value;
+                    hessian[(4 * n, i)] = value;
                 }
             }
         }
-        // λ = M(q)⁻¹ α_q̇ and its derivatives in q: the (θ, q), (w, q) blocks and the θ, w part of
-        // the t_f row.
-        let q = &x[n..2 * n];
+        // λ = M(q)⁻¹ α_q̇ at the node; the θ, w part of the t_f row.
         self.ws.update_kinematics(&self.robot, q)?;
         self.ws.compute_mass_matrix();
         let mut lambda = nalgebra::DVector::from_column_slice(alpha_qd);
@@ -616,24 +625,66 @@ impl ElasticDynamics {
             hessian[(3 * n + j, 4 * n)] = value;
             hessian[(4 * n, 3 * n + j)] = value;
         }
-        let mut qd: Vec<Dual64> = q.iter().map(|&v| Dual64::from_re(v)).collect();
+        // (q̇, q̇) and the q̇ part of the t_f row from the polarization P of λᵀc(q, ·).
+        let mut unit = vec![0.0; n];
+        let mut single = vec![0.0; n];
+        for i in 0..n {
+            unit[i] = 1.0;
+            single[i] = lambda.dot(self.ws.coriolis(&unit)?);
+            unit[i] = 0.0;
+        }
+        let mut polarization = DMatrix::zeros(n, n);
+        for i in 0..n {
+            polarization[(i, i)] = 2.0 * single[i];
+            for j in i + 1..n {
+                unit[i] = 1.0;
+                unit[j] = 1.0;
+                let value = lambda.dot(self.ws.coriolis(&unit)?) - single[i] - single[j];
+                unit[i] = 0.0;
+                unit[j] = 0.0;
+                polarization[(i, j)] = value;
+                polarization[(j, i)] = value;
+            }
+        }
+        for j in 0..n {
+            for i in 0..n {
+                hessian[(2 * n + i, 2 * n + j)] = -step * polarization[(i, j)];
+            }
+            let along: f64 = (0..n).map(|i| polarization[(i, j)] * qd[i]).sum();
+            let value = scale * (end_weights[n + j] - self.damping[j] * lambda[j] - along);
+            hessian[(2 * n + j, 4 * n)] = value;
+            hessian[(4 * n, 2 * n + j)] = value;
+        }
+        // Per q_k, one dual pass of the kinematics, M and λ: the (θ, q), (w, q) and (q, q̇) blocks.
+        let shift = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
+        let mut q_dual: Vec<Dual64> = q.iter().map(|&v| Dual64::from_re(v)).collect();
+        let mut qd_dual: Vec<Dual64> = qd.iter().map(|&v| Dual64::from_re(v)).collect();
         let mut lambda_dual = nalgebra::DVector::from_element(n, Dual64::from_re(0.0));
         for k in 0..n {
-            qd[k] = Dual64::from_re(q[k]).derivative();
-            self.ws_dual.update_kinematics(&self.robot, &qd)?;
+            q_dual[k] = Dual64::from_re(q[k]).derivative();
+            self.ws_dual.update_kinematics(&self.robot, &q_dual)?;
             self.ws_dual.compute_mass_matrix();
-            qd[k] = Dual64::from_re(q[k]);
+            q_dual[k] = Dual64::from_re(q[k]);
             for (l, &a) in lambda_dual.iter_mut().zip(alpha_qd) {
                 *l = Dual64::from_re(a);
             }
             crate::dynamics::cholesky::cholesky_solve_in_place(self.ws_dual.cholesky(&self.robot)?, &mut lambda_dual);
             for j in 0..n {
-                let d_lambda = tf * scale * lambda_dual[j].eps;
+                let d_lambda = step * lambda_dual[j].eps;
                 let (theta_q, w_q) = (self.stiffness[j] * d_lambda, self.damping[j] * d_lambda);
                 hessian[(j, n + k)] = theta_q;
                 hessian[(n + k, j)] = theta_q;
                 hessian[(3 * n + j, n + k)] = w_q;
                 hessian[(n + k, 3 * n + j)] = w_q;
+                // ∂/∂q_k of −Dⱼλⱼ − λᵀ∂c/∂vⱼ.
+                qd_dual[j] = Dual64::from_re(qd[j] + shift);
+                let plus = lambda_dual.dot(self.ws_dual.coriolis(&qd_dual)?);
+                qd_dual[j] = Dual64::from_re(qd[j] - shift);
+                let minus = lambda_dual.dot(self.ws_dual.coriolis(&qd_dual)?);
+                qd_dual[j] = Dual64::from_re(qd[j]);
+                let value = step * (-self.damping[j] * lambda_dual[j].eps - (plus.eps - minus.eps) / (2.0 * shift));
+                hessian[(n + k, 2 * n + j)] = value;
+                hessian[(2 * n + j, n + k)] = value;
             }
         }
         Ok(hessian)
@@ -793,31 +844,32 @@ mod tests {
 
     #[test]
     fn euler_hessian_equals_one_pass_per_pair() {
-        let urdf = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/arm7.urdf");
-        let robot = Arc::new(Robot::from_urdf_file(urdf, &ChainOptions::default()).unwrap());
-        let n = robot.dof();
-        let q = [0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1];
-        let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
-        let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
-        let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
-        for damping in [vec![0.0; n], vec![2.0; n]] {
-            let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
-            let fast = dynamics.weighted_euler_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
-            let every = euler_hessian_every_pair(&mut dynamics, &x, &w, 0.7, 40, &alpha);
-            // The (q, q̇) blocks and their t_f entries come from the same hyper-dual passes: equal as
-            // numbers (+0 and −0 alike). The rest (λ's dual passes, closed forms, structural zeros):
-            // equal to rounding.
-            let largest = every.amax();
-            let same_passes = |i: usize| (n..3 * n).contains(&i);
-            for i in 0..fast.nrows() {
-                for j in 0..fast.ncols() {
-                    let (a, b) = (fast[(i, j)], every[(i, j)]);
-                    let exact = same_passes(i) && (same_passes(j) || j == 4 * n) || same_passes(j) && i == 4 * n;
-                    let ok = if exact { a == b } else { (a - b).abs() <= 1e-12 * largest };
-                    assert!(ok, "damping {}: H[{i},{j}] {a} vs every pair {b}", damping[0]);
+        for (file, q) in [("arm7.urdf", vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]), ("planar3r.urdf", vec![1.9, -1.2, -1.2])] {
+            let urdf = format!("{}/../../data/{file}", env!("CARGO_MANIFEST_DIR"));
+            let robot = Arc::new(Robot::from_urdf_file(&urdf, &ChainOptions::default()).unwrap());
+            let n = robot.dof();
+            let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q.iter().copied()).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
+            let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
+            let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
+            for damping in [vec![0.0; n], vec![2.0; n]] {
+                let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
+                let fast = dynamics.weighted_euler_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
+                let every = euler_hessian_every_pair(&mut dynamics, &x, &w, 0.7, 40, &alpha);
+                // The (q, q) block and its t_f entries come from the same hyper-dual passes: equal as
+                // numbers (+0 and −0 alike). The rest (λ's dual passes, the polarization of the Coriolis
+                // quadratic form, closed forms, structural zeros): equal to rounding.
+                let largest = every.amax();
+                let same_passes = |i: usize| (n..2 * n).contains(&i);
+                for i in 0..fast.nrows() {
+                    for j in 0..fast.ncols() {
+                        let (a, b) = (fast[(i, j)], every[(i, j)]);
+                        let exact = same_passes(i) && (same_passes(j) || j == 4 * n) || same_passes(j) && i == 4 * n;
+                        let ok = if exact { a == b } else { (a - b).abs() <= 1e-12 * largest };
+                        assert!(ok, "{file}, damping {}: H[{i},{j}] {a} vs every pair {b}", damping[0]);
+                    }
                 }
+                assert!(fast.iter().filter(|v| **v != 0.0).count() > 3 * n * n, "the test must see nonzero curvature");
             }
-            assert!(fast.iter().filter(|v| **v != 0.0).count() > 3 * n * n, "the test must see nonzero curvature");
         }
     }
 

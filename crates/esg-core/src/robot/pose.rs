@@ -26,8 +26,15 @@ impl<T: RealField + Copy> Pose<T> {
     /// A rotation by `angle` about the unit `axis` (Rodrigues' formula
     /// R = I + sin(a) \[k\]× + (1 − cos(a)) \[k\]×²).
     pub fn from_axis_angle(axis: &Vector3<T>, angle: T) -> Self {
-        let k = axis.cross_matrix();
-        let rotation = Matrix3::identity() + k * angle.sin() + k * k * (T::one() - angle.cos());
+        let (s, c) = (angle.sin(), angle.cos());
+        let v = T::one() - c;
+        let (x, y, z) = (axis.x, axis.y, axis.z);
+        #[rustfmt::skip]
+        let rotation = Matrix3::new(
+            c + v * x * x,     v * x * y - s * z, v * x * z + s * y,
+            v * x * y + s * z, c + v * y * y,     v * y * z - s * x,
+            v * x * z - s * y, v * y * z + s * x, c + v * z * z,
+        );
         Self { rotation, translation: Vector3::zeros() }
     }
 
