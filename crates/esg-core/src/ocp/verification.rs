@@ -18,6 +18,7 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
+use super::direction_tour::warm_start_tour;
 use super::problem::OcpProblem;
 use super::settings::OcpSettings;
 use super::solution::OcpSolution;
@@ -151,7 +152,9 @@ pub fn verify_directions(
 /// the circle) with warm starts from the neighbour, in both orders, and keeps per direction the
 /// better converged solve (lower objective). The problem is non-convex (the motor can pump once
 /// or several times, DESIGN.md §3), so one pass can stay on a worse branch; the reverse pass
-/// reaches each direction from its other neighbour. The first direction of each pass starts from
+/// reaches each direction from its other neighbour. With three task axes the passes follow a
+/// nearest-neighbour tour of the directions instead of their order ([`warm_start_tour`]). The first
+/// direction of each pass starts from
 /// the pumping guess, and a direction whose warm start does not converge is retried cold. The two
 /// passes run in parallel (rayon, `parallel` feature).
 ///
@@ -164,15 +167,19 @@ pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings
     Ok(keep_best(problems.len(), chains.into_iter().flatten()))
 }
 
-/// One chain of warm starts over `problems`, forwards or in reverse; (index, solution) pairs in
-/// the order solved.
+/// One chain of warm starts over `problems` along their [`warm_start_tour`], forwards or in
+/// reverse; (index, solution) pairs in the order solved.
 fn sweep_pass(
     problems: &[OcpProblem],
     reverse: bool,
     settings: &OcpSettings,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(usize, OcpSolution)>> {
-    let order: Vec<usize> = if reverse { (0..problems.len()).rev().collect() } else { (0..problems.len()).collect() };
+    let directions: Vec<Vec<f64>> = problems.iter().map(|p| p.direction().to_vec()).collect();
+    let mut order = warm_start_tour(&directions);
+    if reverse {
+        order.reverse();
+    }
     let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(problems.len());
     for i in order {
         let previous = out.last().map(|(_, s)| s).filter(|s| s.is_converged());
