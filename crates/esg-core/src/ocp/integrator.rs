@@ -320,14 +320,14 @@ impl ElasticDynamics {
     /// f(y, w) and J_f = [∂f/∂x ∂f/∂w] (3n × 4n) at one stage point.
     ///
     /// The θ̇ and q̇ rows are constant. For a = q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇):
-    /// ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves; ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k) with the
-    /// inverse dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed (the
-    /// q_k-derivative of M a + C q̇ = τ), by forward-mode dual numbers: n passes of the kinematics
-    /// and Newton–Euler, no mass matrix; ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so
-    /// that its central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up
-    /// to rounding: two f64 Newton–Euler passes at the kinematics already computed, instead of a
-    /// dual-number pass of the whole right-hand side (s = max(1, ‖q̇‖∞) rad/s keeps the rounding at
-    /// a few ε relative). Writes f into `f`; the temporaries are the dynamics' own scratch (no
+    /// - ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves;
+    /// - ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k), the q_k-derivative of M a + C q̇ = τ, with the inverse
+    ///   dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed: forward-mode dual
+    ///   numbers, n passes of the kinematics and Newton–Euler (no mass matrix in dual numbers);
+    /// - ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so that its
+    ///   central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up to
+    ///   rounding: two f64 Newton–Euler passes at the kinematics already computed (s = max(1,
+    ///   ‖q̇‖∞) rad/s keeps the rounding at a few ε relative). Writes f into `f`; the temporaries are the dynamics' own scratch (no
     /// allocation here).
     fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>, f: &mut [f64]) -> Result<()> {
         let n = self.dof();
