@@ -327,8 +327,9 @@ impl ElasticDynamics {
     /// - ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so that its
     ///   central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up to
     ///   rounding: two f64 Newton–Euler passes at the kinematics already computed (s = max(1,
-    ///   ‖q̇‖∞) rad/s keeps the rounding at a few ε relative). Writes f into `f`; the temporaries are the dynamics' own scratch (no
-    /// allocation here).
+    ///   ‖q̇‖∞) rad/s keeps the rounding at a few ε relative).
+    ///
+    /// Writes f into `f`; the temporaries are the dynamics' own scratch (no allocation here).
     fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>, f: &mut [f64]) -> Result<()> {
         let n = self.dof();
         rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws, y, w, f)?;
@@ -842,15 +843,27 @@ mod tests {
         hessian
     }
 
+    /// The test points: per shipped robot (the 7-DOF arm, the 3R) its name, the robot, a state x
+    /// near a configuration, a control w and end-state weights α.
+    fn test_points() -> Vec<(&'static str, Arc<Robot>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+        [("arm7.urdf", vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]), ("planar3r.urdf", vec![1.9, -1.2, -1.2])]
+            .into_iter()
+            .map(|(file, q)| {
+                let urdf = format!("{}/../../data/{file}", env!("CARGO_MANIFEST_DIR"));
+                let robot = Arc::new(Robot::from_urdf_file(&urdf, &ChainOptions::default()).unwrap());
+                let n = robot.dof();
+                let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q.iter().copied()).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
+                let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
+                let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
+                (file, robot, x, w, alpha)
+            })
+            .collect()
+    }
+
     #[test]
     fn euler_hessian_equals_one_pass_per_pair() {
-        for (file, q) in [("arm7.urdf", vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]), ("planar3r.urdf", vec![1.9, -1.2, -1.2])] {
-            let urdf = format!("{}/../../data/{file}", env!("CARGO_MANIFEST_DIR"));
-            let robot = Arc::new(Robot::from_urdf_file(&urdf, &ChainOptions::default()).unwrap());
+        for (file, robot, x, w, alpha) in test_points() {
             let n = robot.dof();
-            let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q.iter().copied()).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
-            let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
-            let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
             for damping in [vec![0.0; n], vec![2.0; n]] {
                 let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
                 let fast = dynamics.weighted_euler_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
@@ -878,13 +891,8 @@ mod tests {
     /// 7-DOF arm with and without damping and on the 3R.
     #[test]
     fn rk4_adjoint_hessian_equals_one_pass_per_pair() {
-        for (file, q) in [("arm7.urdf", vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]), ("planar3r.urdf", vec![1.9, -1.2, -1.2])] {
-            let urdf = format!("{}/../../data/{file}", env!("CARGO_MANIFEST_DIR"));
-            let robot = Arc::new(Robot::from_urdf_file(&urdf, &ChainOptions::default()).unwrap());
+        for (file, robot, x, w, alpha) in test_points() {
             let n = robot.dof();
-            let x: Vec<f64> = q.iter().map(|v| v + 0.03).chain(q.iter().copied()).chain((0..n).map(|i| 0.2 * i as f64 - 0.5)).collect();
-            let w: Vec<f64> = (0..n).map(|i| 1.0 - 0.3 * i as f64).collect();
-            let alpha: Vec<f64> = (0..3 * n).map(|a| 0.4 - 0.05 * a as f64).collect();
             for damping in [vec![0.0; n], vec![2.0; n]] {
                 let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
                 let adjoint = dynamics.weighted_rk4_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
