@@ -843,9 +843,12 @@ mod tests {
         hessian
     }
 
-    /// The test points: per shipped robot (the 7-DOF arm, the 3R) its name, the robot, a state x
-    /// near a configuration, a control w and end-state weights α.
-    fn test_points() -> Vec<(&'static str, Arc<Robot>, Vec<f64>, Vec<f64>, Vec<f64>)> {
+    /// A shipped robot's file name, the robot, a state x near a configuration, a control w and
+    /// end-state weights α.
+    type TestPoint = (&'static str, Arc<Robot>, Vec<f64>, Vec<f64>, Vec<f64>);
+
+    /// The test points: the 7-DOF arm and the 3R.
+    fn test_points() -> Vec<TestPoint> {
         [("arm7.urdf", vec![0.3, 0.6, -0.2, -1.2, 0.4, 0.8, 0.1]), ("planar3r.urdf", vec![1.9, -1.2, -1.2])]
             .into_iter()
             .map(|(file, q)| {
