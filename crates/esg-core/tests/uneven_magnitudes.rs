@@ -15,7 +15,7 @@
 //!   it) came back 1.4e-6 relative off from Clarabel, 6e-15 from the exact value. Where a weak set's
 //!   cone program is off by more, the support function minimized over the plane cᵀu = 1 (golden
 //!   section, `radial_by_support_minimization`) is the reference instead: on a 12-joint chain (limits
-//!   over 1e-3…7e2, seeds 1–3 of 1000 random cases, saved as a regression) Clarabel was 1.2e-6
+//!   over 1e-3…7e2, found with seed 1 among 1000 random cases, saved as a regression) Clarabel was 1.2e-6
 //!   relative low on weak H1a and H1b where the geometric value and the minimization agreed to 2e-16;
 //! - strong H1a/H1b equal their closed form (`strong_ellipsoid_closed_form`, an exact null space of
 //!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5;
