@@ -9,9 +9,17 @@ constraint imposed wrongly, a stopped iterate reported as converged), IPOPT woul
 a better point; it must converge to the same speed within 0.1 % and the same t_f within 1 %, room for
 the two transcriptions' difference (measured: 0.002 % and 0.2 %, in 13–15 IPOPT iterations). The
 peer's model is first checked against esg's M(q), C(q, q̇) q̇ and inverse dynamics. One direction per
-sense: a few seconds each."""
+sense: a few seconds each.
+
+IPOPT's path from such a start is sensitive to rounding: at strong 0°, scaling esg's t_f by 1 + 10⁻¹⁰
+switched it between convergence in 15 iterations and its iteration limit (measured), and a change of
+esg's arithmetic at the level of 10⁻¹⁴ did the same. So IPOPT starts from t_f (1 + δ) for δ = 0, −10⁻⁹,
+10⁻⁹ in turn, at most 200 iterations each, until one converges; at least one must, and its speed and
+t_f must agree with esg's."""
 
 from __future__ import annotations
+
+import dataclasses
 
 import numpy as np
 import pytest
@@ -45,8 +53,14 @@ def test_esg_optimum_is_the_peer_optimum(planar, sense: str, angle: float) -> No
     )
     ours = report["solves"][sense][0]
     assert ours["status"] == "converged" and ours["speed"] is not None
-    peer = CasadiVerifier(model, Q_D, [0, 1], OPTIONS, sense)
-    theirs = peer.solve(u, peer.guess_from_solve(ours), warm=True)
-    assert theirs["success"], theirs["status"]
+    peer = CasadiVerifier(model, Q_D, [0, 1], dataclasses.replace(OPTIONS, ipopt_max_iter=200), sense)
+    attempts = []
+    for delta in (0.0, -1e-9, 1e-9):
+        start = dict(ours, final_time=ours["final_time"] * (1.0 + delta))
+        theirs = peer.solve(u, peer.guess_from_solve(start), warm=True)
+        attempts.append((delta, theirs["status"], theirs["iterations"]))
+        if theirs["success"]:
+            break
+    assert theirs["success"], attempts
     assert abs(theirs["speed"] - ours["speed"]) <= 1e-3 * ours["speed"], (theirs["speed"], ours["speed"])
     assert abs(theirs["final_time"] - ours["final_time"]) <= 1e-2 * ours["final_time"], (theirs["final_time"], ours["final_time"])
