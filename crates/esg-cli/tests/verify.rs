@@ -116,7 +116,7 @@ fn one_joint_reaches_the_hand_derived_speed() {
 
 /// `--max-iterations 1`: no solve of the one-joint robot converges in one SQP iteration from its
 /// pumping guess, so the solve ends at the limit — reported with the status `iteration_limit`, no
-/// speed, and the command fails.
+/// speed, and the command fails, saying how to raise the limit.
 #[test]
 fn the_iteration_limit_ends_a_solve_without_a_speed() {
     let (_dir, urdf) = robot_file(ONE_JOINT);
@@ -129,6 +129,10 @@ fn the_iteration_limit_ends_a_solve_without_a_speed() {
     assert!(solve["speed"].is_null(), "{solve}");
     assert_eq!(v["settings"]["max_iterations"], 1);
     assert!(stderr.contains("did not converge"), "{stderr}");
+    assert!(
+        stderr.contains("iteration limit (1)") && stderr.contains("--max-iterations"),
+        "the error says how to raise the limit: {stderr}"
+    );
 }
 
 /// The JSON document on the Cartesian robot: structure, speeds identical to `esg max-vel`'s block,

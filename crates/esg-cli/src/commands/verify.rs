@@ -11,6 +11,7 @@ use std::io::{IsTerminal, Write};
 
 use anyhow::{bail, Context, Result};
 use esg_core::ocp::{verify_directions, Mape, OcpSettings, OcpSettingsBuilder, OcpSolution, Verification};
+use esg_core::optim::SqpStatus;
 use esg_core::{directions, ElasticJoints, Hypothesis, Method, Robot, VelocityAnalysis, MAX_DIRECTIONS};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Map, Value};
@@ -72,7 +73,7 @@ pub fn run(args: &VerifyArgs, out: &mut dyn Write) -> Result<()> {
             let _ = writeln!(std::io::stderr(), "wrote {} ({flag})", path.display());
         }
     }
-    check_converged(&report)
+    check_converged(&report, &settings)
 }
 
 /// The springs of `args`, which must be linear: the problem needs the stiffness and φmax.
@@ -153,8 +154,9 @@ fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
-/// Fails, naming every solve that did not converge and its status.
-fn check_converged(report: &Verification) -> Result<()> {
+/// Fails, naming every solve that did not converge and its status; where one stopped at the
+/// iteration limit, says how to raise it.
+fn check_converged(report: &Verification, settings: &OcpSettings) -> Result<()> {
     let failed: Vec<String> = report
         .solves
         .iter()
@@ -165,10 +167,21 @@ fn check_converged(report: &Verification) -> Result<()> {
         })
         .collect();
     let total: usize = report.solves.iter().map(|(_, s)| s.len()).sum();
+    // A solve stopped by the iteration limit was still making progress; say how to let it go on.
+    let at_limit = report.solves.iter().flat_map(|(_, s)| s).any(|s| s.status == SqpStatus::IterationLimit);
+    let hint = if at_limit {
+        format!(
+            "; a solve that reached the iteration limit ({}) may converge with a larger --max-iterations \
+             (weak-sense solves of 7-DOF arms have needed up to 2000)",
+            settings.max_iterations()
+        )
+    } else {
+        String::new()
+    };
     match failed.len() {
         0 => Ok(()),
-        1 if total == 1 => bail!("the optimal-control solve did not converge ({})", failed[0]),
-        n => bail!("{n} of {total} optimal-control solves did not converge: {}", failed.join("; ")),
+        1 if total == 1 => bail!("the optimal-control solve did not converge ({}){hint}", failed[0]),
+        n => bail!("{n} of {total} optimal-control solves did not converge: {}{hint}", failed.join("; ")),
     }
 }
 
