@@ -52,8 +52,7 @@
 //! - **Non-convexity.** The motor can pump the springs once or several times; different starts
 //!   reach different local optima (on the 3R at [110, −70, −70]°, 0°, weak: 5.0473 m/s from the
 //!   pumping guess, 5.0426 m/s in the warm-started 100-direction sweep).
-//!   [`sweep_directions`] runs warm-started passes in both orders and keeps the better (with three
-//!   task axes along a nearest-neighbour tour of the directions, [`warm_start_tour`]).
+//!   [`sweep_directions`] runs warm-started passes in both orders and keeps the better.
 //!
 //! # Cost (release build, 2-core machine, the 3R with the default settings)
 //!
@@ -82,7 +81,6 @@
 pub mod braking_problem;
 pub mod braking_shooting;
 pub mod braking_solve;
-pub mod direction_tour;
 pub mod initial_guess;
 pub mod integrator;
 pub mod problem;
@@ -97,7 +95,6 @@ pub mod verification;
 pub use braking_problem::BrakingOcpProblem;
 pub use braking_shooting::BrakingShootingNlp;
 pub use braking_solve::{braking_settings, minimum_time_braking, solve_braking, BrakingOcpSolution};
-pub use direction_tour::warm_start_tour;
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
 pub use problem::OcpProblem;
 pub use settings::{NlpMethod, OcpHessian, OcpSettings, OcpSettingsBuilder};

@@ -18,7 +18,6 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
-use super::direction_tour::warm_start_tour;
 use super::problem::OcpProblem;
 use super::settings::OcpSettings;
 use super::solution::OcpSolution;
@@ -138,8 +137,7 @@ pub fn verify_directions(
     let unit: Vec<Vec<f64>> = problems[0].iter().map(|p| p.direction().to_vec()).collect();
     let passes = if directions.len() > 1 { 2 } else { 1 };
     let jobs: Vec<(usize, bool)> = (0..senses.len()).flat_map(|s| (0..passes).map(move |p| (s, p == 1))).collect();
-    let tour = warm_start_tour(&unit);
-    let chains = try_map(&jobs, |&(s, reverse)| sweep_pass(&problems[s], &tour, reverse, settings, progress))?;
+    let chains = try_map(&jobs, |&(s, reverse)| sweep_pass(&problems[s], reverse, settings, progress))?;
     let mut solves = Vec::with_capacity(senses.len());
     for (s, &sense) in senses.iter().enumerate() {
         let mine = jobs.iter().zip(&chains).filter(|((js, _), _)| *js == s).flat_map(|(_, c)| c.iter().cloned());
@@ -153,34 +151,33 @@ pub fn verify_directions(
 /// the circle) with warm starts from the neighbour, in both orders, and keeps per direction the
 /// better converged solve (lower objective). The problem is non-convex (the motor can pump once
 /// or several times, DESIGN.md §3), so one pass can stay on a worse branch; the reverse pass
-/// reaches each direction from its other neighbour. With three task axes the passes follow a
-/// nearest-neighbour tour of the directions instead of their order ([`warm_start_tour`]). The
-/// first direction of each pass starts from the pumping guess, and a direction whose warm start
-/// does not converge is retried cold. The two passes run in parallel (rayon, `parallel` feature).
+/// reaches each direction from its other neighbour. On the Fibonacci sphere of [`crate::directions`]
+/// consecutive directions are far apart (137.5° in azimuth), and this order is kept on purpose: on
+/// the 7-DOF arm its far warm starts found better optima than a nearest-neighbour tour (README,
+/// "The order of the warm starts on the sphere"). The first direction of each pass starts from
+/// the pumping guess, and a direction whose warm start does not converge is retried cold. The two
+/// passes run in parallel (rayon, `parallel` feature).
 ///
 /// `template` gives the robot, configuration, springs, limits and sense; its own direction is
 /// ignored. Costs about two solves per direction (warm solves are the cheaper ones).
 pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings: &OcpSettings) -> Result<Vec<OcpSolution>> {
     let problems = directions.iter().map(|u| template.with_direction(u)).collect::<Result<Vec<_>>>()?;
     let passes: &[bool] = if problems.len() > 1 { &[false, true] } else { &[false] };
-    let unit: Vec<Vec<f64>> = problems.iter().map(|p| p.direction().to_vec()).collect();
-    let tour = warm_start_tour(&unit);
-    let chains = try_map(passes, |&reverse| sweep_pass(&problems, &tour, reverse, settings, &|| {}))?;
+    let chains = try_map(passes, |&reverse| sweep_pass(&problems, reverse, settings, &|| {}))?;
     Ok(keep_best(problems.len(), chains.into_iter().flatten()))
 }
 
-/// One chain of warm starts over `problems` along `tour` (their [`warm_start_tour`]), forwards or
-/// in reverse; (index, solution) pairs in the order solved.
+/// One chain of warm starts over `problems`, forwards or in reverse; (index, solution) pairs in
+/// the order solved.
 fn sweep_pass(
     problems: &[OcpProblem],
-    tour: &[usize],
     reverse: bool,
     settings: &OcpSettings,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(usize, OcpSolution)>> {
-    let order: Box<dyn Iterator<Item = &usize>> = if reverse { Box::new(tour.iter().rev()) } else { Box::new(tour.iter()) };
+    let order: Vec<usize> = if reverse { (0..problems.len()).rev().collect() } else { (0..problems.len()).collect() };
     let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(problems.len());
-    for &i in order {
+    for i in order {
         let previous = out.last().map(|(_, s)| s).filter(|s| s.is_converged());
         let mut solution = solve(problems[i].clone(), settings, previous)?;
         if !solution.is_converged() && previous.is_some() {
