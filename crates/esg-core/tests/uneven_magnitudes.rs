@@ -18,7 +18,10 @@
 //!   over 1e-3…7e2, found with seed 1 among 1000 random cases, saved as a regression) Clarabel was 1.2e-6
 //!   relative low on weak H1a and H1b where the geometric value and the minimization agreed to 2e-16;
 //! - strong H1a/H1b equal their closed form (`strong_ellipsoid_closed_form`, an exact null space of
-//!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5;
+//!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5; where another
+//!   strong set's cone program is off by more and u lies outside the span J_v null(J_ω) of every
+//!   strong set (`strong_sets_flat_across`), the reference is 0: on a 5-joint chain whose prismatic
+//!   joints span null(J_ω) (seed 7, 2000 cases; saved) Clarabel gave 4.6e-8 for strong TMP, esg 0;
 //! - the orderings of docs/design.md §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
 //!   (as a ≤ b + 1e-8 · max(a, sizes)).
 //!
@@ -229,9 +232,30 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
         // min h(c) there, for a convex set with the origin inside). On a 12-joint chain with limits
         // over 1e-3…7e2 the cone program came back 1.2e-6 relative low on H1a and H1b while the
         // geometric value and this minimization agreed to 2e-16.
-        let e = if sense == Sense::Weak && !close(r, e, 1e-6, 1e-9 * scale + 1e-15) {
+        // A strong set has one for the value 0: where u is outside the span J_v null(J_ω) that every
+        // strong set lies in, ρ(u) = 0 exactly. On a 5-joint chain whose two prismatic joints span
+        // null(J_ω), the cone program gave 4.6e-8 (9e-9 of its data, about its tolerance) for 0.
+        let e = if close(r, e, 1e-6, 1e-9 * scale + 1e-15) {
+            e
+        } else if sense == Sense::Weak {
             let set = ok(analysis.velocity_set(h, sense))?;
             radial_by_support_minimization(|c| set.support(c).ok().flatten().unwrap_or(f64::NAN), u)
+        } else if strong_sets_flat_across(&analysis, u) {
+            0.0
+        } else if matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b) {
+            // A strong box set's support function is a linear program of the test's own
+            // (`strong_box_support`, Clarabel at 1e-11): minimized over cᵀu = 1 as for weak sets
+            // (seed 7: strong H2a 2.0574e-4 against the cone program's 2.0449e-4, data scale 365).
+            let (j_v, j_w, limits) = (analysis.task_jacobian(), analysis.angular_jacobian(), ok(analysis.box_limits(h))?);
+            radial_by_support_minimization(|c| strong_box_support(&j_v, &j_w, &limits, c), u)
+        } else if h == Hypothesis::H2cSimple {
+            // strong(motor box) ⊕ strong(spring ellipsoid): the sum of the two supports.
+            let (j_v, j_w, limits) = (analysis.task_jacobian(), analysis.angular_jacobian(), ok(analysis.box_limits(h))?);
+            let energy = ok(analysis.ellipsoid_energy(h))?;
+            radial_by_support_minimization(
+                |c| strong_box_support(&j_v, &j_w, &limits, c) + strong_ellipsoid_support(&analysis, energy, c),
+                u,
+            )
         } else {
             e
         };

@@ -172,7 +172,7 @@ fn check_converged(report: &Verification, settings: &OcpSettings) -> Result<()> 
     let hint = if at_limit {
         format!(
             "; a solve that reached the iteration limit ({}) may converge with a larger --max-iterations \
-             (weak-sense solves of 7-DOF arms have needed up to 2000)",
+             (a 7-DOF arm's weak-sense solve has needed more than 600)",
             settings.max_iterations()
         )
     } else {

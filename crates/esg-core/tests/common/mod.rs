@@ -495,14 +495,9 @@ pub fn strong_box_support(j_v: &DMatrix<f64>, j_w: &DMatrix<f64>, limits: &[f64]
 /// own: q̇ = N y with N a null-space basis of J_ω (exact, `exact_rational.rs`), yᵀ(NᵀMN)y ≤ 2V, so with
 /// A = J_v N L_r⁻ᵀ (NᵀMN = L_r L_rᵀ) the set is √(2V)·A·ball and ρ(u) = √(2V) / ‖A⁺u‖ (0 if u ∉ range A).
 pub fn strong_ellipsoid_closed_form(a: &esg_core::VelocityAnalysis, energy: f64, u: &[f64]) -> f64 {
-    // Any basis N of null(J_ω) describes the same set; this one is exact (rational arithmetic, no SVD).
-    let null = exact_rational::null_space_exact(&a.angular_jacobian());
-    if null.ncols() == 0 {
+    let Some(big_a) = strong_ellipsoid_shape(a) else {
         return 0.0; // J_ω has full column rank: the strong set is the point 0
-    }
-    let reduced = null.transpose() * a.mass_matrix() * &null;
-    let l = reduced.cholesky().unwrap().l();
-    let big_a = a.task_jacobian() * &null * l.transpose().try_inverse().unwrap();
+    };
     let u = nalgebra::DVector::from_column_slice(u);
     // A of full row rank: the minimum-norm x with A x = u has ‖x‖² = uᵀ(AAᵀ)⁻¹u (Cholesky, no SVD).
     let gram = &big_a * big_a.transpose();
@@ -511,10 +506,43 @@ pub fn strong_ellipsoid_closed_form(a: &esg_core::VelocityAnalysis, energy: f64,
         let solved = gram.cholesky().expect("AAᵀ is positive definite").solve(&u);
         return (2.0 * energy).sqrt() / u.dot(&solved).sqrt();
     }
-    let pinv = big_a.clone().pseudo_inverse(1e-14).unwrap();
-    let x = &pinv * &u;
-    if (&big_a * &x - &u).norm() > 1e-6 * u.norm() {
-        return 0.0; // u is not in the span of the (flat) strong set
+    match least_squares_in_span(&big_a, &u) {
+        Some(x) => (2.0 * energy).sqrt() / x.norm(),
+        None => 0.0, // u is not in the span of the (flat) strong set
     }
-    (2.0 * energy).sqrt() / x.norm()
+}
+
+/// A = J_v N L_r⁻ᵀ of `strong_ellipsoid_closed_form` (the strong energy ellipsoid is √(2V)·A·ball),
+/// or `None` if null(J_ω) is {0}. Any basis N of null(J_ω) describes the same set; this one is exact
+/// (rational arithmetic, no SVD).
+fn strong_ellipsoid_shape(a: &esg_core::VelocityAnalysis) -> Option<DMatrix<f64>> {
+    let null = exact_rational::null_space_exact(&a.angular_jacobian());
+    if null.ncols() == 0 {
+        return None;
+    }
+    let reduced = null.transpose() * a.mass_matrix() * &null;
+    let l = reduced.cholesky().unwrap().l();
+    Some(a.task_jacobian() * &null * l.transpose().try_inverse().unwrap())
+}
+
+/// Support function of the strong energy ellipsoid, h(d) = √(2V) ‖Aᵀd‖ (A of
+/// `strong_ellipsoid_shape`; 0 if the set is the point 0).
+pub fn strong_ellipsoid_support(a: &esg_core::VelocityAnalysis, energy: f64, d: &[f64]) -> f64 {
+    strong_ellipsoid_shape(a).map_or(0.0, |big_a| (2.0 * energy).sqrt() * (big_a.transpose() * DVector::from_column_slice(d)).norm())
+}
+
+/// The minimum-norm x with A x = u (pseudo-inverse), or `None` if u is not in the column span of
+/// A (residual above 1e-6 ‖u‖).
+fn least_squares_in_span(a: &DMatrix<f64>, u: &DVector<f64>) -> Option<DVector<f64>> {
+    let x = a.clone().pseudo_inverse(1e-14).unwrap() * u;
+    ((a * &x - u).norm() <= 1e-6 * u.norm()).then_some(x)
+}
+
+/// Whether every strong set of `a` is flat across u: each lies in J_v null(J_ω) (design notes §2,
+/// S = { J_v q̇ : q̇ ∈ set, J_ω q̇ = 0 }), so if u is not in that span — null(J_ω) exact in rational
+/// arithmetic (`exact_rational.rs`), the span by a pseudo-inverse — ρ(u) = 0 in every hypothesis,
+/// whatever a cone program's tolerance leaves (an independent reference for the value 0).
+pub fn strong_sets_flat_across(a: &esg_core::VelocityAnalysis, u: &[f64]) -> bool {
+    let null = exact_rational::null_space_exact(&a.angular_jacobian());
+    null.ncols() == 0 || least_squares_in_span(&(a.task_jacobian() * &null), &DVector::from_column_slice(u)).is_none()
 }
