@@ -242,18 +242,23 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
             radial_by_support_minimization(|c| set.support(c).ok().flatten().unwrap_or(f64::NAN), u)
         } else if strong_sets_flat_across(&analysis, u) {
             0.0
-        } else if matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b) {
+        } else if matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b | Hypothesis::H2cSimple) {
             // A strong box set's support function is a linear program of the test's own
             // (`strong_box_support`, Clarabel at 1e-11): minimized over cᵀu = 1 as for weak sets
             // (seed 7: strong H2a 2.0574e-4 against the cone program's 2.0449e-4, data scale 365).
+            // H2c-simple is strong(motor box) ⊕ strong(spring ellipsoid): the sum of the two supports.
             let (j_v, j_w, limits) = (analysis.task_jacobian(), analysis.angular_jacobian(), ok(analysis.box_limits(h))?);
-            radial_by_support_minimization(|c| strong_box_support(&j_v, &j_w, &limits, c), u)
-        } else if h == Hypothesis::H2cSimple {
-            // strong(motor box) ⊕ strong(spring ellipsoid): the sum of the two supports.
-            let (j_v, j_w, limits) = (analysis.task_jacobian(), analysis.angular_jacobian(), ok(analysis.box_limits(h))?);
-            let energy = ok(analysis.ellipsoid_energy(h))?;
+            let ellipsoid = if h == Hypothesis::H2cSimple {
+                let energy = ok(analysis.ellipsoid_energy(h))?;
+                strong_ellipsoid_shape(&analysis).map(|shape| (shape, energy))
+            } else {
+                None
+            };
             radial_by_support_minimization(
-                |c| strong_box_support(&j_v, &j_w, &limits, c) + strong_ellipsoid_support(&analysis, energy, c),
+                |c| {
+                    strong_box_support(&j_v, &j_w, &limits, c)
+                        + ellipsoid.as_ref().map_or(0.0, |(shape, energy)| strong_ellipsoid_support(shape, *energy, c))
+                },
                 u,
             )
         } else {

@@ -515,7 +515,7 @@ pub fn strong_ellipsoid_closed_form(a: &esg_core::VelocityAnalysis, energy: f64,
 /// A = J_v N L_r⁻ᵀ of `strong_ellipsoid_closed_form` (the strong energy ellipsoid is √(2V)·A·ball),
 /// or `None` if null(J_ω) is {0}. Any basis N of null(J_ω) describes the same set; this one is exact
 /// (rational arithmetic, no SVD).
-fn strong_ellipsoid_shape(a: &esg_core::VelocityAnalysis) -> Option<DMatrix<f64>> {
+pub fn strong_ellipsoid_shape(a: &esg_core::VelocityAnalysis) -> Option<DMatrix<f64>> {
     let null = exact_rational::null_space_exact(&a.angular_jacobian());
     if null.ncols() == 0 {
         return None;
@@ -525,10 +525,10 @@ fn strong_ellipsoid_shape(a: &esg_core::VelocityAnalysis) -> Option<DMatrix<f64>
     Some(a.task_jacobian() * &null * l.transpose().try_inverse().unwrap())
 }
 
-/// Support function of the strong energy ellipsoid, h(d) = √(2V) ‖Aᵀd‖ (A of
-/// `strong_ellipsoid_shape`; 0 if the set is the point 0).
-pub fn strong_ellipsoid_support(a: &esg_core::VelocityAnalysis, energy: f64, d: &[f64]) -> f64 {
-    strong_ellipsoid_shape(a).map_or(0.0, |big_a| (2.0 * energy).sqrt() * (big_a.transpose() * DVector::from_column_slice(d)).norm())
+/// Support function of the strong energy ellipsoid √(2V)·A·ball, h(d) = √(2V) ‖Aᵀd‖, for its shape A
+/// from `strong_ellipsoid_shape` (computed once by the caller; the set is the point 0 without one).
+pub fn strong_ellipsoid_support(shape: &DMatrix<f64>, energy: f64, d: &[f64]) -> f64 {
+    (2.0 * energy).sqrt() * (shape.transpose() * DVector::from_column_slice(d)).norm()
 }
 
 /// The minimum-norm x with A x = u (pseudo-inverse), or `None` if u is not in the column span of
