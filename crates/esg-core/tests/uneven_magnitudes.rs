@@ -6,7 +6,15 @@
 //! - the geometric value is finite, non-negative and symmetric (ρ(u) = ρ(−u) to 1e-8 relative: the
 //!   vertices of strong slices, from which H2c-simple is built, are accurate to ~1e-9 of their norm);
 //! - weak box sets (TMP, H2a, H2b) equal an exact reference in rational arithmetic
-//!   (`common/exact_rational.rs`) to 1e-10 relative;
+//!   (`common/exact_rational.rs`) to 1e-10 relative; so do the strong ones, as the zonotope of
+//!   [J_v; J_ω] along (u, 0) (every facet normal from r − 1 of its generators, exactly). That found a
+//!   wrong number (seed 7, 2000 cases; saved): on a 6-joint chain whose strong slice is 1.6e-7 of its
+//!   data (ρ = 5.6e-5 m/s), esg's strong TMP, H2a and H2b were 7.0e-8, 4.6e-8 and 2.7e-8 relative too
+//!   large — each by another amount, where the exact value is the same for all three, so strong H2b
+//!   came out above strong H2a — because the facet offsets summed the rounding of the facet's own
+//!   generators (limits up to 277 rad/s) against a true offset from one generator of limit 3.3e-3.
+//!   Without those terms (`Zonotope`'s `facet_offset`) esg is within 5.5e-13 of exact there, below the
+//!   problem's own conditioning (perturbing the Jacobian by 1 ulp moves the exact value by 1.9e-12);
 //! - it equals the exact cone program (Clarabel) wherever that solves, to 1e-6 relative with an
 //!   absolute floor of 1e-9 of the program's data: the larger of the extent of the weak set of the
 //!   same hypothesis (its largest support value over ±eᵢ; H2c for H2c-simple) and the scale the
@@ -19,9 +27,10 @@
 //!   relative low on weak H1a and H1b where the geometric value and the minimization agreed to 2e-16;
 //! - strong H1a/H1b equal their closed form (`strong_ellipsoid_closed_form`, an exact null space of
 //!   J_ω): near singular strong programs the cone program is only accurate to ~1e-5; where another
-//!   strong set's cone program is off by more and u lies outside the span J_v null(J_ω) of every
-//!   strong set (`strong_sets_flat_across`), the reference is 0: on a 5-joint chain whose prismatic
-//!   joints span null(J_ω) (seed 7, 2000 cases; saved) Clarabel gave 4.6e-8 for strong TMP, esg 0;
+//!   strong set's cone program is off by more, the references are the exact strong box values above,
+//!   0 where u lies outside the span J_v null(J_ω) of every strong set (`strong_sets_flat_across`;
+//!   on a 5-joint chain whose prismatic joints span null(J_ω), seed 7, saved, Clarabel gave 4.6e-8 for
+//!   strong TMP, esg 0), and for H2c-simple its support function minimized over cᵀu = 1;
 //! - the orderings of docs/design.md §2 hold: tmp ≤ h2b ≤ h2a, tmp ≤ h2c, strong ≤ weak, h2c-simple ≤ h2c
 //!   (as a ≤ b + 1e-8 · max(a, sizes)).
 //!
@@ -36,7 +45,7 @@ mod common;
 
 use std::collections::HashMap;
 
-use common::exact_rational::zonotope_radial_exact;
+use common::exact_rational::{zonotope_radial_exact, zonotope_radials_exact};
 use common::*;
 use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, TaskAxes, VelocityAnalysis};
 use proptest::prelude::*;
@@ -167,6 +176,14 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
         Err(e) => return Err(TestCaseError::fail(format!("esg error: {e}"))),
     };
     let dim = axes.len();
+    // The strong box sets exactly: the zonotope of [J_v; J_ω] along (u, 0), in rational arithmetic.
+    let strong_boxes = [Hypothesis::Tmp, Hypothesis::H2a, Hypothesis::H2b];
+    let strong_exact: HashMap<Hypothesis, f64> = {
+        let limits: Vec<Vec<f64>> = strong_boxes.iter().map(|&h| ok(analysis.box_limits(h))).collect::<Result<_, _>>()?;
+        let limits: Vec<&[f64]> = limits.iter().map(Vec::as_slice).collect();
+        let padded: Vec<f64> = u.iter().copied().chain([0.0; 3]).collect();
+        strong_boxes.into_iter().zip(zonotope_radials_exact(&analysis.combined_jacobian(), &limits, &padded)).collect()
+    };
     let mut rho: HashMap<(Sense, Hypothesis), (f64, f64)> = HashMap::new();
     // The extent of each weak set: its largest support value over ±eᵢ. The cone program's data (its
     // generators) has this size, and its tolerances are relative to it.
@@ -197,11 +214,25 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
             // Weak box sets are zonotopes: an exact reference in rational arithmetic (no tolerance but
             // esg's dropping of Jacobian columns below 1e-11 of the longest).
             if sense == Sense::Weak && matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b) {
-                let reference = zonotope_radial_exact(&analysis.task_jacobian(), &ok(analysis.box_limits(h))?, u);
+                let (j_v, limits) = (analysis.task_jacobian(), ok(analysis.box_limits(h))?);
+                let reference = zonotope_radial_exact(&j_v, &limits, u);
+                // The two exact references (cross products; null vectors of row subsets) are one
+                // rational number: the same float.
+                let general = zonotope_radials_exact(&j_v, &[&limits], u)[0];
+                prop_assert_eq!(reference, general, "{} u = {:?}: the two exact references differ", h, u);
                 prop_assert!(
                     close(r, reference, 1e-10, 1e-11 * extent[&h]),
                     "{h} u = {u:?}: geometric {r} vs exact rational {reference} (extent {})",
                     extent[&h]
+                );
+            }
+            // Strong box sets are slices of the zonotope of [J_v; J_ω]: exact too, with the program's own
+            // scale as the floor (it carries the angular rows).
+            if sense == Sense::Strong && strong_boxes.contains(&h) {
+                let (reference, scale) = (strong_exact[&h], ok(program_scale(&analysis, h, sense))?);
+                prop_assert!(
+                    close(r, reference, 1e-10, 1e-11 * scale),
+                    "strong {h} u = {u:?}: geometric {r} vs exact rational {reference} (data scale {scale})"
                 );
             }
             if let Ok(e) = set.radial_speed(u, Method::Exact) {
@@ -240,24 +271,22 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
         } else if sense == Sense::Weak {
             let set = ok(analysis.velocity_set(h, sense))?;
             radial_by_support_minimization(|c| set.support(c).ok().flatten().unwrap_or(f64::NAN), u)
+        } else if let Some(&reference) = strong_exact.get(&h) {
+            // (seed 7: strong H2a 2.0574e-4 against the cone program's 2.0449e-4, data scale 365)
+            reference
         } else if strong_sets_flat_across(&analysis, u) {
             0.0
-        } else if matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b | Hypothesis::H2cSimple) {
-            // A strong box set's support function is a linear program of the test's own
-            // (`strong_box_support`, Clarabel at 1e-11): minimized over cᵀu = 1 as for weak sets
-            // (seed 7: strong H2a 2.0574e-4 against the cone program's 2.0449e-4, data scale 365).
-            // H2c-simple is strong(motor box) ⊕ strong(spring ellipsoid): the sum of the two supports.
+        } else if h == Hypothesis::H2cSimple {
+            // H2c-simple is strong(motor box) ⊕ strong(spring ellipsoid): the sum of the two support
+            // functions, the box's a linear program of the test's own (`strong_box_support`, Clarabel
+            // at 1e-11), minimized over cᵀu = 1 as for weak sets.
             let (j_v, j_w, limits) = (analysis.task_jacobian(), analysis.angular_jacobian(), ok(analysis.box_limits(h))?);
-            let ellipsoid = if h == Hypothesis::H2cSimple {
-                let energy = ok(analysis.ellipsoid_energy(h))?;
-                strong_ellipsoid_shape(&analysis).map(|shape| (shape, energy))
-            } else {
-                None
-            };
+            let energy = ok(analysis.ellipsoid_energy(h))?;
+            let shape = strong_ellipsoid_shape(&analysis);
             radial_by_support_minimization(
                 |c| {
                     strong_box_support(&j_v, &j_w, &limits, c)
-                        + ellipsoid.as_ref().map_or(0.0, |(shape, energy)| strong_ellipsoid_support(shape, *energy, c))
+                        + shape.as_ref().map_or(0.0, |shape| strong_ellipsoid_support(shape, energy, c))
                 },
                 u,
             )

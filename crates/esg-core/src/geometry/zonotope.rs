@@ -104,7 +104,8 @@ impl Zonotope {
     /// directions ĝ = UᵀĜ), each facet normal of a zonotope is orthogonal to r − 1 linearly independent
     /// generators. For every such subset S the normal c is their generalized cross product (cofactors
     /// of the r×(r−1) matrix ĝ_S), kept when |c| — the volume spanned by the r − 1 unit directions —
-    /// exceeds `tolerances::INDEPENDENT_VOLUME`; the offset is h(c) = Σᵢ |cᵀgᵢ|; ±c are both facets.
+    /// exceeds `tolerances::INDEPENDENT_VOLUME`; the offset is h(c) = Σ_{i ∉ S} |cᵀgᵢ| (`facet_offset`:
+    /// the generators of S are orthogonal to c by construction); ±c are both facets.
     /// Lifted back: normal U c, and the complement of U gives the equalities of a flat zonotope. No
     /// general convex-hull step is needed.
     ///
@@ -112,7 +113,9 @@ impl Zonotope {
     /// about ε/v (ε the rounding unit), so its offset is off by ~ε/v of the zonotope's size; a subset
     /// left out because v ≤ 1e-8 is a facet within ~1e-8 of the others (its generators are nearly
     /// dependent, and the facets through its neighbours bound Z to that accuracy). Either way the
-    /// relative error of a radial value is below ~1e-8.
+    /// relative error of a radial value is below ~1e-8 of the zonotope's size. Checked against exact
+    /// rational values of strong slices over random chains with limits spread over 1e-3…1e3
+    /// (`tests/uneven_magnitudes.rs`, to 1e-10 relative of the radial value itself).
     pub fn halfspaces(&self) -> Result<Halfspaces> {
         if let Some(lengths) = self.full_task_space_lengths()? {
             return Ok(self.task_space_halfspaces(&lengths));
@@ -127,10 +130,11 @@ impl Zonotope {
             if r == dim { (DMatrix::identity(dim, dim), DMatrix::zeros(dim, 0)) } else { (span.basis, span.complement) };
         let reduced = basis.transpose() * &self.generators;
         let n = reduced.ncols();
-        let mut normals: Vec<DVector<f64>> = Vec::new();
+        // Each normal with the generators it was built from (none for the two ends of a segment).
+        let mut normals: Vec<(DVector<f64>, Vec<usize>)> = Vec::new();
         if r == 1 {
-            normals.push(DVector::from_element(1, 1.0));
-            normals.push(DVector::from_element(1, -1.0));
+            normals.push((DVector::from_element(1, 1.0), Vec::new()));
+            normals.push((DVector::from_element(1, -1.0), Vec::new()));
         } else if r >= 2 {
             for subset in combinations(n, r - 1) {
                 // Task spaces have r ≤ 3: closed forms without cancellation; above, cofactors of the
@@ -153,13 +157,14 @@ impl Zonotope {
                 let threshold = if r <= 3 { tolerances::INDEPENDENT_VOLUME_EXACT } else { tolerances::INDEPENDENT_VOLUME };
                 if volume > threshold {
                     let c = &c / c.norm();
-                    normals.push(-&c);
-                    normals.push(c);
+                    normals.push((-&c, subset.clone()));
+                    normals.push((c, subset));
                 }
             }
         }
-        let normals = distinct_unit_vectors(normals, |v| v.as_slice());
-        let offsets: Vec<f64> = normals.iter().map(|c| reduced.column_iter().map(|g| g.dot(c).abs()).sum()).collect();
+        let normals = distinct_unit_vectors(normals, |(v, _)| v.as_slice());
+        let offsets: Vec<f64> = normals.iter().map(|(c, own)| facet_offset(reduced.column_iter().map(|g| g.dot(c)), own)).collect();
+        let normals: Vec<DVector<f64>> = normals.into_iter().map(|(c, _)| c).collect();
         // Lifted back, one normal per row: (U [c₁ … c_m])ᵀ.
         let lifted = if normals.is_empty() { DMatrix::zeros(0, dim) } else { (&basis * DMatrix::from_columns(&normals)).transpose() };
         Ok(Halfspaces { normals: lifted, offsets: DVector::from_vec(offsets), equalities: complement.transpose() })
@@ -193,12 +198,12 @@ impl Zonotope {
     }
 
     /// The facet pairs ±c of a full-dimensional zonotope in the plane or in space, the task spaces of
-    /// every weak set: `facet(c, g)` for each unit normal c, with the generators g as 3-vectors (z = 0
-    /// in the plane) for its offset h(c) = Σᵢ |cᵀgᵢ| (the same for −c) — perpendiculars of the
-    /// generators in 2-D, accurate cross products of pairs in 3-D kept above
-    /// `tolerances::INDEPENDENT_VOLUME_EXACT`, in the zonotope's own coordinates and on the stack.
-    /// Repeats (coplanar generators) are not removed here.
-    fn for_each_task_space_facet(&self, lengths: &[f64], mut facet: impl FnMut(&Vector3<f64>, &[Vector3<f64>])) {
+    /// every weak set: `facet(c, g, own)` for each unit normal c, with the generators g as 3-vectors
+    /// (z = 0 in the plane) for its offset h(c) = Σ_{i ∉ own} |cᵀgᵢ| (`facet_offset`, the same for −c)
+    /// and the generators c was built from — perpendiculars of the generators in 2-D, accurate cross
+    /// products of pairs in 3-D kept above `tolerances::INDEPENDENT_VOLUME_EXACT`, in the zonotope's
+    /// own coordinates and on the stack. Repeats (coplanar generators) are not removed here.
+    fn for_each_task_space_facet(&self, lengths: &[f64], mut facet: impl FnMut(&Vector3<f64>, &[Vector3<f64>], &[usize])) {
         let (dim, n) = self.generators.shape();
         let (mut stack, mut heap) = ([Vector3::zeros(); 32], Vec::new());
         let generators = stack_or_heap(&mut stack, &mut heap, n, Vector3::zeros());
@@ -209,7 +214,7 @@ impl Zonotope {
         if dim == 2 {
             for i in 0..n {
                 let c = Vector3::new(-self.generators[(1, i)], self.generators[(0, i)], 0.0);
-                facet(&(c / c.norm()), g);
+                facet(&(c / c.norm()), g, &[i]);
             }
         } else {
             for i in 0..n {
@@ -217,7 +222,7 @@ impl Zonotope {
                     let c = accurate_cross(&g[i], &g[j]);
                     let norm = c.norm();
                     if norm / (lengths[i] * lengths[j]) > tolerances::INDEPENDENT_VOLUME_EXACT {
-                        facet(&(c / norm), g);
+                        facet(&(c / norm), g, &[i, j]);
                     }
                 }
             }
@@ -239,7 +244,7 @@ impl Zonotope {
         let norm = v.norm();
         let dim = v.len();
         let mut exit = f64::INFINITY;
-        self.for_each_task_space_facet(lengths, |c, generators| {
+        self.for_each_task_space_facet(lengths, |c, generators, own| {
             let along: f64 = (0..dim).map(|j| c[j] * v[j]).sum();
             let along = along.abs();
             if along <= RANK_TOLERANCE * norm {
@@ -247,10 +252,12 @@ impl Zonotope {
             }
             let give_up = exit * along * (1.0 + 1e-12);
             let mut h = 0.0;
-            for g in generators {
-                h += g.dot(c).abs();
-                if h > give_up {
-                    return;
+            for (i, g) in generators.iter().enumerate() {
+                if !own.contains(&i) {
+                    h += g.dot(c).abs();
+                    if h > give_up {
+                        return;
+                    }
                 }
             }
             exit = exit.min(h / along);
@@ -263,8 +270,8 @@ impl Zonotope {
     fn task_space_halfspaces(&self, lengths: &[f64]) -> Halfspaces {
         let (dim, n) = self.generators.shape();
         let mut normals: Vec<(Vector3<f64>, f64)> = Vec::with_capacity(if dim == 2 { 2 * n } else { n * n.saturating_sub(1) });
-        self.for_each_task_space_facet(lengths, |c, generators| {
-            let h = generators.iter().map(|g| g.dot(c).abs()).sum::<f64>();
+        self.for_each_task_space_facet(lengths, |c, generators, own| {
+            let h = facet_offset(generators.iter().map(|g| g.dot(c)), own);
             normals.extend([(-c, h), (*c, h)]);
         });
         let normals = distinct_unit_vectors(normals, |(v, _)| &v.as_slice()[..dim]);
@@ -278,6 +285,17 @@ impl Zonotope {
         }
         Halfspaces { normals: rows, offsets, equalities: DMatrix::zeros(0, dim) }
     }
+}
+
+/// The offset h(c) = Σᵢ |cᵀgᵢ| of the facet with unit normal c, from the projections cᵀgᵢ, without
+/// the generators c was built orthogonal to (`own`): their computed projections are rounding, about
+/// ε|gᵢ|, and exactly 0 for the true facet. Summed, that rounding times a large limit can outweigh a
+/// thin facet's true offset — a strong slice with ρ = 5.6e-5 m/s whose binding facet's offset came
+/// from one generator of limit 3.3e-3, beside facet generators of limits up to 277 rad/s, came out
+/// 2.7e-8…7.0e-8 relative too large (by another amount for TMP, H2a and H2b, whose exact values are
+/// equal; the uneven-magnitudes test, seed 7).
+fn facet_offset(projections: impl Iterator<Item = f64>, own: &[usize]) -> f64 {
+    projections.enumerate().filter(|(i, _)| !own.contains(i)).map(|(_, p)| p.abs()).sum()
 }
 
 /// a × b with each component a₁b₂ − a₂b₁ computed by Kahan's fused-multiply-add algorithm: error

@@ -1,5 +1,5 @@
-//! Exact references in rational arithmetic: the radial function of 2-D and 3-D zonotopes, and null
-//! spaces. Every float is an exact rational, so every product and sum is exact; the only rounding is
+//! Exact references in rational arithmetic: the radial function of zonotopes (2-D and 3-D, and in any
+//! dimension, which gives the strong box sets as slices), and null spaces. Every float is an exact rational, so every product and sum is exact; the only rounding is
 //! the final conversion to f64. Nothing here shares code or tolerances with esg's geometry (which
 //! decides facets on unit directions in floating point, and null spaces by one-sided Jacobi) or with
 //! the cone program (Clarabel).
@@ -12,6 +12,11 @@
 //! g_k × e_m (3-D) and e_m supply the normals of the plane or line, so the minimum over all candidates
 //! is ρ(u) in every case (a candidate that is not a normal only gives a larger bound).
 
+//!
+//! In r dimensions the candidates are the null vectors of every r − 1 rows drawn from the generators and
+//! a basis of the orthogonal complement of their span: each facet of the zonotope (relative to its
+//! span) is perpendicular to r − 1 independent rows of that kind, and the complement's own vectors give
+//! the bound 0 for a direction outside the span.
 use nalgebra::DMatrix;
 use num_rational::BigRational;
 use num_traits::{Signed, ToPrimitive, Zero};
@@ -63,15 +68,16 @@ pub fn zonotope_radial_exact(jacobian: &DMatrix<f64>, limits: &[f64], u: &[f64])
     best.expect("u ≠ 0 has a candidate with cᵀu ≠ 0").to_f64().expect("a finite rational")
 }
 
-/// A basis of the null space of `m` (as stored in floating point: its exact null space), by
-/// Gauss–Jordan elimination in rational arithmetic; each basis vector is scaled to unit length when
-/// converted to f64. The columns are independent but not orthogonal.
-pub fn null_space_exact(m: &DMatrix<f64>) -> DMatrix<f64> {
-    let (rows, cols) = m.shape();
-    let mut a: Vec<Vec<BigRational>> = (0..rows).map(|r| (0..cols).map(|c| exact(m[(r, c)])).collect()).collect();
+/// A basis of the null space of the rational matrix `a` (rows), by Gauss–Jordan elimination: one
+/// vector per free column, with a 1 there.
+fn null_space_rational(mut a: Vec<Vec<BigRational>>, cols: usize) -> Vec<Vec<BigRational>> {
+    let rows = a.len();
     let mut pivots: Vec<usize> = Vec::new();
     let mut row = 0;
     for col in 0..cols {
+        if row == rows {
+            break;
+        }
         let Some(p) = (row..rows).find(|&r| !a[r][col].is_zero()) else { continue };
         a.swap(row, p);
         let pivot = a[row][col].clone();
@@ -85,18 +91,67 @@ pub fn null_space_exact(m: &DMatrix<f64>) -> DMatrix<f64> {
         }
         pivots.push(col);
         row += 1;
-        if row == rows {
-            break;
+    }
+    (0..cols)
+        .filter(|c| !pivots.contains(c))
+        .map(|f| {
+            let mut x = vec![BigRational::zero(); cols];
+            x[f] = BigRational::from_integer(1.into());
+            for (r, &p) in pivots.iter().enumerate() {
+                x[p] = -a[r][f].clone();
+            }
+            x
+        })
+        .collect()
+}
+
+/// ρ(v) = max { s ≥ 0 : s v ∈ G diag(l) [−1, 1]ⁿ } of an r×n `map` G in any dimension r, exactly, for
+/// each of the `limits` vectors l (the candidate normals are shared). With G = [J_v; J_ω] and
+/// v = (u, 0) this is the strong box set { J_v w : J_ω w = 0, |w| ≤ l } along u: the ray in the slice
+/// ω = 0 is the ray of the whole zonotope along (u, 0). Candidates: C(n + r − s, r − 1) subsets for a
+/// span of dimension s, so meant for r ≤ 6 and n ≤ 12.
+pub fn zonotope_radials_exact(map: &DMatrix<f64>, limits: &[&[f64]], v: &[f64]) -> Vec<f64> {
+    let (r, n) = map.shape();
+    let columns: Vec<Vec<BigRational>> = (0..n).map(|k| (0..r).map(|i| exact(map[(i, k)])).collect()).collect();
+    let v: Vec<BigRational> = v.iter().map(|&x| exact(x)).collect();
+    let mut rows = columns.clone();
+    rows.extend(null_space_rational(columns.clone(), r));
+    let mut best: Vec<Option<BigRational>> = vec![None; limits.len()];
+    let exact_limits: Vec<Vec<BigRational>> = limits.iter().map(|l| l.iter().map(|&x| exact(x)).collect()).collect();
+    let mut subset: Vec<usize> = (0..r - 1).collect();
+    loop {
+        let normals = null_space_rational(subset.iter().map(|&i| rows[i].clone()).collect(), r);
+        if let [c] = normals.as_slice() {
+            let cv = dot(c, &v);
+            if !cv.is_zero() {
+                let projections: Vec<BigRational> = columns.iter().map(|g| dot(c, g).abs()).collect();
+                for (b, l) in best.iter_mut().zip(&exact_limits) {
+                    let bound = dot(&projections, l) / cv.abs();
+                    if b.as_ref().is_none_or(|b| bound < *b) {
+                        *b = Some(bound);
+                    }
+                }
+            }
+        }
+        // The next (r − 1)-subset of the rows in lexicographic order.
+        let Some(i) = (0..r - 1).rev().find(|&i| subset[i] < rows.len() - (r - 1) + i) else { break };
+        subset[i] += 1;
+        for j in i + 1..r - 1 {
+            subset[j] = subset[j - 1] + 1;
         }
     }
-    let free: Vec<usize> = (0..cols).filter(|c| !pivots.contains(c)).collect();
-    let mut basis = DMatrix::zeros(cols, free.len());
-    for (k, &f) in free.iter().enumerate() {
-        let mut x = vec![BigRational::zero(); cols];
-        x[f] = BigRational::from_integer(1.into());
-        for (r, &p) in pivots.iter().enumerate() {
-            x[p] = -a[r][f].clone();
-        }
+    best.into_iter().map(|b| b.expect("v ≠ 0 has a candidate with cᵀv ≠ 0").to_f64().expect("a finite rational")).collect()
+}
+
+/// A basis of the null space of `m` (as stored in floating point: its exact null space), by
+/// Gauss–Jordan elimination in rational arithmetic; each basis vector is scaled to unit length when
+/// converted to f64. The columns are independent but not orthogonal.
+pub fn null_space_exact(m: &DMatrix<f64>) -> DMatrix<f64> {
+    let (rows, cols) = m.shape();
+    let a: Vec<Vec<BigRational>> = (0..rows).map(|r| (0..cols).map(|c| exact(m[(r, c)])).collect()).collect();
+    let null = null_space_rational(a, cols);
+    let mut basis = DMatrix::zeros(cols, null.len());
+    for (k, x) in null.iter().enumerate() {
         let column: Vec<f64> = x.iter().map(|v| v.to_f64().expect("a finite rational")).collect();
         let norm = column.iter().map(|v| v * v).sum::<f64>().sqrt();
         for (i, v) in column.iter().enumerate() {
