@@ -1,8 +1,8 @@
-//! Exact references in rational arithmetic: the radial function of zonotopes (2-D and 3-D, and in any
-//! dimension, which gives the strong box sets as slices), and null spaces. Every float is an exact rational, so every product and sum is exact; the only rounding is
-//! the final conversion to f64. Nothing here shares code or tolerances with esg's geometry (which
-//! decides facets on unit directions in floating point, and null spaces by one-sided Jacobi) or with
-//! the cone program (Clarabel).
+//! Exact references in rational arithmetic: the radial function of zonotopes — in 2-D and 3-D, and in
+//! any dimension, which gives the strong box sets as slices — and null spaces. Every float is an exact
+//! rational, so every product and sum is exact; the only rounding is the final conversion to f64.
+//! Nothing here shares code or tolerances with esg's geometry (which decides facets on unit directions
+//! in floating point, and null spaces by one-sided Jacobi) or with the cone program (Clarabel).
 //!
 //! For a zonotope Z = { Σ_k t_k g_k : |t_k| ≤ 1 } with support function h(c) = Σ_k |cᵀg_k|, every c with
 //! cᵀu > 0 bounds the radial function from above, ρ(u) ≤ h(c) / cᵀu (u·ρ(u) lies in Z, so
@@ -11,12 +11,13 @@
 //! (2-D) and the cross products of pairs of generators (3-D); for a flat zonotope the extra candidates
 //! g_k × e_m (3-D) and e_m supply the normals of the plane or line, so the minimum over all candidates
 //! is ρ(u) in every case (a candidate that is not a normal only gives a larger bound).
-
 //!
-//! In r dimensions the candidates are the null vectors of every r − 1 rows drawn from the generators and
-//! a basis of the orthogonal complement of their span: each facet of the zonotope (relative to its
-//! span) is perpendicular to r − 1 independent rows of that kind, and the complement's own vectors give
-//! the bound 0 for a direction outside the span.
+//! In r dimensions (`zonotope_radials_exact`) the candidates are the null vectors of every r − 1 rows
+//! drawn from the generators and a basis of the orthogonal complement of their span: each facet of the
+//! zonotope (relative to its span) is perpendicular to r − 1 independent rows of that kind, and the
+//! complement's own vectors give the bound 0 for a direction outside the span. The two constructions
+//! share nothing but the bound, and the property test requires them to give the same float.
+
 use nalgebra::DMatrix;
 use num_rational::BigRational;
 use num_traits::{Signed, ToPrimitive, Zero};
