@@ -130,11 +130,14 @@ impl Zonotope {
             if r == dim { (DMatrix::identity(dim, dim), DMatrix::zeros(dim, 0)) } else { (span.basis, span.complement) };
         let reduced = basis.transpose() * &self.generators;
         let n = reduced.ncols();
-        // Each normal with the generators it was built from (none for the two ends of a segment).
-        let mut normals: Vec<(DVector<f64>, Vec<usize>)> = Vec::new();
+        // Each normal with its offset, leaving out the generators it was built from (`facet_offset`).
+        let offset = |c: &DVector<f64>, own: &[usize]| facet_offset(reduced.column_iter().map(|g| g.dot(c)), own);
+        let mut normals: Vec<(DVector<f64>, f64)> = Vec::new();
         if r == 1 {
-            normals.push((DVector::from_element(1, 1.0), Vec::new()));
-            normals.push((DVector::from_element(1, -1.0), Vec::new()));
+            for c in [DVector::from_element(1, 1.0), DVector::from_element(1, -1.0)] {
+                let h = offset(&c, &[]);
+                normals.push((c, h));
+            }
         } else if r >= 2 {
             for subset in combinations(n, r - 1) {
                 // Task spaces have r ≤ 3: closed forms without cancellation; above, cofactors of the
@@ -157,14 +160,14 @@ impl Zonotope {
                 let threshold = if r <= 3 { tolerances::INDEPENDENT_VOLUME_EXACT } else { tolerances::INDEPENDENT_VOLUME };
                 if volume > threshold {
                     let c = &c / c.norm();
-                    normals.push((-&c, subset.clone()));
-                    normals.push((c, subset));
+                    let h = offset(&c, &subset);
+                    normals.push((-&c, h));
+                    normals.push((c, h));
                 }
             }
         }
-        let normals = distinct_unit_vectors(normals, |(v, _)| v.as_slice());
-        let offsets: Vec<f64> = normals.iter().map(|(c, own)| facet_offset(reduced.column_iter().map(|g| g.dot(c)), own)).collect();
-        let normals: Vec<DVector<f64>> = normals.into_iter().map(|(c, _)| c).collect();
+        let (normals, offsets): (Vec<DVector<f64>>, Vec<f64>) =
+            distinct_facets(normals, |(v, _)| v.as_slice(), |(_, h)| *h).into_iter().unzip();
         // Lifted back, one normal per row: (U [c₁ … c_m])ᵀ.
         let lifted = if normals.is_empty() { DMatrix::zeros(0, dim) } else { (&basis * DMatrix::from_columns(&normals)).transpose() };
         Ok(Halfspaces { normals: lifted, offsets: DVector::from_vec(offsets), equalities: complement.transpose() })
@@ -274,7 +277,7 @@ impl Zonotope {
             let h = facet_offset(generators.iter().map(|g| g.dot(c)), own);
             normals.extend([(-c, h), (*c, h)]);
         });
-        let normals = distinct_unit_vectors(normals, |(v, _)| &v.as_slice()[..dim]);
+        let normals = distinct_facets(normals, |(v, _)| &v.as_slice()[..dim], |(_, h)| *h);
         let mut rows = DMatrix::zeros(normals.len(), dim);
         let mut offsets = DVector::zeros(normals.len());
         for (k, (c, h)) in normals.iter().enumerate() {
@@ -311,36 +314,51 @@ fn accurate_cross(a: &Vector3<f64>, b: &Vector3<f64>) -> Vector3<f64> {
     Vector3::new(det2(a.y, b.z, a.z, b.y), det2(a.z, b.x, a.x, b.z), det2(a.x, b.y, a.y, b.x))
 }
 
-/// The unit vectors of `vectors` without repeats (two count as one within `tolerances::SAME_NORMAL`),
-/// in O(m log m): sorted by their projection on a fixed generic direction p, repeats are neighbours
-/// in that order (|pᵀ(a − b)| ≤ |a − b|), so each vector is compared only with the ones whose
-/// projections lie within the tolerance.
-pub(crate) fn distinct_unit_vectors<V>(vectors: Vec<V>, coordinates: impl Fn(&V) -> &[f64]) -> Vec<V> {
-    let Some(first) = vectors.first() else { return vectors };
+/// The facets of `facets` without repeats: unit normals (`coordinates`) within
+/// `tolerances::SAME_NORMAL` are one facet, found from different subsets of coplanar generators, and
+/// the one kept of each group is the one of smallest `offset`. Each is a supporting halfspace, but their
+/// normals differ by rounding, which over a long zonotope moves a thin one's offset by much more: three
+/// coplanar generators of limits 1e5…1e6 (rotated, so coplanar only to rounding), two of them 1.7e-3
+/// from parallel, beside one of 1e-6 across the plane, gave a slab whose first-found normal — of the
+/// nearly parallel pair — put its face 3.9 % too far out (the exact value: 1.00025e-6). In
+/// O(m log m): sorted by their projection on a fixed generic direction p, repeats are neighbours in
+/// that order (|pᵀ(a − b)| ≤ |a − b|), so each normal is compared only with the ones whose projections
+/// lie within the tolerance.
+pub(crate) fn distinct_facets<V>(facets: Vec<V>, coordinates: impl Fn(&V) -> &[f64], offset: impl Fn(&V) -> f64) -> Vec<V> {
+    let Some(first) = facets.first() else { return facets };
     // A fixed direction with irrational-looking, distinct components: ties in it are only repeats.
     let dim = coordinates(first).len();
     let p: Vec<f64> = (0..dim).map(|i| ((i as f64 + 1.0) * 0.754_877_666_246_692_7).fract() + 0.1).collect();
     let p_norm = p.iter().map(|x| x * x).sum::<f64>().sqrt();
     let key = |v: &V| coordinates(v).iter().zip(&p).map(|(a, b)| a * b).sum::<f64>() / p_norm;
     let distance_squared = |a: &V, b: &V| coordinates(a).iter().zip(coordinates(b)).map(|(x, y)| (x - y) * (x - y)).sum::<f64>();
-    let mut order: Vec<(f64, usize)> = vectors.iter().enumerate().map(|(i, v)| (key(v), i)).collect();
+    let mut order: Vec<(f64, usize)> = facets.iter().enumerate().map(|(i, v)| (key(v), i)).collect();
     // A total order (index as the tie-break), so the unstable sort gives the stable sort's result.
     order.sort_unstable_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
     let tol = tolerances::SAME_NORMAL;
+    // Each group as (the key of its first member, its member of smallest offset so far).
     let mut kept: Vec<(f64, usize)> = Vec::with_capacity(order.len());
     for (key, i) in order {
-        let repeat =
-            kept.iter().rev().take_while(|(k, _)| key - k <= tol).any(|&(_, j)| distance_squared(&vectors[j], &vectors[i]) <= tol * tol);
-        if !repeat {
-            kept.push((key, i));
+        let group = kept
+            .iter_mut()
+            .rev()
+            .take_while(|(k, _)| key - *k <= tol)
+            .find(|(_, j)| distance_squared(&facets[*j], &facets[i]) <= tol * tol);
+        match group {
+            Some((_, j)) => {
+                if offset(&facets[i]) < offset(&facets[*j]) {
+                    *j = i;
+                }
+            }
+            None => kept.push((key, i)),
         }
     }
-    // The first of each group of repeats, in the original order.
-    let mut first_of_group = vec![false; vectors.len()];
+    // The kept member of each group, in the original order.
+    let mut keep = vec![false; facets.len()];
     for (_, i) in kept {
-        first_of_group[i] = true;
+        keep[i] = true;
     }
-    vectors.into_iter().zip(first_of_group).filter_map(|(v, first)| first.then_some(v)).collect()
+    facets.into_iter().zip(keep).filter_map(|(v, keep)| keep.then_some(v)).collect()
 }
 
 impl Zonotope {
