@@ -12,8 +12,10 @@
 //! nearly coplanar shoulder generators (see `arm7_weak_xyz_tmp_zonotope`) put vertices up to 1.5e-9
 //! (relative) from the corner images. Strong sets are slices of a
 //! (d+3)-dimensional zonotope whose facet normals carry rounding errors that slicing amplifies; on
-//! arm7 (strong h2b) the vertices exceed their own halfspaces by up to 2.4e-9 and the true support by
-//! up to 2.1e-8 (relative), so strong sets use 1e-8 (halfspaces) and 1e-7 (support).
+//! arm7 (strong h2b) the vertices exceed their own halfspaces by up to 1.5e-10 and the LP's support by
+//! up to 8.9e-10 (relative), so strong sets use 1e-9 (halfspaces) and 5e-9 (support). (Before facet
+//! offsets left out the facet's own generators, 3.7e-10 and 5.5e-9, and earlier 2.4e-9 and 2.1e-8,
+//! under tolerances of 1e-8 and 1e-7.)
 
 mod common;
 
@@ -143,14 +145,14 @@ fn check_weak(p: &Polytope, j: &DMatrix<f64>, limits: &[f64], tol_rel: f64, labe
 /// Strong-sense checks: every vertex satisfies every halfspace and lies on the boundary of the strong
 /// set according to the exact cone program: ρ_exact(v/|v|) = |v|.
 fn check_strong(a: &VelocityAnalysis, h: Hypothesis, p: &Polytope, label: &str) {
-    let tol = 1e-8 * scale_of(p);
+    let tol = 1e-9 * scale_of(p);
     let limits = a.box_limits(h).unwrap();
     let mut rng = SeededRng::new(3);
     for _ in 0..40 {
         let d = rng.unit(p.vertices.nrows());
         let from_vertices = vertex_support(p, &d);
         let lp = strong_box_support(&a.task_jacobian(), &a.angular_jacobian(), &limits, &d);
-        assert_close(from_vertices, lp, 0.0, 1e-7 * scale_of(p), &format!("{label}: support along {d:?} (vertices vs LP)"));
+        assert_close(from_vertices, lp, 0.0, 5e-9 * scale_of(p), &format!("{label}: support along {d:?} (vertices vs LP)"));
     }
     let set = a.velocity_set(h, Sense::Strong).unwrap();
     assert!(p.vertices.ncols() >= 3, "{label}: only {} strong vertices", p.vertices.ncols());
