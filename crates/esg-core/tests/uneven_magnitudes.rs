@@ -176,14 +176,24 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
         Err(e) => return Err(TestCaseError::fail(format!("esg error: {e}"))),
     };
     let dim = axes.len();
-    // The strong box sets exactly: the zonotope of [J_v; J_ω] along (u, 0), in rational arithmetic.
-    let strong_boxes = [Hypothesis::Tmp, Hypothesis::H2a, Hypothesis::H2b];
-    let strong_exact: HashMap<Hypothesis, f64> = {
-        let limits: Vec<Vec<f64>> = strong_boxes.iter().map(|&h| ok(analysis.box_limits(h))).collect::<Result<_, _>>()?;
-        let limits: Vec<&[f64]> = limits.iter().map(Vec::as_slice).collect();
+    // The box sets exactly, in rational arithmetic: weak ones as the zonotope of J_v along u, strong
+    // ones as the zonotope of [J_v; J_ω] along (u, 0). The weak ones also by the 2-D/3-D construction
+    // (cross products, no row subsets): the two are one rational number, so the same float.
+    let boxes = [Hypothesis::Tmp, Hypothesis::H2a, Hypothesis::H2b];
+    let box_limits: Vec<Vec<f64>> = boxes.iter().map(|&h| ok(analysis.box_limits(h))).collect::<Result<_, _>>()?;
+    let box_exact: HashMap<(Sense, Hypothesis), f64> = {
+        let limits: Vec<&[f64]> = box_limits.iter().map(Vec::as_slice).collect();
         let padded: Vec<f64> = u.iter().copied().chain([0.0; 3]).collect();
-        strong_boxes.into_iter().zip(zonotope_radials_exact(&analysis.combined_jacobian(), &limits, &padded)).collect()
+        let weak = zonotope_radials_exact(&analysis.task_jacobian(), &limits, u);
+        let strong = zonotope_radials_exact(&analysis.combined_jacobian(), &limits, &padded);
+        let pairs = |sense: Sense, values: Vec<f64>| boxes.into_iter().map(move |h| (sense, h)).zip(values);
+        pairs(Sense::Weak, weak).chain(pairs(Sense::Strong, strong)).collect()
     };
+    for (h, limits) in boxes.iter().zip(&box_limits) {
+        let reference = zonotope_radial_exact(&analysis.task_jacobian(), limits, u);
+        let general = box_exact[&(Sense::Weak, *h)];
+        prop_assert_eq!(reference, general, "{} u = {:?}: the two exact references differ", h, u);
+    }
     let mut rho: HashMap<(Sense, Hypothesis), (f64, f64)> = HashMap::new();
     // The extent of each weak set: its largest support value over ±eᵢ. The cone program's data (its
     // generators) has this size, and its tolerances are relative to it.
@@ -211,28 +221,14 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
             let size = coordinate_size.max(r);
             prop_assert!(r.is_finite() && r >= 0.0, "{sense} {h}: ρ(u) = {r}");
             prop_assert!(close(r, r_neg, 1e-8, 1e-12 * size), "{sense} {h}: ρ(u) = {r} ≠ ρ(−u) = {r_neg}");
-            // Weak box sets are zonotopes: an exact reference in rational arithmetic (no tolerance but
-            // esg's dropping of Jacobian columns below 1e-11 of the longest).
-            if sense == Sense::Weak && matches!(h, Hypothesis::Tmp | Hypothesis::H2a | Hypothesis::H2b) {
-                let (j_v, limits) = (analysis.task_jacobian(), ok(analysis.box_limits(h))?);
-                let reference = zonotope_radial_exact(&j_v, &limits, u);
-                // The two exact references (cross products; null vectors of row subsets) are one
-                // rational number: the same float.
-                let general = zonotope_radials_exact(&j_v, &[&limits], u)[0];
-                prop_assert_eq!(reference, general, "{} u = {:?}: the two exact references differ", h, u);
+            // Box sets against their exact values (no tolerance but esg's dropping of Jacobian columns
+            // below 1e-11 of the longest): above a floor of the weak set's extent, or for the strong sets
+            // the program's own scale (it carries the angular rows).
+            if let Some(&reference) = box_exact.get(&(sense, h)) {
+                let floor = if sense == Sense::Weak { extent[&h] } else { ok(program_scale(&analysis, h, sense))? };
                 prop_assert!(
-                    close(r, reference, 1e-10, 1e-11 * extent[&h]),
-                    "{h} u = {u:?}: geometric {r} vs exact rational {reference} (extent {})",
-                    extent[&h]
-                );
-            }
-            // Strong box sets are slices of the zonotope of [J_v; J_ω]: exact too, with the program's own
-            // scale as the floor (it carries the angular rows).
-            if sense == Sense::Strong && strong_boxes.contains(&h) {
-                let (reference, scale) = (strong_exact[&h], ok(program_scale(&analysis, h, sense))?);
-                prop_assert!(
-                    close(r, reference, 1e-10, 1e-11 * scale),
-                    "strong {h} u = {u:?}: geometric {r} vs exact rational {reference} (data scale {scale})"
+                    close(r, reference, 1e-10, 1e-11 * floor),
+                    "{sense} {h} u = {u:?}: geometric {r} vs exact rational {reference} (data scale {floor})"
                 );
             }
             if let Ok(e) = set.radial_speed(u, Method::Exact) {
@@ -271,7 +267,7 @@ fn check(robot: &Robot, q: &[f64], limits: &[f64], energies: &[f64], axes: &str,
         } else if sense == Sense::Weak {
             let set = ok(analysis.velocity_set(h, sense))?;
             radial_by_support_minimization(|c| set.support(c).ok().flatten().unwrap_or(f64::NAN), u)
-        } else if let Some(&reference) = strong_exact.get(&h) {
+        } else if let Some(&reference) = box_exact.get(&(sense, h)) {
             // (seed 7: strong H2a 2.0574e-4 against the cone program's 2.0449e-4, data scale 365)
             reference
         } else if strong_sets_flat_across(&analysis, u) {

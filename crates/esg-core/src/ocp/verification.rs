@@ -175,9 +175,10 @@ fn sweep_pass(
     settings: &OcpSettings,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(usize, OcpSolution)>> {
-    let order: Vec<usize> = if reverse { (0..problems.len()).rev().collect() } else { (0..problems.len()).collect() };
-    let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(problems.len());
-    for i in order {
+    let count = problems.len();
+    let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(count);
+    for k in 0..count {
+        let i = if reverse { count - 1 - k } else { k };
         let previous = out.last().map(|(_, s)| s).filter(|s| s.is_converged());
         let mut solution = solve(problems[i].clone(), settings, previous)?;
         if !solution.is_converged() && previous.is_some() {
