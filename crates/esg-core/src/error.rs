@@ -121,7 +121,7 @@ pub enum Error {
         value: f64,
     },
     /// A value outside the range it must lie in.
-    #[error("{what} must be {requirement}, got {value}")]
+    #[error("{what} must be {requirement}, got {}", Readable(*.value))]
     OutOfRange {
         /// What the value is.
         what: String,
@@ -323,6 +323,9 @@ pub enum NumericalMethod {
     /// The primal-dual interior-point method for smooth nonlinear programs
     /// ([`crate::optim::InteriorPointSolver`]).
     InteriorPoint,
+    /// The RK4 integration with error control of a simulated robot ([`crate::control::simulate_braking`],
+    /// [`crate::control::simulate_holding`]).
+    Simulation,
 }
 
 impl fmt::Display for NumericalMethod {
@@ -336,6 +339,7 @@ impl fmt::Display for NumericalMethod {
             Self::Sqp => "the SQP method",
             Self::SqpSubproblem => "the SQP method's QP subproblem (Clarabel)",
             Self::InteriorPoint => "the interior-point method",
+            Self::Simulation => "the simulation of the robot (RK4 with error control)",
         })
     }
 }
@@ -386,6 +390,12 @@ pub enum SolverStatus {
     Diverged,
     /// An iteration of esg (the SQP method) reached the wall-clock limit of its settings.
     TimeLimit,
+    /// An integration with error control needed more steps per control period than its cap to meet
+    /// its tolerance: the motion is faster than the period resolves.
+    StepLimit {
+        /// The cap on steps per control period.
+        steps_per_period: usize,
+    },
 }
 
 impl fmt::Display for SolverStatus {
@@ -408,6 +418,9 @@ impl fmt::Display for SolverStatus {
             Self::LineSearchFailed => f.write_str("the line search found no acceptable step"),
             Self::Diverged => f.write_str("the iterates diverged"),
             Self::TimeLimit => f.write_str("time limit reached"),
+            Self::StepLimit { steps_per_period } => {
+                write!(f, "its tolerance needs more than {steps_per_period} steps per control period (the motion is faster than the period resolves)")
+            }
         }
     }
 }
@@ -439,6 +452,22 @@ pub fn report(error: &(dyn std::error::Error + 'static)) -> String {
 
 /// `Result` with [`Error`].
 pub type Result<T, E = Error> = std::result::Result<T, E>;
+
+/// A number as a user reads it in a message: plain decimals from 1e-4 to 1e16 (`-1`, `0.25`,
+/// `277`), scientific notation outside (`1.118e306`, not its 307 digits). Zero, NaN and ±inf as Rust
+/// prints them.
+struct Readable(f64);
+
+impl fmt::Display for Readable {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let magnitude = self.0.abs();
+        if magnitude == 0.0 || !magnitude.is_finite() || (1e-4..1e16).contains(&magnitude) {
+            write!(f, "{}", self.0)
+        } else {
+            write!(f, "{:e}", self.0)
+        }
+    }
+}
 
 /// Checks that every entry of `values` is finite.
 pub(crate) fn ensure_finite(what: &str, values: &[f64]) -> Result<()> {

@@ -262,3 +262,60 @@ fn long_chains_give_every_strong_speed() {
     }
     assert!(set(&a, Hypothesis::Tmp, Sense::Weak).polytope().unwrap().is_some());
 }
+
+/// Reproduction 4 beyond the velocity sets: the reflected masses, the optimal-control problem and the
+/// Safety Map's settings refused a direction 1e-200 long as "zero length" (|d|² underflowed) and one of
+/// components 1e200 likewise (|d|² overflowed); they normalize as the velocity sets do now. Reference:
+/// the same call along (0.6, −0.8, 0), the direction (3, −4, 0) · 2^e of the calls.
+#[test]
+fn every_call_taking_a_direction_normalizes_without_overflow() {
+    let robot = arm7();
+    let mut ws = esg_core::Workspace::new(&robot);
+    ws.update(&robot, &Q_ARM7).unwrap();
+    let mut reflected =
+        esg_core::safety::ReflectedMass::new(&robot, esg_core::safety::RotorInertia::new(&robot, &[0.1; 7]).unwrap()).unwrap();
+    reflected.update(&robot, &mut ws).unwrap();
+    let base = [0.6, -0.8, 0.0];
+    let reference = reflected.along(&base).unwrap();
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0; 7], &[0.1; 7]).unwrap();
+    let axes: esg_core::TaskAxes = "xyz".parse().unwrap();
+    let problem = |u: &[f64]| esg_core::ocp::OcpProblem::new(&robot, &Q_ARM7, &springs, &[2.0; 7], &axes, u, Sense::Strong);
+    let unit = problem(&base).unwrap().direction().to_vec();
+    for exponent in [-1070i32, -700, 700, 1020] {
+        // (3, −4, 0) · 2^exponent, exact also where it is subnormal (powi would round 2^-1070 to 0).
+        let scale = (0..exponent.unsigned_abs()).fold(1.0, |s: f64, _| if exponent < 0 { 0.5 * s } else { 2.0 * s });
+        let u: Vec<f64> = [3.0, -4.0, 0.0].iter().map(|x| x * scale).collect();
+        let masses = reflected.along(&u).unwrap();
+        assert_close(masses.elastic, reference.elastic, 1e-14, 0.0, &format!("elastic mass, 2^{exponent}"));
+        assert_close(masses.rigid, reference.rigid, 1e-14, 0.0, &format!("rigid mass, 2^{exponent}"));
+        let got = problem(&u).unwrap().direction().to_vec();
+        for (g, w) in got.iter().zip(&unit) {
+            assert_close(*g, *w, 0.0, 2.0 * f64::EPSILON, &format!("OCP direction, 2^{exponent}"));
+        }
+        esg_core::safety::SafetyMapSettings::builder().directions(vec![("tiny or huge".to_owned(), u.clone())]).build().unwrap();
+    }
+    assert!(matches!(reflected.along(&[0.0; 3]), Err(Error::ZeroDirection { .. })));
+    assert!(matches!(problem(&[0.0; 3]), Err(Error::ZeroDirection { .. })));
+}
+
+/// One visco-elastic joint with K and M of 1e±200 or more: D = D_J / (2√(K M)) came out 0 (K M = inf,
+/// a wrong number with exit 0) or was refused as infinite (K M = 0), and D_J = 2 D √(K M) was
+/// infinite for K = M = 1e300. References: the hand formulas with K = M = s, so √(K M) = s and
+/// ω = 1; the joint's speeds equal those of the same joint with K = M = 1 (the theory depends on D and
+/// √e_SL only).
+#[test]
+fn a_joint_with_extreme_inertia_and_stiffness_keeps_its_damping() {
+    use esg_core::{JointDamping, ViscoElasticJoint};
+    let unit = ViscoElasticJoint::new(1.0, 1.0, JointDamping::Ratio(0.05), 0.1, 2.0).unwrap();
+    for s in [1e-300, 1e-200, 1e200, 1e300] {
+        let from_coefficient = ViscoElasticJoint::new(s, s, JointDamping::Coefficient(0.1 * s), 0.1, 2.0).unwrap();
+        assert_close(from_coefficient.damping_ratio(), 0.05, 1e-15, 0.0, &format!("D from D_J, K = M = {s:e}"));
+        assert_close(from_coefficient.omega(), 1.0, 1e-15, 0.0, &format!("omega, K = M = {s:e}"));
+        let from_ratio = ViscoElasticJoint::new(s, s, JointDamping::Ratio(0.05), 0.1, 2.0).unwrap();
+        assert_close(from_ratio.damping_coefficient(), 0.1 * s, 1e-15, 0.0, &format!("D_J from D, K = M = {s:e}"));
+        assert_close(from_ratio.max_speed().speed, unit.max_speed().speed, 1e-14, 0.0, &format!("max speed, K = M = {s:e}"));
+    }
+    // ω = √K / √M = 1e200 with φmax 1e-200: √e_SL = 1, in range (K / M overflowed before).
+    let stiff = ViscoElasticJoint::new(1e-200, 1e200, JointDamping::Ratio(0.0), 1e-200, 1.0).unwrap();
+    assert_close(stiff.sqrt_esl(), 1.0, 1e-15, 0.0, "sqrt(e_SL) with K / M = 1e400");
+}

@@ -79,8 +79,12 @@ pub fn run(args: &SafetyMapArgs, out: &mut dyn Write) -> Result<()> {
         OneSense::Weak => Sense::Weak,
         OneSense::Strong => Sense::Strong,
     };
-    let settings =
-        SafetyMapSettings::builder().hypothesis(hypothesis).sense(sense).directions(directions).build().context("--hypothesis/--sense")?;
+    let settings = SafetyMapSettings::builder()
+        .hypothesis(hypothesis)
+        .sense(sense)
+        .directions(directions)
+        .build()
+        .context("--hypothesis/--sense/--directions")?;
     let Some(springs) = springs(&robot, &args.springs, args.deg)? else {
         bail!(
             "the elastic robot's set {hypothesis} needs spring data: give --energy U, or --stiffness K with --phi-max P, or --springs FILE.toml"

@@ -8,13 +8,24 @@
 //! ```
 //!
 //! with w held constant over each control step of length dt (zero-order hold, as a 1 kHz controller
-//! does), integrated by classical RK4 with `substeps` steps per control step; M(q) and C(q, q̇) q̇ are
-//! esg's ([`crate::Workspace`]: composite rigid body algorithm, recursive Newton–Euler), gravity-free
-//! (the paper assumes it compensated).
+//! does); M(q) and C(q, q̇) q̇ are esg's ([`crate::Workspace`]: composite rigid body algorithm,
+//! recursive Newton–Euler), gravity-free (the paper assumes it compensated).
+//!
+//! **Integration with error control.** Each control step is integrated by classical RK4 twice, with
+//! S and with 2S equal steps, and the 2S result y₂ₛ is kept if Richardson's estimate of its error
+//! (RK4 is of order 4, so err(y₂ₛ) ≈ (y₂ₛ − yₛ) / (2⁴ − 1)) is at most
+//! [`SimulationSettings::tolerance`] · (1 + |y₂ₛ,ᵢ|) in every entry; otherwise S is doubled and the
+//! step repeated (a trial whose state leaves the robot's domain — non-finite, or a mass matrix that
+//! does not factor — counts as too inaccurate). S starts at [`SimulationSettings::substeps`], is halved
+//! again (not below it) after a step whose error was below 1/32 of the tolerance, and may not exceed
+//! [`MAX_SUBSTEPS`]: a motion that needs more ends with [`Error::NotConverged`]
+//! ([`NumericalMethod::Simulation`]). So the simulated plant does not depend on dt beyond the
+//! tolerance: a fixed step count diverged for joint speeds of 10⁴ rad/s (reported as a defect of esg)
+//! and for dt = 1 s (reported as a mass matrix that does not factor).
 
 use super::braking::BrakingController;
 use crate::elastic::ElasticJoints;
-use crate::error::{ensure_finite, ensure_len, Error, Result};
+use crate::error::{ensure_finite, ensure_len, Error, NumericalMethod, Result, SolverStatus};
 use crate::robot::Robot;
 use crate::workspace::Workspace;
 
@@ -23,8 +34,12 @@ use crate::workspace::Workspace;
 pub struct SimulationSettings {
     /// Control period dt (s) (default 1 ms).
     pub dt: f64,
-    /// RK4 steps per control period (default 4).
+    /// The fewest RK4 steps S of the coarse integration of a control period (default 2: the kept
+    /// result takes at least 4); the error control doubles S where the tolerance needs it (see the
+    /// [module documentation](self)).
     pub substeps: usize,
+    /// Error allowed per control period in every state entry yᵢ, relative to 1 + |yᵢ| (default 1e-9).
+    pub tolerance: f64,
     /// Simulated time after which the run ends as [`BrakingStatus::TimeLimit`] (s) (default 5 s).
     pub max_time: f64,
     /// Stopped when every |q̇_i| ≤ this (rad/s or m/s) (default 1e-3) ...
@@ -37,9 +52,21 @@ pub struct SimulationSettings {
 
 impl Default for SimulationSettings {
     fn default() -> Self {
-        Self { dt: 1e-3, substeps: 4, max_time: 5.0, speed_tolerance: 1e-3, deflection_tolerance: 1e-4, record_trajectory: true }
+        Self {
+            dt: 1e-3,
+            substeps: 2,
+            tolerance: 1e-9,
+            max_time: 5.0,
+            speed_tolerance: 1e-3,
+            deflection_tolerance: 1e-4,
+            record_trajectory: true,
+        }
     }
 }
+
+/// The most RK4 steps per control period that the error control may take (2¹⁶: 65 ns steps at
+/// the default 1 ms period).
+pub const MAX_SUBSTEPS: usize = 1 << 16;
 
 /// How a simulated run ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -160,13 +187,18 @@ fn check(robot: &Robot, q0: &[f64], qd0: &[f64], theta0: &[f64], s: &SimulationS
         ("maximum time", s.max_time),
         ("speed tolerance", s.speed_tolerance),
         ("deflection tolerance", s.deflection_tolerance),
+        ("integration tolerance", s.tolerance),
     ] {
         if !(v > 0.0 && v.is_finite()) {
             return Err(Error::OutOfRange { what: what.into(), requirement: "positive and finite".into(), value: v });
         }
     }
-    if s.substeps == 0 || s.substeps > 10_000 {
-        return Err(Error::OutOfRange { what: "RK4 substeps".into(), requirement: "between 1 and 10000".into(), value: s.substeps as f64 });
+    if s.substeps == 0 || s.substeps > MAX_SUBSTEPS / 2 {
+        return Err(Error::OutOfRange {
+            what: "RK4 substeps".into(),
+            requirement: format!("between 1 and {}", MAX_SUBSTEPS / 2),
+            value: s.substeps as f64,
+        });
     }
     if s.max_time / s.dt > 1e8 {
         return Err(Error::TooLarge {
@@ -216,15 +248,12 @@ fn run(
         if k == steps {
             break;
         }
-        let h = settings.dt / settings.substeps as f64;
-        for _ in 0..settings.substeps {
-            plant.rk4(robot, &w, h)?;
-        }
+        plant.advance(robot, &w, settings)?;
     }
     Ok(out)
 }
 
-/// The plant state y = [q, q̇, θ] and the RK4 storage.
+/// The plant state y = [q, q̇, θ], the RK4 storage and the error control's step count.
 struct Plant {
     n: usize,
     stiffness: Vec<f64>,
@@ -234,6 +263,14 @@ struct Plant {
     k: [Vec<f64>; 4],
     tmp: Vec<f64>,
     tau: Vec<f64>,
+    /// ẏ at the start of the control period (shared by both integrations of it).
+    k_start: Vec<f64>,
+    /// y at the start of the control period.
+    start: Vec<f64>,
+    /// yₛ, the coarse integration of the period.
+    coarse: Vec<f64>,
+    /// The current S.
+    substeps: usize,
     ws: Workspace,
 }
 
@@ -253,6 +290,10 @@ impl Plant {
             k: std::array::from_fn(|_| vec![0.0; 3 * n]),
             tmp: vec![0.0; 3 * n],
             tau: vec![0.0; n],
+            k_start: vec![0.0; 3 * n],
+            start: vec![0.0; 3 * n],
+            coarse: vec![0.0; 3 * n],
+            substeps: 0,
             ws: Workspace::new(robot),
         })
     }
@@ -314,9 +355,64 @@ impl Plant {
         Ok(())
     }
 
-    /// One classical RK4 step of length h with θ̇ = w held.
-    fn rk4(&mut self, robot: &Robot, w: &[f64], h: f64) -> Result<()> {
+    /// One control period of length dt with θ̇ = w held, with the error control of the [module
+    /// documentation](self). Errors at the period's start state are the robot's and returned as such;
+    /// failures inside a trial integration only reject it.
+    fn advance(&mut self, robot: &Robot, w: &[f64], settings: &SimulationSettings) -> Result<()> {
         self.derivative(robot, false, w, 0)?;
+        self.k_start.copy_from_slice(&self.k[0]);
+        self.start.copy_from_slice(&self.y);
+        self.substeps = self.substeps.max(settings.substeps);
+        loop {
+            let s = self.substeps;
+            let coarse = self.integrate(robot, w, settings.dt, s);
+            std::mem::swap(&mut self.coarse, &mut self.y);
+            let fine = self.integrate(robot, w, settings.dt, 2 * s);
+            if coarse && fine {
+                let error = self
+                    .y
+                    .iter()
+                    .zip(&self.coarse)
+                    .map(|(fine, coarse)| (fine - coarse).abs() / (15.0 * (1.0 + fine.abs())))
+                    .fold(0.0, f64::max);
+                if error <= settings.tolerance {
+                    if error < settings.tolerance / 32.0 && s / 2 >= settings.substeps {
+                        self.substeps = s / 2;
+                    }
+                    return Ok(());
+                }
+            }
+            if 2 * s > MAX_SUBSTEPS / 2 {
+                return Err(Error::NotConverged {
+                    method: NumericalMethod::Simulation,
+                    status: SolverStatus::StepLimit { steps_per_period: MAX_SUBSTEPS },
+                });
+            }
+            self.substeps = 2 * s;
+        }
+    }
+
+    /// y ← the period's start state advanced by `steps` RK4 steps over `dt`; whether every stage could
+    /// be evaluated and the result is finite.
+    fn integrate(&mut self, robot: &Robot, w: &[f64], dt: f64, steps: usize) -> bool {
+        self.y.copy_from_slice(&self.start);
+        let h = dt / steps as f64;
+        for step in 0..steps {
+            if self.rk4(robot, w, h, step == 0).is_err() {
+                return false;
+            }
+        }
+        self.y.iter().all(|v| v.is_finite())
+    }
+
+    /// One classical RK4 step of length h with θ̇ = w held; `at_start`: y is the period's start state,
+    /// whose ẏ is known.
+    fn rk4(&mut self, robot: &Robot, w: &[f64], h: f64, at_start: bool) -> Result<()> {
+        if at_start {
+            self.k[0].copy_from_slice(&self.k_start);
+        } else {
+            self.derivative(robot, false, w, 0)?;
+        }
         for (slot, c) in [(1, 0.5), (2, 0.5), (3, 1.0)] {
             for i in 0..self.y.len() {
                 self.tmp[i] = self.y[i] + c * h * self.k[slot - 1][i];
@@ -325,9 +421,6 @@ impl Plant {
         }
         for i in 0..self.y.len() {
             self.y[i] += h / 6.0 * (self.k[0][i] + 2.0 * self.k[1][i] + 2.0 * self.k[2][i] + self.k[3][i]);
-        }
-        if let Some(&value) = self.y.iter().find(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteResult { what: "simulated robot state".into(), value });
         }
         Ok(())
     }

@@ -1,6 +1,7 @@
 //! Convex geometry of velocity sets: zonotopes (box images) and their facets, ellipsoids, Cyrus–Beck
 //! ray clipping, vertex enumeration, point–polytope distance (GJK), radial functions of Minkowski sums,
-//! and the exact radial value as a second-order cone program (Clarabel).
+//! the exact radial value as a second-order cone program (Clarabel), and directions normalized without
+//! overflow.
 
 mod clip_ray;
 mod dual_hull_vertices;
@@ -17,6 +18,7 @@ mod stack_or_heap;
 mod subspace;
 mod support_minimization;
 pub mod tolerances;
+mod unit_vector;
 mod vertex_enumeration;
 mod zonotope;
 
@@ -29,6 +31,7 @@ pub use subspace::Subspace;
 pub use zonotope::Zonotope;
 
 pub(crate) use gjk_distance::gjk_distance;
+pub(crate) use unit_vector::normalize_into;
 
 /// Relative tolerance below which a singular value counts as zero (rank decisions): [`tolerances::RANK`].
 pub const RANK_TOLERANCE: f64 = tolerances::RANK;

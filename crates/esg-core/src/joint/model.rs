@@ -51,7 +51,9 @@ impl ViscoElasticJoint {
     /// A joint of link inertia M [kg m² or kg], stiffness K [Nm/rad or N/m], damping (ratio D or
     /// coefficient D_J), maximum deflection φmax [rad or m] and motor velocity limit u_max [rad/s or m/s].
     ///
-    /// Derived: ω = √(K/M), D = D_J / (2√(K M)), ω_d = ω √(1 − D²), √e_SL = ω φmax / u_max.
+    /// Derived: ω = √(K/M), D = D_J / (2√(K M)), ω_d = ω √(1 − D²), √e_SL = ω φmax / u_max. The
+    /// square roots are taken of K and M apart (√K / √M, √K √M), so that K M and K / M cannot
+    /// overflow or underflow where ω and D are representable (K = M = 1e200 is ω = 1).
     ///
     /// Errors: [`Error::NotFinite`] for a NaN or infinite value; [`Error::OutOfRange`] for M, K, φmax or
     /// u_max not positive, a negative damping, D ≥ 1 (paper 001 treats underdamped joints only), or
@@ -75,7 +77,7 @@ impl ViscoElasticJoint {
                 if dj < 0.0 {
                     return Err(Error::OutOfRange { what: "joint damping D_J".into(), requirement: "non-negative".into(), value: dj });
                 }
-                dj / (2.0 * (stiffness * inertia).sqrt())
+                dj / (2.0 * stiffness.sqrt() * inertia.sqrt())
             }
         };
         if !(0.0..1.0).contains(&damping_ratio) {
@@ -85,7 +87,7 @@ impl ViscoElasticJoint {
                 value: damping_ratio,
             });
         }
-        let omega = (stiffness / inertia).sqrt();
+        let omega = stiffness.sqrt() / inertia.sqrt();
         let sqrt_esl = omega * phi_max / u_max;
         if !sqrt_esl.is_finite() || !(SQRT_ESL_RANGE.0..=SQRT_ESL_RANGE.1).contains(&sqrt_esl) {
             return Err(Error::OutOfRange {
@@ -109,9 +111,9 @@ impl ViscoElasticJoint {
     pub fn damping_ratio(&self) -> f64 {
         self.damping_ratio
     }
-    /// Damping coefficient D_J = 2 D √(K M).
+    /// Damping coefficient D_J = 2 D √K √M.
     pub fn damping_coefficient(&self) -> f64 {
-        2.0 * self.damping_ratio * (self.stiffness * self.inertia).sqrt()
+        2.0 * self.damping_ratio * self.stiffness.sqrt() * self.inertia.sqrt()
     }
     /// Maximum deflection φmax.
     pub fn phi_max(&self) -> f64 {

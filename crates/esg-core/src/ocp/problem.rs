@@ -21,6 +21,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::elastic::ElasticJoints;
 use crate::error::{ensure_finite, ensure_len, Error, Result};
+use crate::geometry::normalize_into;
 use crate::robot::Robot;
 use crate::sets::{Sense, TaskAxes};
 
@@ -105,11 +106,8 @@ impl OcpProblem {
         let d = axes.dim();
         ensure_len("direction", direction, d)?;
         ensure_finite("direction component", direction)?;
-        let norm = direction.iter().map(|v| v * v).sum::<f64>().sqrt();
-        if norm == 0.0 || !norm.is_finite() {
-            return Err(Error::ZeroDirection { direction: direction.to_vec() });
-        }
-        let u = DVector::from_iterator(d, direction.iter().map(|v| v / norm));
+        let mut u = DVector::zeros(d);
+        normalize_into(direction, u.as_mut_slice())?;
         let jacobian = robot.jacobian(q_d)?;
         let jv = jacobian.select_rows(axes.rows());
         let speed_row = jv.transpose() * &u;

@@ -5,6 +5,7 @@ use nalgebra::{DMatrix, DVector};
 
 use crate::dynamics::cholesky::cholesky_into;
 use crate::error::{ensure_finite, Error, Result};
+use crate::geometry::normalize_into;
 use crate::robot::Robot;
 use crate::sets::VelocityAnalysis;
 use crate::workspace::Workspace;
@@ -169,9 +170,7 @@ fn inverse_squared_solve(l: &DMatrix<f64>, w: &DVector<f64>) -> f64 {
 pub(crate) fn unit_direction(direction: &[f64]) -> Result<[f64; 3]> {
     crate::error::ensure_count("direction (x, y, z)", direction.len(), 3)?;
     ensure_finite("direction", direction)?;
-    let norm = direction.iter().map(|v| v * v).sum::<f64>().sqrt();
-    if norm == 0.0 || !norm.is_normal() {
-        return Err(Error::ZeroDirection { direction: direction.to_vec() });
-    }
-    Ok([direction[0] / norm, direction[1] / norm, direction[2] / norm])
+    let mut unit = [0.0; 3];
+    normalize_into(direction, &mut unit)?;
+    Ok(unit)
 }

@@ -6,7 +6,9 @@ use nalgebra::{DMatrix, DVector, DVectorView};
 
 use super::{Hypothesis, Method, Sense, VelocityAnalysis};
 use crate::error::{Error, Result};
-use crate::geometry::{radial_socp, ConvexPolytope, Ellipsoid, Halfspaces, MinkowskiSum, Polytope, RadialProgram, Subspace, Zonotope};
+use crate::geometry::{
+    normalize_into, radial_socp, ConvexPolytope, Ellipsoid, Halfspaces, MinkowskiSum, Polytope, RadialProgram, Subspace, Zonotope,
+};
 
 /// The Cartesian shape of a velocity set, in the space its radial function is taken in.
 #[derive(Clone, Debug)]
@@ -327,21 +329,6 @@ impl VelocitySet {
 
 /// The longest ray a radial function is taken along: three task axes and three angular rows.
 const MAX_RAY_DIM: usize = 6;
-
-/// `direction / |direction|` into `unit`, scaled by the largest component first so that neither
-/// 1e308 nor 1e-320 components overflow or underflow the norm.
-fn normalize_into(direction: &[f64], unit: &mut [f64]) -> Result<()> {
-    let largest = direction.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
-    if largest == 0.0 {
-        return Err(Error::ZeroDirection { direction: direction.to_vec() });
-    }
-    for (u, &x) in unit.iter_mut().zip(direction) {
-        *u = x / largest;
-    }
-    let norm = unit.iter().map(|x| x * x).sum::<f64>().sqrt();
-    unit.iter_mut().for_each(|u| *u /= norm);
-    Ok(())
-}
 
 fn pad(u: &DVector<f64>, zeros: usize) -> DVector<f64> {
     let mut v = DVector::zeros(u.len() + zeros);
