@@ -71,6 +71,7 @@ class _OcpSolve(TypedDict):
     speed: Optional[float]
     status: Literal[
         "converged",
+        "below_rigid",
         "iteration_limit",
         "time_limit",
         "locally_infeasible",

@@ -270,7 +270,7 @@ fn a_solve_that_does_not_converge_is_reported_then_an_error() {
     assert!(solve["speed"].is_null() && solve["final_time"].is_null(), "no speed without convergence: {solve}");
     assert!(solve["iterations"].is_number() && solve["seconds"].is_number());
     assert!(v["mape"]["weak"]["h2c"]["percent"].is_null(), "no MAPE without a converged solve");
-    assert!(stderr.contains("did not converge") && stderr.contains("weak sense") && stderr.contains("90.0 deg"), "{stderr}");
+    assert!(stderr.contains("gave no speed") && stderr.contains("weak sense") && stderr.contains("90.0 deg"), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
 }
 
@@ -347,4 +347,31 @@ fn deg_leaves_the_deflection_of_prismatic_joints_in_metres() {
             assert!((u - 0.125).abs() < 1e-12, "deg = {deg}: U = {u} J, expected 0.125 J");
         }
     }
+}
+
+/// The paper's 3R with motor limits of 10⁻³ rad/s: the SQP converges (in a few iterations) at a
+/// speed 30× below the rigid TMP speed, where its absolute tolerances and the time weight outweigh
+/// this robot's speeds. The report shows the solve as `below_rigid` without a speed, keeps it out of
+/// the MAPE, and the command fails naming the two speeds. Reference: `esg max-vel`'s TMP speed.
+#[test]
+fn a_speed_below_the_rigid_speed_is_reported_without_a_number() {
+    let robot = format!("{}/../../data/planar3r.urdf", env!("CARGO_MANIFEST_DIR"));
+    let common = ["--q=110,-70,-70", "--deg", "--axes", "xy", "--motor-velocity", "1e-3", "--direction", "1,0", "--sense", "strong"];
+    let mut args = vec!["verify", robot.as_str(), "--stiffness", "500", "--phi-max", "8"];
+    args.extend(common);
+    let out = run(&[args.as_slice(), &["--format", "json"]].concat());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    let v: Value = serde_json::from_slice(&out.stdout).expect("the report is written either way");
+    let solve = &v["solves"]["strong"][0];
+    assert_eq!(solve["status"], "below_rigid", "{solve}");
+    assert!(solve["speed"].is_null() && solve["final_time"].is_null(), "{solve}");
+    assert!(v["mape"]["strong"]["h2c"]["percent"].is_null(), "a withheld speed must not enter the MAPE");
+    let mut rigid_args = vec!["max-vel", robot.as_str(), "--energy", "0", "--hypothesis", "tmp"];
+    rigid_args.extend(common);
+    let rigid = run_json(&rigid_args);
+    let tmp = rigid["speeds"]["strong"]["tmp"][0].as_f64().expect("a TMP speed");
+    assert_eq!(v["speeds"]["strong"]["tmp"][0].as_f64(), Some(tmp), "the rigid speed of the report is max-vel's");
+    assert!(stderr.contains("below the rigid robot's TMP speed") && stderr.contains("strong sense"), "{stderr}");
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
 }

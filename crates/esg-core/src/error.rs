@@ -215,6 +215,33 @@ pub enum Error {
         /// How it stopped.
         status: SolverStatus,
     },
+    /// The simulation of an optimal-control guess diverged: the springs' fastest vibration mode is
+    /// too fast for the transcription's RK4 steps (RK4 is stable for ω h ≤ 2.8).
+    #[error(
+        "the springs' fastest vibration at this configuration (period {period:.3e} s) is too fast for the \
+         optimal-control transcription's RK4 steps of {step:.3e} s: the initial guess diverged in \
+         simulation (more intervals or RK4 sub-steps, or softer springs)"
+    )]
+    UnresolvedVibration {
+        /// Period 2π/ω_max of the fastest mode at q_d (s).
+        period: f64,
+        /// The RK4 step t_f / (N S) of the guess (s).
+        step: f64,
+    },
+    /// A converged optimal-control speed below the rigid robot's TMP speed along the same direction
+    /// ([`crate::ocp::OcpSolution::rigid_speed`]): withheld.
+    #[error(
+        "the optimal-control speed {speed:e} m/s is below the rigid robot's TMP speed {rigid:e} m/s, which the \
+         elastic robot can reach too: the SQP stopped where its absolute tolerances or the weights (time \
+         weight, regularization) outweigh this robot's speeds, or the maximum time is short against its \
+         slowest vibration (withheld; lower the weights or raise the maximum time)"
+    )]
+    BelowRigidSpeed {
+        /// The OC speed (m/s).
+        speed: f64,
+        /// The rigid TMP speed (m/s).
+        rigid: f64,
+    },
     /// A computation whose size grows combinatorially was asked for a too large problem.
     #[error("{what} is too large: {detail}")]
     TooLarge {

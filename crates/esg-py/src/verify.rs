@@ -72,7 +72,7 @@ fn settings(
 /// iterations, seconds and sub-steps always; the speed, t_f, the deflections and the discretization
 /// error only when it converged (else None); the trajectory of the last iterate.
 fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) -> PyResult<Bound<'py, PyDict>> {
-    let converged = |x: f64| (solution.is_converged() && x.is_finite()).then_some(x);
+    let converged = |x: f64| (solution.has_speed() && x.is_finite()).then_some(x);
     let out = PyDict::new(py);
     out.set_item("direction", k)?;
     out.set_item("speed", solution.speed().ok())?;

@@ -154,15 +154,18 @@ fn progress_bar(total: u64) -> ProgressBar {
     bar
 }
 
-/// Fails, naming every solve that did not converge and its status; where one stopped at the
-/// iteration limit, says how to raise it.
+/// Fails, naming every solve that gave no speed (not converged, or converged below the rigid TMP
+/// speed) and why; where one stopped at the iteration limit, says how to raise it.
 fn check_converged(report: &Verification, settings: &OcpSettings) -> Result<()> {
     let failed: Vec<String> = report
         .solves
         .iter()
         .flat_map(|(sense, solves)| {
-            solves.iter().enumerate().filter(|(_, s)| !s.is_converged()).map(move |(k, s)| {
-                format!("{sense} sense, direction {k} {}: {} after {} iterations", fmt_direction(&s.direction), s.status, s.iterations)
+            solves.iter().enumerate().filter(|(_, s)| !s.has_speed()).map(move |(k, s)| match s.speed() {
+                Err(e) if s.is_below_rigid() => format!("{sense} sense, direction {k} {}: {e}", fmt_direction(&s.direction)),
+                _ => {
+                    format!("{sense} sense, direction {k} {}: {} after {} iterations", fmt_direction(&s.direction), s.status, s.iterations)
+                }
             })
         })
         .collect();
@@ -180,8 +183,8 @@ fn check_converged(report: &Verification, settings: &OcpSettings) -> Result<()> 
     };
     match failed.len() {
         0 => Ok(()),
-        1 if total == 1 => bail!("the optimal-control solve did not converge ({}){hint}", failed[0]),
-        n => bail!("{n} of {total} optimal-control solves did not converge: {}{hint}", failed.join("; ")),
+        1 if total == 1 => bail!("the optimal-control solve gave no speed ({}){hint}", failed[0]),
+        n => bail!("{n} of {total} optimal-control solves gave no speed: {}{hint}", failed.join("; ")),
     }
 }
 
@@ -206,7 +209,7 @@ fn number(x: f64) -> Value {
 /// One solve: status, iterations and seconds always; the speed and what describes the trajectory only
 /// when it converged (null otherwise).
 fn solve_json(k: usize, s: &OcpSolution) -> Value {
-    let converged = |x: f64| if s.is_converged() { number(x) } else { Value::Null };
+    let converged = |x: f64| if s.has_speed() { number(x) } else { Value::Null };
     json!({
         "direction": k,
         "speed": s.speed().ok(),
@@ -287,7 +290,7 @@ fn write_csv(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifica
     csv.write_record(&header)?;
     for (sense, solves) in &report.solves {
         for (k, s) in solves.iter().enumerate() {
-            let converged = |x: f64| if s.is_converged() { x.to_string() } else { String::new() };
+            let converged = |x: f64| if s.has_speed() { x.to_string() } else { String::new() };
             let mut row = vec![sense.name().to_owned(), k.to_string()];
             row.extend(report.directions[k].iter().map(f64::to_string));
             row.push(s.status_name().to_owned());
@@ -397,7 +400,7 @@ fn write_trajectories(file: &mut std::fs::File, robot: &Robot, report: &Verifica
     csv.write_record(&header)?;
     let n = names.len();
     for (sense, solves) in &report.solves {
-        for (k, s) in solves.iter().enumerate().filter(|(_, s)| s.is_converged()) {
+        for (k, s) in solves.iter().enumerate().filter(|(_, s)| s.has_speed()) {
             let tr = &s.trajectory;
             for (node, &t) in tr.t.iter().enumerate() {
                 let mut row = vec![sense.name().to_owned(), k.to_string(), node.to_string(), t.to_string()];

@@ -140,6 +140,17 @@ impl ElasticDynamics {
         self.stiffness.len()
     }
 
+    /// The period 2π √m_min (s) of the fastest vibration mode of M(q) q̈ = K (θ − q) at the
+    /// configuration `q`: QᵀKQ = I, QᵀM(q)Q = diag(mᵢ) ([`crate::control::Decoupling`], paper 001
+    /// (31)), ωᵢ = 1 / √mᵢ.
+    pub fn fastest_period(&self, q: &[f64]) -> Result<f64> {
+        let mass = self.robot.mass_matrix(q)?;
+        let mut modes = crate::control::Decoupling::new(self.dof());
+        modes.compute(&mass, &self.stiffness)?;
+        let m_min = modes.modal_inertia().iter().copied().fold(f64::INFINITY, f64::min);
+        Ok(2.0 * std::f64::consts::PI * m_min.sqrt())
+    }
+
     /// ẋ = f(x, w) (3n) at a state x (3n) and control w (n).
     pub fn rhs(&mut self, x: &[f64], w: &[f64]) -> Result<Vec<f64>> {
         self.check(x, w, 1.0)?;

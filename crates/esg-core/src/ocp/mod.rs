@@ -100,6 +100,6 @@ pub use problem::OcpProblem;
 pub use settings::{NlpMethod, OcpHessian, OcpSettings, OcpSettingsBuilder};
 pub use shooting::ShootingNlp;
 pub use shooting_grid::ShootingGrid;
-pub use solution::{OcpSolution, Trajectory};
+pub use solution::{OcpSolution, Trajectory, BELOW_RIGID_SLACK};
 pub use solve::{verify_direction, verify_direction_warm};
 pub use verification::{mean_absolute_percentage_error, sweep_directions, verify_directions, Mape, Verification};

@@ -42,7 +42,7 @@ use nalgebra::DMatrix;
 use super::integrator::{ElasticDynamics, IntervalSensitivities};
 use super::settings::{OcpHessian, OcpSettings};
 use super::solution::Trajectory;
-use crate::error::Result;
+use crate::error::{Error, Result};
 use crate::optim::{Stage, StageLayout};
 
 /// The layout, interval rows and integrator of a multiple-shooting NLP (see the
@@ -549,7 +549,16 @@ impl ShootingGrid {
             x[s..s + 3 * n].copy_from_slice(&state);
             x[s + 3 * n..s + 4 * n].copy_from_slice(&w);
             x[s + 4 * n] = tf;
-            state = self.dynamics.interval(&state, &w, tf, n_int, steps)?.0;
+            match self.dynamics.interval(&state, &w, tf, n_int, steps) {
+                Ok((end, _)) if end.iter().all(|v| v.is_finite()) => state = end,
+                // The state left the robot's domain (non-finite, or a mass matrix that does not
+                // factor): RK4 diverged, which it does on a vibration faster than its step resolves.
+                _ => {
+                    let step = tf / (n_int * steps) as f64;
+                    let period = self.dynamics.fastest_period(&start[n..2 * n])?;
+                    return Err(Error::UnresolvedVibration { period, step });
+                }
+            }
         }
         let s = self.state_index(n_int);
         x[s..s + 3 * n].copy_from_slice(&state);

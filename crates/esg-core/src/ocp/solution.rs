@@ -60,6 +60,13 @@ pub struct OcpSolution {
     pub direction: Vec<f64>,
     /// The sense of the terminal condition.
     pub sense: Sense,
+    /// The rigid robot's TMP speed along the same direction in the same sense (m/s), set by
+    /// [`crate::ocp::verify_directions`] (`None` from [`crate::ocp::solve`]). The elastic robot can
+    /// move its links as the rigid one does (motors at a TMP vertex, the links following), so a
+    /// converged speed below it by more than [`BELOW_RIGID_SLACK`] is not a maximum but a point where
+    /// the SQP's absolute tolerances or the weights (ε t_f, R) outweigh this robot's speeds, or where
+    /// the horizon is short against its slowest vibration: [`OcpSolution::speed`] withholds it.
+    pub rigid_speed: Option<f64>,
     /// The NLP method of the last solve ([`crate::ocp::NlpMethod`]), named in the error of a
     /// solve that did not converge.
     pub(crate) method: NumericalMethod,
@@ -74,20 +81,44 @@ pub struct OcpSolution {
     pub(crate) interior_rows: usize,
 }
 
+/// The relative amount by which a converged OC speed may fall below the rigid TMP speed
+/// ([`OcpSolution::rigid_speed`]) before it is withheld: 10⁻³, above the transcription's
+/// discretization error (2·10⁻⁴ on the terminal state).
+pub const BELOW_RIGID_SLACK: f64 = 1e-3;
+
 impl OcpSolution {
     /// The TCP speed uᵀ J_v(q_d) q̇(t_f) (m/s) of the optimal trajectory, or the
-    /// [`crate::Error::NotConverged`] of the NLP method's status when it did not converge.
+    /// [`crate::Error::NotConverged`] of the NLP method's status when it did not converge, or
+    /// [`crate::Error::BelowRigidSpeed`] when it converged below the rigid speed
+    /// ([`OcpSolution::rigid_speed`]).
     pub fn speed(&self) -> Result<f64> {
-        match self.status.error_of(self.method, self.iterations) {
-            None => Ok(self.last_speed),
-            Some(error) => Err(error),
+        if let Some(error) = self.status.error_of(self.method, self.iterations) {
+            return Err(error);
+        }
+        match self.rigid_speed {
+            Some(rigid) if self.is_below_rigid() => Err(crate::Error::BelowRigidSpeed { speed: self.last_speed, rigid }),
+            _ => Ok(self.last_speed),
         }
     }
 
+    /// Whether the solve converged below the rigid TMP speed ([`OcpSolution::rigid_speed`]) by more
+    /// than [`BELOW_RIGID_SLACK`].
+    pub fn is_below_rigid(&self) -> bool {
+        self.is_converged() && self.rigid_speed.is_some_and(|rigid| self.last_speed < (1.0 - BELOW_RIGID_SLACK) * rigid)
+    }
+
+    /// Whether [`OcpSolution::speed`] gives a speed: converged, and not below the rigid speed.
+    pub fn has_speed(&self) -> bool {
+        self.is_converged() && !self.is_below_rigid()
+    }
+
     /// The SQP status as a snake_case name for machine-readable output (the CLI's JSON, the Python
-    /// dicts): "converged", "iteration_limit", "time_limit", "locally_infeasible",
-    /// "line_search_failed", "qp_failed" or "diverged".
+    /// dicts): "converged", "below_rigid" ([`OcpSolution::is_below_rigid`]), "iteration_limit",
+    /// "time_limit", "locally_infeasible", "line_search_failed", "qp_failed" or "diverged".
     pub fn status_name(&self) -> &'static str {
+        if self.is_below_rigid() {
+            return "below_rigid";
+        }
         match self.status {
             SqpStatus::Converged => "converged",
             SqpStatus::IterationLimit => "iteration_limit",

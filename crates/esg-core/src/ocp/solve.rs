@@ -195,6 +195,7 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         checked: nlp.grid().checked_intervals().to_vec(),
         interior_rows: nlp.grid().interior_rows(),
         variables: x,
+        rigid_speed: None,
     })
 }
 

@@ -102,6 +102,8 @@ pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) ->
 ///
 /// Per sense, [`sweep_directions`]: two chains of warm starts, one in the given order and one in
 /// the reverse order; the 2 × |senses| chains run in parallel (rayon, `parallel` feature).
+/// Every solve carries the rigid TMP speed of its direction ([`OcpSolution::rigid_speed`]); one that
+/// converged below it is withheld ([`OcpSolution::speed`] is an error, the MAPE leaves it out).
 /// `progress` is called once after every solve (2 |senses| |directions| calls, or |senses| for one
 /// direction). The springs of `analysis` must be linear (stiffness and maximum deflection).
 pub fn verify_directions(
@@ -144,6 +146,14 @@ pub fn verify_directions(
         solves.push((sense, keep_best(directions.len(), mine)));
     }
     let speeds = max_speeds(analysis, hypotheses, senses, &unit, Method::Geometric)?;
+    let rigid = max_speeds(analysis, &[Hypothesis::Tmp], senses, &unit, Method::Geometric)?;
+    for (sense, sense_solves) in &mut solves {
+        if let Some(tmp) = rigid.get(*sense, Hypothesis::Tmp) {
+            for (solution, &v) in sense_solves.iter_mut().zip(tmp) {
+                solution.rigid_speed = Some(v);
+            }
+        }
+    }
     Ok(Verification { directions: unit, solves, speeds })
 }
 
