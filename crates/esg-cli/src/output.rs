@@ -15,6 +15,20 @@ pub fn fmt_vector(v: &[f64]) -> String {
     format!("({})", v.iter().map(|x| format!("{x:>9.5}")).collect::<Vec<_>>().join(", "))
 }
 
+/// A number for a table: `decimals` fixed decimals from 1e-4 to 1e9 (`4.472136`), scientific
+/// notation with as many outside (`1.000000e300`, not 301 digits; `2.500000e-7`, not `0.000000`);
+/// `None` decimals: Rust's shortest round-trip form (`500`, `0.25`; `1e300`). Zero, NaN and ±inf
+/// as Rust prints them.
+pub fn fmt_number(x: f64, decimals: Option<usize>) -> String {
+    let plain = x == 0.0 || !x.is_finite() || (1e-4..1e9).contains(&x.abs());
+    match (plain, decimals) {
+        (true, Some(d)) => format!("{x:.d$}"),
+        (true, None) => format!("{x}"),
+        (false, Some(d)) => format!("{x:.d$e}"),
+        (false, None) => format!("{x:e}"),
+    }
+}
+
 /// Vertices as rows; in 2-D ordered counter-clockwise so that they draw the polygon.
 pub fn ordered_vertices(vertices: &DMatrix<f64>) -> Vec<Vec<f64>> {
     let mut rows: Vec<Vec<f64>> = vertices.column_iter().map(|c| c.iter().copied().collect()).collect();

@@ -10,7 +10,7 @@ use serde_json::{json, Value};
 use super::angle_scale;
 use crate::args::{Format, JointArgs};
 use crate::joint_plot::{render_design_chart, render_phase_plane};
-use crate::output::write_json;
+use crate::output::{fmt_number, write_json};
 use crate::plot::PlotFile;
 
 pub fn run(args: &JointArgs, out: &mut dyn Write) -> Result<()> {
@@ -94,30 +94,38 @@ fn write_table(out: &mut dyn Write, joint: &ViscoElasticJoint, state: Option<[f6
     let (angle, unit) = if deg { (joint.phi_max().to_degrees(), "deg") } else { (joint.phi_max(), "rad") };
     writeln!(
         out,
-        "joint  M = {} kg m², K = {} Nm/rad, D = {:.6} (D_J = {:.6} Nms/rad), phi_max = {angle} {unit}, u_max = {} rad/s",
-        joint.inertia(),
-        joint.stiffness(),
+        "joint  M = {} kg m², K = {} Nm/rad, D = {:.6} (D_J = {} Nms/rad), phi_max = {} {unit}, u_max = {} rad/s",
+        fmt_number(joint.inertia(), None),
+        fmt_number(joint.stiffness(), None),
         joint.damping_ratio(),
-        joint.damping_coefficient(),
-        joint.u_max()
+        fmt_number(joint.damping_coefficient(), Some(6)),
+        fmt_number(angle, None),
+        fmt_number(joint.u_max(), None)
     )?;
-    writeln!(out, "omega = {:.6} rad/s, omega_d = {:.6} rad/s, sqrt(e_SL) = {:.6}", joint.omega(), joint.omega_d(), joint.sqrt_esl())?;
+    let six = |x: f64| fmt_number(x, Some(6));
+    writeln!(
+        out,
+        "omega = {} rad/s, omega_d = {} rad/s, sqrt(e_SL) = {}",
+        six(joint.omega()),
+        six(joint.omega_d()),
+        six(joint.sqrt_esl())
+    )?;
     let max = joint.max_speed();
-    let limit_cycle = joint.max_speed_limit_cycle().map_or("none (D = 0)".to_owned(), |v| format!("{v:.6} rad/s"));
-    writeln!(out, "max speed              {:.6} rad/s (binding: {})", max.speed, bound_name(max.bound).replace('_', " "))?;
+    let limit_cycle = joint.max_speed_limit_cycle().map_or("none (D = 0)".to_owned(), |v| format!("{} rad/s", six(v)));
+    writeln!(out, "max speed              {} rad/s (binding: {})", six(max.speed), bound_name(max.bound).replace('_', " "))?;
     writeln!(out, "  limit cycle (19)     {limit_cycle}")?;
-    writeln!(out, "  deflection (22)      {:.6} rad/s", joint.max_speed_deflection_bounded())?;
+    writeln!(out, "  deflection (22)      {} rad/s", six(joint.max_speed_deflection_bounded()))?;
     let at_max = joint.deflection_at_max_speed();
-    writeln!(out, "deflection at max (24) {:.6} {unit}", if deg { at_max.to_degrees() } else { at_max })?;
+    writeln!(out, "deflection at max (24) {} {unit}", six(if deg { at_max.to_degrees() } else { at_max }))?;
     writeln!(out, "reaching case          {}", joint.reaching_case())?;
     writeln!(out, "braking case           {}", joint.braking_case())?;
     writeln!(out, "design region          {} ({})", joint.design_region(), joint.design_region().describe())?;
     if let Some(x) = state {
         let phi = if deg { x[1].to_degrees() } else { x[1] };
-        let time = |t: Option<f64>| t.map_or("-".to_owned(), |t| format!("{t:.6} s"));
+        let time = |t: Option<f64>| t.map_or("-".to_owned(), |t| format!("{} s", six(t)));
         let reachable = joint.is_reachable(x);
         let brakable = joint.is_brakable(x);
-        writeln!(out, "state  qd = {} rad/s, phi = {phi} {unit}", x[0])?;
+        writeln!(out, "state  qd = {} rad/s, phi = {} {unit}", fmt_number(x[0], None), fmt_number(phi, None))?;
         let reach = if reachable { format!("yes, minimum time {}", time(joint.min_time_to_reach(x))) } else { "no".to_owned() };
         let brake = if brakable { format!("yes, minimum time {}", time(joint.min_time_to_brake(x))) } else { "no".to_owned() };
         writeln!(out, "  reachable from rest  {reach}")?;
