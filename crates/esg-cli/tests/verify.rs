@@ -128,7 +128,7 @@ fn the_iteration_limit_ends_a_solve_without_a_speed() {
     assert_eq!(solve["status"], "iteration_limit", "{solve}");
     assert!(solve["speed"].is_null(), "{solve}");
     assert_eq!(v["settings"]["max_iterations"], 1);
-    assert!(stderr.contains("did not converge"), "{stderr}");
+    assert!(stderr.contains("gave no speed") && stderr.contains("iteration limit after 1 iterations"), "{stderr}");
     assert!(
         stderr.contains("iteration limit (1)") && stderr.contains("--max-iterations"),
         "the error says how to raise the limit: {stderr}"

@@ -64,7 +64,7 @@ impl Default for SimulationSettings {
     }
 }
 
-/// The most RK4 steps per control period that the error control may take (2¹⁶: 65 ns steps at
+/// The most RK4 steps per control period that the error control may take (2¹⁶: 15 ns steps at
 /// the default 1 ms period).
 pub const MAX_SUBSTEPS: usize = 1 << 16;
 

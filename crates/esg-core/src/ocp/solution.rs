@@ -61,7 +61,8 @@ pub struct OcpSolution {
     /// The sense of the terminal condition.
     pub sense: Sense,
     /// The rigid robot's TMP speed along the same direction in the same sense (m/s), set by
-    /// [`crate::ocp::verify_directions`] (`None` from [`crate::ocp::solve`]). The elastic robot can
+    /// [`crate::ocp::verify_directions`] where it is not zero up to rounding (`None` from
+    /// [`crate::ocp::solve`]). The elastic robot can
     /// move its links as the rigid one does (motors at a TMP vertex, the links following), so a
     /// converged speed below it by more than [`BELOW_RIGID_SLACK`] is not a maximum but a point where
     /// the SQP's absolute tolerances or the weights (ε t_f, R) outweigh this robot's speeds, or where

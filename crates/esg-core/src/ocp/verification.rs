@@ -26,6 +26,10 @@ use crate::error::{Error, Result};
 use crate::parallel::try_map;
 use crate::sets::{max_speeds, Hypothesis, Method, Sense, SpeedTable, VelocityAnalysis};
 
+/// Rigid speeds below this fraction of the largest one of their sweep and sense are not compared
+/// with ([`OcpSolution::rigid_speed`] is `None` there): they are zero up to rounding.
+const RIGID_SPEED_FLOOR: f64 = 1e-9;
+
 /// The mean absolute percentage error of one hypothesis against the optimal-control speeds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Mape {
@@ -146,11 +150,14 @@ pub fn verify_directions(
         solves.push((sense, keep_best(directions.len(), mine)));
     }
     let speeds = max_speeds(analysis, hypotheses, senses, &unit, Method::Geometric)?;
+    // Rigid speeds at the rounding level of the sweep's largest (a TCP that cannot move along u)
+    // compare with nothing: an OC speed of −1e-13 there is zero too.
     let rigid = max_speeds(analysis, &[Hypothesis::Tmp], senses, &unit, Method::Geometric)?;
     for (sense, sense_solves) in &mut solves {
         if let Some(tmp) = rigid.get(*sense, Hypothesis::Tmp) {
+            let largest = tmp.iter().fold(0.0f64, |a, v| a.max(*v));
             for (solution, &v) in sense_solves.iter_mut().zip(tmp) {
-                solution.rigid_speed = Some(v);
+                solution.rigid_speed = (v > RIGID_SPEED_FLOOR * largest).then_some(v);
             }
         }
     }
