@@ -1,8 +1,9 @@
 //! The braking simulation's plant integration (RK4 with step-doubling error control,
 //! `control/simulation.rs`) against a hand-derived solution, whatever the control period.
 //!
-//! One joint (a 2 kg point mass at 0.5 m: M = 0.5 kg m²; K = 500 Nm/rad, so ω = 31.6 rad/s and a
-//! period of 0.199 s; damping ratio D = 0.1) with the motor held still: φ = θ − q obeys
+//! One joint (`common::ONE_JOINT_URDF`, a 2 kg point mass at 0.5 m: M = 0.5 kg m²; K = 500 Nm/rad,
+//! so ω = 31.6 rad/s and a period of 0.199 s; damping ratio D = 0.1) with the motor held still:
+//! φ = θ − q obeys
 //! φ̈ + 2Dω φ̇ + ω² φ = 0, so φ(t) = e^{−Dωt} (φ₀ cos ω_d t + (φ̇₀ + Dω φ₀)/ω_d sin ω_d t) with
 //! ω_d = ω √(1 − D²) and φ̇₀ = −q̇₀, q̇ = −φ̇ and q = θ − φ. Measured: within 9.5e-11 for control
 //! periods of 1 ms, 50 ms and 0.5 s (asserted: 1e-8). With a fixed 4 RK4 steps per period (the code
@@ -16,23 +17,9 @@ use esg_core::control::{simulate_holding, SimulationSettings};
 use esg_core::error::{NumericalMethod, SolverStatus};
 use esg_core::{ChainOptions, ElasticJoints, Error, Robot};
 
-const URDF: &str = r#"<?xml version="1.0"?>
-<robot name="one">
-  <link name="base"/>
-  <joint name="joint1" type="continuous">
-    <parent link="base"/><child link="link1"/>
-    <origin xyz="0 0 0" rpy="0 0 0"/><axis xyz="0 0 1"/>
-    <limit effort="100" velocity="2.0"/>
-  </joint>
-  <link name="link1">
-    <inertial><origin xyz="0.5 0 0" rpy="0 0 0"/><mass value="2.0"/>
-      <inertia ixx="0" ixy="0" ixz="0" iyy="0" iyz="0" izz="0"/></inertial>
-  </link>
-</robot>"#;
-
 #[test]
 fn a_held_joint_follows_its_damped_oscillation_for_any_control_period() {
-    let robot = Robot::from_urdf_str(URDF, &ChainOptions::default()).unwrap();
+    let robot = Robot::from_urdf_str(common::ONE_JOINT_URDF, &ChainOptions::default()).unwrap();
     let (m, k, zeta): (f64, f64, f64) = (0.5, 500.0, 0.1);
     let springs =
         ElasticJoints::from_stiffness(&robot, &[k], &[0.2]).unwrap().with_damping(&robot, &[2.0 * zeta * (k * m).sqrt()]).unwrap();
