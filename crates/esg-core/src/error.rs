@@ -417,6 +417,9 @@ pub enum SolverStatus {
     Diverged,
     /// An iteration of esg (the SQP method) reached the wall-clock limit of its settings.
     TimeLimit,
+    /// A convex program reported as solved whose value is farther from esg's own weak-duality bound
+    /// than its tolerances allow (the radial cone program, [`crate::geometry::radial_socp`]).
+    UncertifiedGap,
     /// An integration with error control needed more steps per control period than its cap to meet
     /// its tolerance: the motion is faster than the period resolves.
     StepLimit {
@@ -445,6 +448,9 @@ impl fmt::Display for SolverStatus {
             Self::LineSearchFailed => f.write_str("the line search found no acceptable step"),
             Self::Diverged => f.write_str("the iterates diverged"),
             Self::TimeLimit => f.write_str("time limit reached"),
+            Self::UncertifiedGap => f.write_str(
+                "reported as solved, but its value and the weak-duality bound of its multipliers differ by more than 1e-6: not certified",
+            ),
             Self::StepLimit { steps_per_period } => {
                 write!(f, "its tolerance needs more than {steps_per_period} steps per control period (the motion is faster than the period resolves)")
             }

@@ -319,3 +319,47 @@ fn a_joint_with_extreme_inertia_and_stiffness_keeps_its_damping() {
     let stiff = ViscoElasticJoint::new(1e-200, 1e200, JointDamping::Ratio(0.0), 1e-200, 1.0).unwrap();
     assert_close(stiff.sqrt_esl(), 1.0, 1e-15, 0.0, "sqrt(e_SL) with K / M = 1e400");
 }
+
+/// `--method exact` with motor limits of 1e-6 and 1e6 rad/s on one arm (within the supported range):
+/// Clarabel reported `Solved` for strong H1a at 8.26e5 m/s (and, at its looser tolerance, 0.997 m/s)
+/// where the closed form (an exact null space of J_ω, `strong_ellipsoid_closed_form`) gives 9.62e5,
+/// and for strong H2c 3.8e-5 relative away from the geometric value — with exit status 0. esg now
+/// checks every `Solved` against the weak-duality bound of Clarabel's own multipliers: each exact value
+/// is either within 1e-6 of its reference or an error. TMP, whose exact value the rational reference
+/// (`zonotope_radials_exact`) gives, keeps one within the floor of 1e-9 of the program's data.
+#[test]
+fn exact_values_with_limits_twelve_orders_apart_are_certified_or_refused() {
+    let robot = arm7();
+    let q = [0.1, 0.6, 0.0, -1.2, 0.0, 0.8, 0.0];
+    let limits = [1e-6, 1e6, 1.0, 1.0, 1.0, 1.0, 1.0];
+    let springs = ElasticJoints::from_energy(&robot, &[1.0; 7]).unwrap();
+    let options = AnalysisOptions::builder().springs(springs).motor_velocity(&limits).axes("xyz".parse().unwrap()).build();
+    let a = VelocityAnalysis::new(&robot, &q, &options).unwrap();
+    let u = [-0.10033096594428814, 0.9949541181746453, 0.0];
+    for h in [Hypothesis::H1a, Hypothesis::H1b] {
+        let reference = strong_ellipsoid_closed_form(&a, a.ellipsoid_energy(h).unwrap(), &u);
+        let geometric = set(&a, h, Sense::Strong).radial_speed(&u, Method::Geometric).unwrap();
+        assert_close(geometric, reference, 1e-12, 0.0, &format!("strong {h:?}, geometric against the closed form"));
+        match set(&a, h, Sense::Strong).radial_speed(&u, Method::Exact) {
+            Ok(exact) => assert_close(exact, reference, 1e-6, 0.0, &format!("strong {h:?}, exact against the closed form")),
+            Err(e) => assert!(matches!(e, Error::NotConverged { .. }), "strong {h:?}: {e}"),
+        }
+    }
+    let mut padded = u.to_vec();
+    padded.extend([0.0; 3]);
+    let tmp = common::exact_rational::zonotope_radials_exact(&a.combined_jacobian(), &[&limits], &padded)[0];
+    assert_close(
+        set(&a, Hypothesis::Tmp, Sense::Strong).radial_speed(&u, Method::Geometric).unwrap(),
+        tmp,
+        1e-12,
+        0.0,
+        "strong TMP, geometric",
+    );
+    if let Ok(exact) = set(&a, Hypothesis::Tmp, Sense::Strong).radial_speed(&u, Method::Exact) {
+        assert_close(exact, tmp, 1e-5, 0.0, "strong TMP, exact against the rational reference");
+    }
+    let h2c = set(&a, Hypothesis::H2c, Sense::Strong);
+    if let Ok(exact) = h2c.radial_speed(&u, Method::Exact) {
+        assert_close(exact, h2c.radial_speed(&u, Method::Geometric).unwrap(), 1e-6, 0.0, "strong H2c, exact against geometric");
+    }
+}

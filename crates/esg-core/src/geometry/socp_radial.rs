@@ -28,7 +28,23 @@ pub struct RadialProgram<'a> {
 /// with Clarabel (interior point, Goulart & Chen 2024) and returns the optimal s = ρ(v).
 ///
 /// The status is checked: anything but `Solved` is an [`Error::NotConverged`] with
-/// [`NumericalMethod::ConeProgram`] and the [`SolverStatus`] Clarabel reported. A program Clarabel
+/// [`NumericalMethod::ConeProgram`] and the [`SolverStatus`] Clarabel reported.
+///
+/// **The answer is certified by weak duality**, outside Clarabel. For any y with yᵀv > 0 and any
+/// y_a, y_b, every feasible point has ρ yᵀv = yᵀT(a + b) = w_aᵀa + w_bᵀb with w_a = Tᵀy + N_aᵀy_a and
+/// w_b = Tᵀy + N_bᵀy_b, so
+///
+/// ```text
+///   ρ(v) ≤ U = ( Σⱼ lⱼ |w_a,j| + √(2V) ‖L⁻¹ w_b‖ ) / yᵀv          (h_box(w_a) + h_ellipsoid(w_b))
+/// ```
+///
+/// evaluated here from Clarabel's equality multipliers. `Solved` is accepted only if its s lies
+/// within [`CERTIFICATE_TOLERANCE`] of U (relative) plus [`CERTIFICATE_FLOOR`] of the program's
+/// size σ: a larger gap means that Clarabel's primal value or its multipliers are off by more than its
+/// tolerances claim (seen on arm7 with motor limits 1e-6 and 1e6 rad/s: strong H1a 14 % low,
+/// with U equal to the closed form); then the program is solved again at the looser tolerance, and if
+/// that is not certified either the result is an [`Error::NotConverged`] with
+/// [`SolverStatus::UncertifiedGap`]. A program Clarabel
 /// refuses to set up (inconsistent dimensions, which `program` cannot produce when its matrices have
 /// the sizes documented above) is an [`Error::Internal`].
 pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64> {
@@ -123,6 +139,7 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
     // weak H2c along x). Then solve again to Clarabel's default tolerances (1e-8), and accept only
     // `Solved`.
     let not_converged = |status| Error::NotConverged { method: NumericalMethod::ConeProgram, status };
+    let mut last = SolverStatus::AlmostSolved;
     for tol in [1e-10, 1e-8] {
         let settings = DefaultSettingsBuilder::default()
             .verbose(false)
@@ -135,8 +152,20 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
             .map_err(|e| Error::Internal { what: format!("the cone program is malformed: {e}") })?;
         solver.solve();
         let status = match solver.solution.status {
-            Clarabel::Solved => return Ok(sigma * solver.solution.x[0].max(0.0)),
-            Clarabel::AlmostSolved => continue,
+            Clarabel::Solved => {
+                let s = sigma * solver.solution.x[0].max(0.0);
+                let upper = dual_bound(program, v, &solver.solution.z);
+                let slack = CERTIFICATE_TOLERANCE * upper.max(s) + CERTIFICATE_FLOOR * sigma;
+                if upper.is_finite() && (s - upper).abs() <= slack {
+                    return Ok(s);
+                }
+                last = SolverStatus::UncertifiedGap;
+                continue;
+            }
+            Clarabel::AlmostSolved => {
+                last = SolverStatus::AlmostSolved;
+                continue;
+            }
             Clarabel::Unsolved => SolverStatus::Unsolved,
             Clarabel::PrimalInfeasible => SolverStatus::PrimalInfeasible,
             Clarabel::DualInfeasible => SolverStatus::DualInfeasible,
@@ -150,7 +179,54 @@ pub fn radial_socp(program: &RadialProgram<'_>, v: &DVector<f64>) -> Result<f64>
         };
         return Err(not_converged(status));
     }
-    Err(not_converged(SolverStatus::AlmostSolved))
+    Err(not_converged(last))
+}
+
+/// The largest relative gap between the cone program's value and its weak-duality bound that
+/// [`radial_socp`] accepts ...
+pub const CERTIFICATE_TOLERANCE: f64 = 1e-6;
+/// ... plus this fraction of the program's size σ (Σⱼ |Tⱼ| lⱼ or the ellipsoid image's Frobenius
+/// norm): Clarabel's tolerances (10⁻⁸ at the looser try) are relative to data of that size, and its
+/// multipliers tilt the bound by up to a few 10⁻⁹ σ on thin sets (measured on arm7 with one joint
+/// 1000× faster than the others: U − s ≤ 3·10⁻⁹ σ where s was within 3·10⁻⁸ of the geometric value).
+pub const CERTIFICATE_FLOOR: f64 = 1e-8;
+
+/// U of [`radial_socp`]'s certificate from Clarabel's duals `z` (its KKT convention q + Aᵀz = 0 for
+/// the program built there: the first `dim` zero-cone rows are T x − σ s' v = 0, then the rows of N_a,
+/// then those of N_b): y = −z over the first rows (then σ yᵀv = 1), y_a, y_b = −z over the others.
+/// Infinite when yᵀv ≤ 0 or a value is not finite.
+fn dual_bound(program: &RadialProgram<'_>, v: &DVector<f64>, z: &[f64]) -> f64 {
+    let t = program.task;
+    let (dim, n) = t.shape();
+    let y = DVector::from_iterator(dim, z[..dim].iter().map(|zi| -zi));
+    let yv = y.dot(v);
+    if yv.is_nan() || yv <= 0.0 {
+        return f64::INFINITY;
+    }
+    let base = t.transpose() * &y;
+    let mut next = dim;
+    let mut with_null = |null: Option<&DMatrix<f64>>, present: bool| {
+        let mut w = base.clone();
+        if let (Some(null), true) = (null, present) {
+            let k = null.nrows();
+            let y_null = DVector::from_iterator(k, z[next..next + k].iter().map(|zi| -zi));
+            w += null.transpose() * y_null;
+            next += k;
+        }
+        w
+    };
+    let w_a = with_null(program.null_a, program.box_limits.is_some());
+    let w_b = with_null(program.null_b, program.ellipsoid.is_some());
+    let box_part = program.box_limits.map_or(0.0, |l| (0..n).map(|j| l[j] * w_a[j].abs()).sum());
+    let ellipsoid_part = program
+        .ellipsoid
+        .map_or(0.0, |(l, energy)| l.solve_lower_triangular(&w_b).map_or(f64::INFINITY, |x| (2.0 * energy).sqrt() * x.norm()));
+    let upper = (box_part + ellipsoid_part) / yv;
+    if upper.is_finite() {
+        upper
+    } else {
+        f64::INFINITY
+    }
 }
 
 #[derive(Default)]
