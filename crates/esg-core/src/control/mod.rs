@@ -38,4 +38,6 @@ pub use braking::{BrakingController, MAX_MODAL_DAMPING_RATIO};
 pub use control_box::{algorithm1_corners, box_scale};
 pub use decoupling::Decoupling;
 pub use proportional_damping::proportional_damping;
-pub use simulation::{simulate_braking, simulate_holding, BrakingOutcome, BrakingStatus, SimulationSettings, TrajectorySample};
+pub use simulation::{
+    simulate_braking, simulate_holding, BrakingOutcome, BrakingStatus, SimulationSettings, TrajectorySample, MAX_SUBSTEPS,
+};

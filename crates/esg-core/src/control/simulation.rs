@@ -11,17 +11,7 @@
 //! does); M(q) and C(q, q̇) q̇ are esg's ([`crate::Workspace`]: composite rigid body algorithm,
 //! recursive Newton–Euler), gravity-free (the paper assumes it compensated).
 //!
-//! **Integration with error control.** Each control step is integrated by classical RK4 twice, with
-//! S and with 2S equal steps, and the 2S result y₂ₛ is kept if Richardson's estimate of its error
-//! (RK4 is of order 4, so err(y₂ₛ) ≈ (y₂ₛ − yₛ) / (2⁴ − 1)) is at most
-//! [`SimulationSettings::tolerance`] · (1 + |y₂ₛ,ᵢ|) in every entry; otherwise S is doubled and the
-//! step repeated (a trial whose state leaves the robot's domain — non-finite, or a mass matrix that
-//! does not factor — counts as too inaccurate). S starts at [`SimulationSettings::substeps`], is halved
-//! again (not below it) after a step whose error was below 1/32 of the tolerance, and may not exceed
-//! [`MAX_SUBSTEPS`]: a motion that needs more ends with [`Error::NotConverged`]
-//! ([`NumericalMethod::Simulation`]). So the simulated plant does not depend on dt beyond the
-//! tolerance: a fixed step count diverged for joint speeds of 10⁴ rad/s (reported as a defect of esg)
-//! and for dt = 1 s (reported as a mass matrix that does not factor).
+//! The plant is integrated by RK4 with error control ([`SimulationSettings`]).
 
 use super::braking::BrakingController;
 use crate::elastic::ElasticJoints;
@@ -30,13 +20,25 @@ use crate::robot::Robot;
 use crate::workspace::Workspace;
 
 /// Step and stopping parameters of [`simulate_braking`] and [`simulate_holding`].
+///
+/// **Integration with error control.** Each control step is integrated by classical RK4 twice, with
+/// S and with 2S equal steps, and the 2S result y₂ₛ is kept if Richardson's estimate of its error
+/// (RK4 is of order 4, so err(y₂ₛ) ≈ (y₂ₛ − yₛ) / (2⁴ − 1)) is at most
+/// [`SimulationSettings::tolerance`] · (1 + |y₂ₛ,ᵢ|) in every entry; otherwise S is doubled and the
+/// step repeated (a trial whose state leaves the robot's domain — non-finite, or a mass matrix that
+/// does not factor — counts as too inaccurate). S starts at [`SimulationSettings::substeps`], is halved
+/// again (not below it) after a step whose error was below 1/32 of the tolerance, and may not exceed
+/// [`MAX_SUBSTEPS`]: a motion that needs more ends with [`Error::NotConverged`]
+/// ([`NumericalMethod::Simulation`]). So the simulated plant does not depend on dt beyond the
+/// tolerance: a fixed step count diverged for joint speeds of 10⁴ rad/s (reported as a defect of esg)
+/// and for dt = 1 s (reported as a mass matrix that does not factor).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SimulationSettings {
     /// Control period dt (s) (default 1 ms).
     pub dt: f64,
     /// The fewest RK4 steps S of the coarse integration of a control period (default 2: the kept
-    /// result takes at least 4); the error control doubles S where the tolerance needs it (see the
-    /// [module documentation](self)).
+    /// result takes at least 4); the error control doubles S where the tolerance needs it (see
+    /// [`SimulationSettings`]).
     pub substeps: usize,
     /// Error allowed per control period in every state entry yᵢ, relative to 1 + |yᵢ| (default 1e-9).
     pub tolerance: f64,
@@ -355,8 +357,8 @@ impl Plant {
         Ok(())
     }
 
-    /// One control period of length dt with θ̇ = w held, with the error control of the [module
-    /// documentation](self). Errors at the period's start state are the robot's and returned as such;
+    /// One control period of length dt with θ̇ = w held, with the error control of
+    /// [`SimulationSettings`]. Errors at the period's start state are the robot's and returned as such;
     /// failures inside a trial integration only reject it.
     fn advance(&mut self, robot: &Robot, w: &[f64], settings: &SimulationSettings) -> Result<()> {
         self.derivative(robot, false, w, 0)?;

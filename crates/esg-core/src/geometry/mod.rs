@@ -26,7 +26,7 @@ pub use ellipsoid::Ellipsoid;
 pub use halfspaces::Halfspaces;
 pub use minkowski_radial::MinkowskiSum;
 pub use polytope::{ConvexPolytope, Polytope};
-pub use socp_radial::{radial_socp, RadialProgram};
+pub use socp_radial::{radial_socp, RadialProgram, CERTIFICATE_FLOOR, CERTIFICATE_TOLERANCE};
 pub use subspace::Subspace;
 pub use zonotope::Zonotope;
 
