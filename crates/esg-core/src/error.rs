@@ -448,8 +448,10 @@ impl fmt::Display for SolverStatus {
             Self::LineSearchFailed => f.write_str("the line search found no acceptable step"),
             Self::Diverged => f.write_str("the iterates diverged"),
             Self::TimeLimit => f.write_str("time limit reached"),
-            Self::UncertifiedGap => f.write_str(
-                "reported as solved, but its value and the weak-duality bound of its multipliers differ by more than 1e-6: not certified",
+            Self::UncertifiedGap => write!(
+                f,
+                "reported as solved, but its value and the weak-duality bound of its multipliers differ by more than {:e}: not certified",
+                crate::geometry::CERTIFICATE_TOLERANCE
             ),
             Self::StepLimit { steps_per_period } => {
                 write!(f, "its tolerance needs more than {steps_per_period} steps per control period (the motion is faster than the period resolves)")

@@ -224,6 +224,7 @@ fn run(
 ) -> Result<BrakingOutcome> {
     let n = robot.dof();
     let mut plant = Plant::new(robot, springs, q0, qd0, theta0)?;
+    plant.substeps = settings.substeps;
     let mut out = plant.outcome(BrakingStatus::TimeLimit);
     let zero = vec![0.0; n];
     let steps = (settings.max_time / settings.dt).ceil() as usize;
@@ -271,7 +272,7 @@ struct Plant {
     start: Vec<f64>,
     /// yₛ, the coarse integration of the period.
     coarse: Vec<f64>,
-    /// The current S.
+    /// The current S (from [`SimulationSettings::substeps`] at the start of a run).
     substeps: usize,
     ws: Workspace,
 }
@@ -364,7 +365,6 @@ impl Plant {
         self.derivative(robot, false, w, 0)?;
         self.k_start.copy_from_slice(&self.k[0]);
         self.start.copy_from_slice(&self.y);
-        self.substeps = self.substeps.max(settings.substeps);
         loop {
             let s = self.substeps;
             let coarse = self.integrate(robot, w, settings.dt, s);

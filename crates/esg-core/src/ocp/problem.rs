@@ -105,7 +105,6 @@ impl OcpProblem {
         }
         let d = axes.dim();
         ensure_len("direction", direction, d)?;
-        ensure_finite("direction component", direction)?;
         let mut u = DVector::zeros(d);
         normalize_into(direction, u.as_mut_slice())?;
         let jacobian = robot.jacobian(q_d)?;

@@ -150,9 +150,16 @@ pub fn verify_directions(
         solves.push((sense, keep_best(directions.len(), mine)));
     }
     let speeds = max_speeds(analysis, hypotheses, senses, &unit, Method::Geometric)?;
-    // Rigid speeds at the rounding level of the sweep's largest (a TCP that cannot move along u)
-    // compare with nothing: an OC speed of −1e-13 there is zero too.
-    let rigid = max_speeds(analysis, &[Hypothesis::Tmp], senses, &unit, Method::Geometric)?;
+    // The rigid speeds: those of the table when TMP is among the hypotheses. Rigid speeds at the
+    // rounding level of the sweep's largest (a TCP that cannot move along u) compare with nothing:
+    // an OC speed of −1e-13 there is zero too.
+    let rigid_only;
+    let rigid = if hypotheses.contains(&Hypothesis::Tmp) {
+        &speeds
+    } else {
+        rigid_only = max_speeds(analysis, &[Hypothesis::Tmp], senses, &unit, Method::Geometric)?;
+        &rigid_only
+    };
     for (sense, sense_solves) in &mut solves {
         if let Some(tmp) = rigid.get(*sense, Hypothesis::Tmp) {
             let largest = tmp.iter().fold(0.0f64, |a, v| a.max(*v));

@@ -194,7 +194,6 @@ impl VelocitySet {
     /// heap allocation here (the direction is normalized on the stack; `tests/allocations.rs`).
     pub fn radial_speed(&self, direction: &[f64], method: Method) -> Result<f64> {
         crate::error::ensure_len("direction", direction, self.task_dim)?;
-        crate::error::ensure_finite("direction component", direction)?;
         let mut unit = [0.0; MAX_RAY_DIM];
         normalize_into(direction, &mut unit[..self.task_dim])?;
         self.radial_speed_unit(&unit[..self.task_dim], method)
@@ -320,7 +319,6 @@ impl VelocitySet {
 
     pub(crate) fn unit_direction(&self, direction: &[f64]) -> Result<Vec<f64>> {
         crate::error::ensure_len("direction", direction, self.task_dim)?;
-        crate::error::ensure_finite("direction component", direction)?;
         let mut unit = vec![0.0; direction.len()];
         normalize_into(direction, &mut unit)?;
         Ok(unit)
