@@ -349,15 +349,28 @@ fn deg_leaves_the_deflection_of_prismatic_joints_in_metres() {
     }
 }
 
-/// The paper's 3R with motor limits of 10⁻³ rad/s: the SQP converges (in a few iterations) at a
-/// speed 30× below the rigid TMP speed, where its absolute tolerances and the time weight outweigh
-/// this robot's speeds. The report shows the solve as `below_rigid` without a speed, keeps it out of
-/// the MAPE, and the command fails naming the two speeds. Reference: `esg max-vel`'s TMP speed.
+/// The paper's 3R with links of half a millimetre (lengths times L = 2⁻¹⁰, written to a URDF here),
+/// springs of 500 L² Nm/rad.
+fn millimetre_planar3r(dir: &std::path::Path) -> String {
+    let text = std::fs::read_to_string(format!("{}/../../data/planar3r.urdf", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    let small = text.replace("xyz=\"0.5 0 0\"", &format!("xyz=\"{} 0 0\"", 0.5 / 1024.0));
+    let path = dir.join("planar3r_mm.urdf");
+    std::fs::write(&path, small).unwrap();
+    path.to_string_lossy().into_owned()
+}
+
+/// The millimetre 3R with the metre robot's weights (R = 0.1, ε = 10⁻³, SI): the control effort
+/// outweighs its speeds of 5·10⁻³ m/s, and the weighted optimum is far slower than the rigid robot,
+/// which the elastic robot can match. The report shows the solve as `below_rigid` without a speed,
+/// keeps it out of the MAPE, and the command fails naming the two speeds. Reference: `esg max-vel`'s
+/// TMP speed.
 #[test]
 fn a_speed_below_the_rigid_speed_is_reported_without_a_number() {
-    let robot = format!("{}/../../data/planar3r.urdf", env!("CARGO_MANIFEST_DIR"));
-    let common = ["--q=110,-70,-70", "--deg", "--axes", "xy", "--motor-velocity", "1e-3", "--direction", "1,0", "--sense", "strong"];
-    let mut args = vec!["verify", robot.as_str(), "--stiffness", "500", "--phi-max", "8"];
+    let dir = tempfile::tempdir().unwrap();
+    let robot = millimetre_planar3r(dir.path());
+    let k = format!("{}", 500.0 / 1024f64.powi(2));
+    let common = ["--q=110,-70,-70", "--deg", "--axes", "xy", "--direction", "1,0", "--sense", "strong"];
+    let mut args = vec!["verify", robot.as_str(), "--stiffness", k.as_str(), "--phi-max", "8"];
     args.extend(common);
     let out = run(&[args.as_slice(), &["--format", "json"]].concat());
     let stderr = String::from_utf8_lossy(&out.stderr);
@@ -374,4 +387,30 @@ fn a_speed_below_the_rigid_speed_is_reported_without_a_number() {
     assert_eq!(v["speeds"]["strong"]["tmp"][0].as_f64(), Some(tmp), "the rigid speed of the report is max-vel's");
     assert!(stderr.contains("below the rigid robot's TMP speed") && stderr.contains("strong sense"), "{stderr}");
     assert_eq!(stderr.lines().count(), 1, "{stderr}");
+}
+
+/// The millimetre 3R with the weights scaled as its speeds (ε and R times L): the same program as the
+/// metre robot's in the scaled NLP's units, so its OC speed is L times the metre robot's (the
+/// length symmetry of the dynamics, derived by hand in esg-core's `tests/ocp_units.rs`) and t_f
+/// and the iterations are the same.
+#[test]
+fn a_millimetre_robot_with_scaled_weights_is_the_metre_robot_scaled() {
+    let dir = tempfile::tempdir().unwrap();
+    let small = millimetre_planar3r(dir.path());
+    let metre = format!("{}/../../data/planar3r.urdf", env!("CARGO_MANIFEST_DIR"));
+    let common = ["--q=110,-70,-70", "--deg", "--axes", "xy", "--direction", "1,0", "--sense", "strong", "--phi-max", "8"];
+    let l = 1.0 / 1024.0;
+    let (k, eps, r) = (format!("{}", 500.0 * l * l), format!("{}", 1e-3 * l), format!("{}", 0.1 * l));
+    let mut args = vec!["verify", small.as_str(), "--stiffness", k.as_str(), "--time-weight", eps.as_str(), "--regularization", r.as_str()];
+    args.extend(common);
+    let v = run_json(&args);
+    let mut args = vec!["verify", metre.as_str(), "--stiffness", "500"];
+    args.extend(common);
+    let reference = run_json(&args);
+    let (a, b) = (&v["solves"]["strong"][0], &reference["solves"]["strong"][0]);
+    let (speed, speed_ref) = (a["speed"].as_f64().expect("a speed"), b["speed"].as_f64().expect("a speed"));
+    assert!((speed - l * speed_ref).abs() <= 1e-9 * l * speed_ref, "{speed} vs {} m/s", l * speed_ref);
+    let (tf, tf_ref) = (a["final_time"].as_f64().unwrap(), b["final_time"].as_f64().unwrap());
+    assert!((tf - tf_ref).abs() <= 1e-9 * tf_ref, "t_f {tf} vs {tf_ref} s");
+    assert_eq!(a["iterations"], b["iterations"]);
 }

@@ -232,9 +232,10 @@ pub enum Error {
     /// ([`crate::ocp::OcpSolution::rigid_speed`]): withheld.
     #[error(
         "the optimal-control speed {speed:e} m/s is below the rigid robot's TMP speed {rigid:e} m/s, which the \
-         elastic robot can reach too: the SQP stopped where its absolute tolerances or the weights (time \
-         weight, regularization) outweigh this robot's speeds, or the maximum time is short against its \
-         slowest vibration (withheld; lower the weights or raise the maximum time)"
+         elastic robot can reach too: the weights (time weight, regularization; SI units, as paper 000 \
+         poses them) outweigh this robot's speeds, so the weighted optimum moves slower than the rigid \
+         robot, or the maximum time is short against its slowest vibration (withheld; scale the weights \
+         with the robot's speeds or raise the maximum time)"
     )]
     BelowRigidSpeed {
         /// The OC speed (m/s).

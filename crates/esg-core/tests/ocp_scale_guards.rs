@@ -1,12 +1,14 @@
 //! What the optimal-control verifier does with problems its transcription or its tolerances do not
 //! resolve: it says so instead of giving a number.
 //!
-//! - The planar 3R of paper 000 with motor limits of 10⁻³ rad/s: its rigid TMP speed is 6.1·10⁻⁴ m/s,
-//!   below the time weight's ε T_max = 3·10⁻³ and near the SQP's absolute tolerances (10⁻⁶), and the
-//!   SQP "converged" in 4 iterations at 2.0·10⁻⁵ m/s, 30× below the rigid speed, which the elastic
-//!   robot can reach too (its motors at a TMP vertex, the links following). `verify_directions` now
-//!   withholds a converged speed below the rigid TMP speed of its direction (reference: the TMP set of
-//!   the same analysis).
+//! - The planar 3R of paper 000 with links of half a millimetre (inertias and stiffness times 2⁻²⁰) and
+//!   the weights of the metre robot (R = 0.1, ε = 10⁻³, in SI units): the control effort ∫ ½ wᵀRw dt
+//!   ≈ 0.2 outweighs its speeds of 5·10⁻³ m/s, so the weighted optimum stands nearly still, 10⁵× below
+//!   the rigid robot's TMP speed, which the elastic robot can reach too (its motors at a TMP vertex,
+//!   the links following). `verify_directions` withholds a converged speed below the rigid TMP speed
+//!   of its direction (reference: the TMP set of the same analysis). (The case that first showed the
+//!   defect, motor limits of 10⁻³ rad/s, was the SQP's absolute tolerances; the NLP is now scaled
+//!   and that case converges at 14× the rigid speed.)
 //! - Springs of 10¹⁰ Nm/rad on a one-joint robot (M = 0.5 kg m²): the vibration period
 //!   2π √(M/K) = 4.4·10⁻⁵ s (hand formula) is shorter than RK4 can step over with the transcription's
 //!   sub-steps (4.2·10⁻⁵ s at the shortest t_f), the initial guess diverged and the error said "the
@@ -21,10 +23,12 @@ use esg_core::{AnalysisOptions, ElasticJoints, Error, Hypothesis, Method, Robot,
 
 #[test]
 fn a_speed_below_the_rigid_speed_is_withheld() {
-    let robot = planar3r();
+    let text = std::fs::read_to_string(data_path("planar3r.urdf")).unwrap();
+    let small = text.replace("xyz=\"0.5 0 0\"", &format!("xyz=\"{} 0 0\"", 0.5 / 1024.0));
+    let robot = Robot::from_urdf_str(&small, &esg_core::ChainOptions::default()).unwrap();
     let q = deg(&[110.0, -70.0, -70.0]);
-    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
-    let options = AnalysisOptions::builder().springs(springs).motor_velocity(&[1e-3; 3]).axes("xy".parse().unwrap()).build();
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0 / 1024f64.powi(2)], &[8f64.to_radians()]).unwrap();
+    let options = AnalysisOptions::builder().springs(springs).axes("xy".parse().unwrap()).build();
     let analysis = VelocityAnalysis::new(&robot, &q, &options).unwrap();
     let u = vec![1.0, 0.0];
     let report =

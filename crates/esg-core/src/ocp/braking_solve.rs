@@ -317,5 +317,12 @@ fn violated_intervals(problem: &BrakingOcpProblem, settings: &OcpSettings, solut
 /// How far the terminal state moves with twice the sub-steps, from the braking start state.
 fn discretization_error(problem: &BrakingOcpProblem, settings: &OcpSettings, solution: &BrakingOcpSolution) -> Result<f64> {
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-    resimulation::discretization_error(&mut dynamics, &problem.start, &solution.trajectory.w, solution.final_time, settings.substeps)
+    resimulation::discretization_error(
+        &mut dynamics,
+        &problem.start,
+        &solution.trajectory.w,
+        solution.final_time,
+        settings.substeps,
+        &vec![1.0; problem.start.len()],
+    )
 }

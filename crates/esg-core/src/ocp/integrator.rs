@@ -140,14 +140,20 @@ impl ElasticDynamics {
         self.stiffness.len()
     }
 
-    /// The period 2π √m_min (s) of the fastest vibration mode of M(q) q̈ = K (θ − q) at the
-    /// configuration `q`: QᵀKQ = I, QᵀM(q)Q = diag(mᵢ) ([`crate::control::Decoupling`], paper 001
-    /// (31)), ωᵢ = 1 / √mᵢ.
-    pub fn fastest_period(&self, q: &[f64]) -> Result<f64> {
+    /// The modal inertias mᵢ of M(q) q̈ = K (θ − q) at the configuration `q`: QᵀKQ = I,
+    /// QᵀM(q)Q = diag(mᵢ) ([`crate::control::Decoupling`], paper 001 (31)); mode i vibrates at
+    /// ωᵢ = 1 / √mᵢ.
+    pub fn modal_inertias(&self, q: &[f64]) -> Result<Vec<f64>> {
         let mass = self.robot.mass_matrix(q)?;
         let mut modes = crate::control::Decoupling::new(self.dof());
         modes.compute(&mass, &self.stiffness)?;
-        let m_min = modes.modal_inertia().iter().copied().fold(f64::INFINITY, f64::min);
+        Ok(modes.modal_inertia().to_vec())
+    }
+
+    /// The period 2π √m_min (s) of the fastest vibration mode at the configuration `q`
+    /// ([`ElasticDynamics::modal_inertias`]).
+    pub fn fastest_period(&self, q: &[f64]) -> Result<f64> {
+        let m_min = self.modal_inertias(q)?.into_iter().fold(f64::INFINITY, f64::min);
         Ok(2.0 * std::f64::consts::PI * m_min.sqrt())
     }
 

@@ -41,6 +41,8 @@ pub struct OcpProblem {
     pub(crate) speed_row: DVector<f64>,
     /// The terminal equality rows E (r×n), E q̇(t_f) = 0.
     pub(crate) terminal_rows: DMatrix<f64>,
+    /// Σ_j |J_v e_j| θ̇max,j: a bound on the TCP speed of the rigid robot in any direction.
+    pub(crate) speed_scale: f64,
 }
 
 impl OcpProblem {
@@ -130,6 +132,7 @@ impl OcpProblem {
             rows.extend((0..3).map(|r| jw.row(r).transpose()));
         }
         let terminal_rows = row_space_basis(&rows, n, jacobian.norm())?;
+        let speed_scale = jv.column_iter().zip(motor_limits).map(|(column, l)| column.norm() * l).sum::<f64>();
         Ok(Self {
             robot,
             q_d: q_d.to_vec(),
@@ -142,6 +145,7 @@ impl OcpProblem {
             sense,
             speed_row,
             terminal_rows,
+            speed_scale,
         })
     }
 
@@ -184,6 +188,15 @@ impl OcpProblem {
     /// Motor velocity limits θ̇max per joint.
     pub fn motor_limits(&self) -> &[f64] {
         &self.motor_limits
+    }
+    /// Σ_j |J_v(q_d) e_j| θ̇max,j (m/s): a bound on the rigid robot's TCP speed in any direction,
+    /// the speed unit of the scaled NLP ([`crate::ocp::scaling`]); 1 m/s where the TCP cannot move.
+    pub fn speed_scale(&self) -> f64 {
+        if self.speed_scale > 0.0 {
+            self.speed_scale
+        } else {
+            1.0
+        }
     }
     /// The TCP speed along u of the joint velocity q̇ at q_d: uᵀ J_v(q_d) q̇.
     pub fn speed_along(&self, qd: &[f64]) -> f64 {

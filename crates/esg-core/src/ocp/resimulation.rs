@@ -32,14 +32,16 @@ pub(crate) fn violated_intervals(
     Ok(out)
 }
 
-/// |x_N^(S) − x_N^(2S)|∞: the terminal states simulated from `start` = [θ₀, q₀, q̇₀] with the
-/// piecewise-constant `controls` over `final_time`, with S = `substeps` and 2S RK4 steps per interval.
+/// maxᵢ |x_N,i^(S) − x_N,i^(2S)| / sᵢ: the terminal states simulated from `start` = [θ₀, q₀, q̇₀]
+/// with the piecewise-constant `controls` over `final_time`, with S = `substeps` and 2S RK4 steps
+/// per interval, compared in the units `scales` (3n) of the state.
 pub(crate) fn discretization_error(
     dynamics: &mut ElasticDynamics,
     start: &[f64],
     controls: &[Vec<f64>],
     final_time: f64,
     substeps: usize,
+    scales: &[f64],
 ) -> Result<f64> {
     let mut simulate = |steps: usize| -> Result<Vec<f64>> {
         let mut x = start.to_vec();
@@ -50,5 +52,5 @@ pub(crate) fn discretization_error(
     };
     let coarse = simulate(substeps)?;
     let fine = simulate(2 * substeps)?;
-    Ok(coarse.iter().zip(&fine).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max))
+    Ok(coarse.iter().zip(&fine).zip(scales).map(|((a, b), s)| (a - b).abs() / s).fold(0.0, f64::max))
 }

@@ -99,6 +99,10 @@ impl ShootingGrid {
     pub fn settings(&self) -> &OcpSettings {
         &self.settings
     }
+    /// The integrator.
+    pub fn dynamics(&self) -> &ElasticDynamics {
+        &self.dynamics
+    }
     /// The integrator (for re-simulation with the same discretization).
     pub fn dynamics_mut(&mut self) -> &mut ElasticDynamics {
         &mut self.dynamics
@@ -257,6 +261,36 @@ impl ShootingGrid {
             for (r, row) in (first + head..first + head + deflection_rows).enumerate() {
                 lower[row] = -max_deflection[r % n];
                 upper[row] = max_deflection[r % n];
+            }
+        }
+    }
+
+    /// Writes the scales ([`crate::optim::NlpScaling`]) of the variables and of the grid's rows:
+    /// `state` (3n) for x_k and for the start and continuity rows, `control` (n) for w_k, `time`
+    /// for T_k and the rows T_{k+1} − T_k, `deflection` (n) for the deflection rows. The problem's
+    /// terminal rows (from [`Self::terminal_start`]) are left to the caller.
+    pub(crate) fn scales(&self, state: &[f64], control: &[f64], time: f64, deflection: &[f64], variables: &mut [f64], rows: &mut [f64]) {
+        let n = self.n;
+        for k in 0..=self.intervals() {
+            let s = self.state_index(k);
+            variables[s..s + 3 * n].copy_from_slice(state);
+            if k < self.intervals() {
+                variables[s + 3 * n..s + 4 * n].copy_from_slice(control);
+                variables[s + 4 * n] = time;
+            }
+        }
+        rows[..3 * n].copy_from_slice(state);
+        for k in 0..self.intervals() {
+            let mut row = self.group_starts[k];
+            rows[row..row + 3 * n].copy_from_slice(state);
+            row += 3 * n;
+            if self.has_time_row(k) {
+                rows[row] = time;
+                row += 1;
+            }
+            let deflection_rows = self.sub_rows_of(k) + if self.has_node_deflection(k) { n } else { 0 };
+            for (b, r) in (row..row + deflection_rows).enumerate() {
+                rows[r] = deflection[b % n];
             }
         }
     }

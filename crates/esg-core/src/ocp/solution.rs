@@ -64,9 +64,9 @@ pub struct OcpSolution {
     /// [`crate::ocp::verify_directions`] where it is not zero up to rounding (`None` from
     /// [`crate::ocp::solve`]). The elastic robot can
     /// move its links as the rigid one does (motors at a TMP vertex, the links following), so a
-    /// converged speed below it by more than [`BELOW_RIGID_SLACK`] is not a maximum but a point where
-    /// the SQP's absolute tolerances or the weights (ε t_f, R) outweigh this robot's speeds, or where
-    /// the horizon is short against its slowest vibration: [`OcpSolution::speed`] withholds it.
+    /// converged speed below it by more than [`BELOW_RIGID_SLACK`] is not a maximum speed but the
+    /// optimum of a problem whose weights (ε t_f, R, in SI units) outweigh this robot's speeds, or
+    /// whose horizon is short against its slowest vibration: [`OcpSolution::speed`] withholds it.
     pub rigid_speed: Option<f64>,
     /// The NLP method of the last solve ([`crate::ocp::NlpMethod`]), named in the error of a
     /// solve that did not converge.

@@ -19,12 +19,13 @@ use std::time::Instant;
 use super::initial_guess::pumping_guess;
 use super::problem::OcpProblem;
 use super::resimulation;
+use super::scaling::{shooting_scaling, state_scales};
 use super::settings::{NlpMethod, OcpSettings};
 use super::shooting::ShootingNlp;
 use super::solution::OcpSolution;
 use crate::elastic::ElasticJoints;
 use crate::error::Result;
-use crate::optim::{InteriorPointSolver, Nlp, SqpSolver};
+use crate::optim::{InteriorPointSolver, Nlp, ScaledNlp, SqpSolver};
 use crate::robot::Robot;
 use crate::sets::{Sense, TaskAxes};
 
@@ -142,12 +143,14 @@ fn violated_intervals(problem: &OcpProblem, settings: &OcpSettings, solution: &O
     resimulation::violated_intervals(&mut dynamics, problem.max_deflection(), &solution.trajectory, solution.final_time, settings.substeps)
 }
 
-/// How far the terminal state moves with twice the sub-steps, from rest at q_d.
+/// How far the terminal state moves with twice the sub-steps, from rest at q_d, in the units of the
+/// scaled NLP ([`state_scales`]).
 fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<f64> {
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
     let n = problem.dof();
     let start: Vec<f64> = problem.q_d.iter().chain(&problem.q_d).copied().chain(std::iter::repeat_n(0.0, n)).collect();
-    resimulation::discretization_error(&mut dynamics, &start, &solution.trajectory.w, solution.final_time, settings.substeps)
+    let scales = state_scales(problem, &dynamics)?;
+    resimulation::discretization_error(&mut dynamics, &start, &solution.trajectory.w, solution.final_time, settings.substeps, &scales)
 }
 
 /// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) of `problem` with `settings` and interior check points on the intervals
@@ -163,10 +166,19 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         Some(w) => w.variables.clone(),
         None => pumping_guess(&mut nlp)?,
     };
-    let result = match settings.nlp_method {
-        NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut nlp, &x0, multipliers)?,
-        NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut nlp, &x0, multipliers)?,
+    // The solver works in the units of `scaling` (module `ocp::scaling`); its answer comes back in SI.
+    let scaling = shooting_scaling(&nlp)?;
+    let x0 = scaling.scale_point(&x0);
+    let multipliers = multipliers.map(|(lambda, z)| scaling.scale_multipliers(lambda, z));
+    let multipliers = multipliers.as_ref().map(|(lambda, z)| (lambda.as_slice(), z.as_slice()));
+    let mut result = {
+        let mut scaled = ScaledNlp::new(&mut nlp, &scaling)?;
+        match settings.nlp_method {
+            NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut scaled, &x0, multipliers)?,
+            NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut scaled, &x0, multipliers)?,
+        }
     };
+    scaling.unscale_solution(&mut result);
     let point = result.last_iterate();
     let x = point.x.to_vec();
     let (trajectory, final_time) = nlp.grid().trajectory(&x);

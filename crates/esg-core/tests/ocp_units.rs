@@ -1,0 +1,67 @@
+//! The optimal-control verifier in other units. The problem's physics (no gravity) has two exact
+//! symmetries, derived by hand from M(q) q̈ + C(q, q̇) q̇ = K (θ − q) and the objective
+//! −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ wᵀRw dt:
+//!
+//! - **Lengths times L** (inertias times L², so M times L²), stiffness times L², ε and R times L: the
+//!   same motions solve it, J_v is L times larger, so the speed is L times the original one and t_f
+//!   is the same.
+//! - **Time divided by s**: θ̇max times s, stiffness times s², T_max and t_min divided by s, ε times s²
+//!   (R unchanged): q(t) ↦ q(s t) maps solutions to solutions, so the speed is s times the original
+//!   one and t_f is divided by s.
+//!
+//! With L = s = 2⁻¹⁰ every transformed input is exact in floating point. The reference is the solve
+//! of the paper's 3R in SI units, transformed. Before the NLP was scaled (`esg_core::ocp::scaling`)
+//! the millimetre 3R came back below the rigid robot's speed and the slow one as well.
+
+mod common;
+
+use common::*;
+use esg_core::ocp::{verify_direction, OcpSettings, OcpSolution};
+use esg_core::{ChainOptions, ElasticJoints, Robot, Sense};
+
+const FACTOR: f64 = 1.0 / 1024.0;
+
+fn solve(robot: &Robot, stiffness: f64, limits: f64, settings: &OcpSettings) -> OcpSolution {
+    let q = deg(&[110.0, -70.0, -70.0]);
+    let springs = ElasticJoints::from_stiffness(robot, &[stiffness], &[8f64.to_radians()]).unwrap();
+    let solution =
+        verify_direction(robot, &q, &springs, &[limits; 3], &"xy".parse().unwrap(), &[1.0, 0.0], Sense::Strong, settings).unwrap();
+    assert!(solution.is_converged(), "{:?} after {} iterations", solution.status, solution.iterations);
+    solution
+}
+
+fn settings(time_weight: f64, regularization: f64, max_time: f64, min_time: f64) -> OcpSettings {
+    OcpSettings::builder().time_weight(time_weight).regularization(regularization).max_time(max_time).min_time(min_time).build().unwrap()
+}
+
+/// The paper's 3R in SI units: (speed, final time, iterations).
+fn reference() -> (f64, f64, usize) {
+    let s = solve(&planar3r(), 500.0, 2.0, &settings(1e-3, 0.1, 3.0, 0.01));
+    (s.speed().unwrap(), s.final_time, s.iterations)
+}
+
+#[test]
+fn a_millimetre_robot_is_solved_as_the_metre_robot() {
+    let (speed, final_time, iterations) = reference();
+    let text = std::fs::read_to_string(data_path("planar3r.urdf")).unwrap();
+    let small = text.replace("xyz=\"0.5 0 0\"", &format!("xyz=\"{} 0 0\"", 0.5 * FACTOR));
+    assert_ne!(small, text);
+    let robot = Robot::from_urdf_str(&small, &ChainOptions::default()).unwrap();
+    let l = FACTOR;
+    let s = solve(&robot, 500.0 * l * l, 2.0, &settings(1e-3 * l, 0.1 * l, 3.0, 0.01));
+    println!("metre: {speed} m/s, {iterations} it; millimetre: {} m/s, {} it", s.speed().unwrap(), s.iterations);
+    assert_close(s.speed().unwrap(), l * speed, 1e-9, 0.0, "the speed scales with the lengths");
+    assert_close(s.final_time, final_time, 1e-9, 0.0, "the final time does not change");
+    assert_eq!(s.iterations, iterations, "the scaled NLP is the same program");
+}
+
+#[test]
+fn a_slow_robot_is_solved_as_the_fast_one() {
+    let (speed, final_time, iterations) = reference();
+    let s_ = FACTOR;
+    let s = solve(&planar3r(), 500.0 * s_ * s_, 2.0 * s_, &settings(1e-3 * s_ * s_, 0.1, 3.0 / s_, 0.01 / s_));
+    println!("fast: {speed} m/s, {iterations} it; slow: {} m/s, {} it", s.speed().unwrap(), s.iterations);
+    assert_close(s.speed().unwrap(), s_ * speed, 1e-9, 0.0, "the speed scales with time");
+    assert_close(s.final_time, final_time / s_, 1e-9, 0.0, "the final time scales inversely");
+    assert_eq!(s.iterations, iterations, "the scaled NLP is the same program");
+}
