@@ -65,3 +65,40 @@ fn a_slow_robot_is_solved_as_the_fast_one() {
     assert_close(s.final_time, final_time / s_, 1e-9, 0.0, "the final time scales inversely");
     assert_eq!(s.iterations, iterations, "the scaled NLP is the same program");
 }
+
+/// Minimum-time braking (`solve_braking`) under the time symmetry: θ̇max and q̇₀ times s, stiffness
+/// times s², damping times s, t_min and T_max divided by s, R divided by s² (the objective
+/// t_f + ∫ ½ R wᵀw dt is then divided by s): the braking time is divided by s. Measured: equal to
+/// 8.6·10⁻⁷ in the same iterations — within the SQP's tolerances, though not to rounding as the
+/// speed problem above (this one is damped and starts moving; which operation is not exactly
+/// covariant was not traced).
+#[test]
+fn a_slow_robot_brakes_as_the_fast_one_in_slow_motion() {
+    use esg_core::ocp::{solve_braking, BrakingOcpProblem};
+    let robot = planar3r();
+    let (q0, qd0) = ([1.9, -1.2, -1.2], [0.5, -1.0, 1.0]);
+    let brake = |s: f64| {
+        let springs = ElasticJoints::from_stiffness(&robot, &[500.0 * s * s], &[8f64.to_radians()])
+            .unwrap()
+            .with_damping(&robot, &[3.0 * s; 3])
+            .unwrap();
+        let settings = OcpSettings::builder()
+            .intervals(40)
+            .substeps(4)
+            .regularization(1e-3 / (s * s))
+            .min_time(1e-3 / s)
+            .max_time(2.0 / s)
+            .build()
+            .unwrap();
+        let qd: Vec<f64> = qd0.iter().map(|v| v * s).collect();
+        let problem = BrakingOcpProblem::new(&robot, &springs, &[2.0 * s; 3], &q0, &qd, &q0).unwrap();
+        let solution = solve_braking(problem, &settings, &vec![vec![0.0; 3]; 40], 0.2 / s).unwrap();
+        let time = solution.braking_time().unwrap_or_else(|e| panic!("s = {s}: {e} after {} iterations", solution.iterations));
+        (time, solution.iterations)
+    };
+    let (fast, fast_iterations) = brake(1.0);
+    let (slow, slow_iterations) = brake(FACTOR);
+    println!("fast: {fast} s, {fast_iterations} it; slow: {slow} s, {slow_iterations} it");
+    assert_close(slow, fast / FACTOR, 3e-6, 0.0, "the braking time scales inversely with time");
+    assert_eq!(slow_iterations, fast_iterations, "the scaled NLP is the same program");
+}

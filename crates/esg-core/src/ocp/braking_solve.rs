@@ -42,12 +42,13 @@ use std::time::Instant;
 use super::braking_problem::BrakingOcpProblem;
 use super::braking_shooting::BrakingShootingNlp;
 use super::resimulation;
+use super::scaling::{braking_scaling, GridUnits};
 use super::settings::{NlpMethod, OcpSettings};
 use super::solution::Trajectory;
 use crate::control::{simulate_braking, BrakingStatus, SimulationSettings};
 use crate::elastic::ElasticJoints;
 use crate::error::{NumericalMethod, Result};
-use crate::optim::{InteriorPointSolver, KktResiduals, SqpCounts, SqpSolver, SqpStatus};
+use crate::optim::{InteriorPointSolver, KktResiduals, ScaledNlp, SqpCounts, SqpSolver, SqpStatus};
 use crate::robot::Robot;
 
 /// The settings of the braking problem in the tests and the README: N = 40 intervals of 4 RK4
@@ -252,11 +253,19 @@ fn solve_once(
     warm: Option<(Vec<f64>, Vec<f64>)>,
 ) -> Result<(BrakingOcpSolution, Multipliers)> {
     let start = Instant::now();
+    // The solver works in the units of `scaling` (module `ocp::scaling`); its answer comes back in SI.
+    let scaling = braking_scaling(&nlp)?;
+    let x0 = scaling.scale_point(x0);
+    let warm = warm.map(|(lambda, z)| scaling.scale_multipliers(&lambda, &z));
     let multipliers = warm.as_ref().map(|(l, z)| (l.as_slice(), z.as_slice()));
-    let result = match settings.nlp_method {
-        NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut nlp, x0, multipliers)?,
-        NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut nlp, x0, multipliers)?,
+    let mut result = {
+        let mut scaled = ScaledNlp::new(&mut nlp, &scaling)?;
+        match settings.nlp_method {
+            NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut scaled, &x0, multipliers)?,
+            NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut scaled, &x0, multipliers)?,
+        }
     };
+    scaling.unscale_solution(&mut result);
     let point = result.last_iterate();
     let x = point.x.to_vec();
     let n = nlp.problem().dof();
@@ -314,15 +323,12 @@ fn violated_intervals(problem: &BrakingOcpProblem, settings: &OcpSettings, solut
     resimulation::violated_intervals(&mut dynamics, &problem.max_deflection, &solution.trajectory, solution.final_time, settings.substeps)
 }
 
-/// How far the terminal state moves with twice the sub-steps, from the braking start state.
+/// How far the terminal state moves with twice the sub-steps, from the braking start state, in the
+/// units of the scaled NLP ([`crate::ocp::scaling`]).
 fn discretization_error(problem: &BrakingOcpProblem, settings: &OcpSettings, solution: &BrakingOcpSolution) -> Result<f64> {
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-    resimulation::discretization_error(
-        &mut dynamics,
-        &problem.start,
-        &solution.trajectory.w,
-        solution.final_time,
-        settings.substeps,
-        &vec![1.0; problem.start.len()],
-    )
+    let n = problem.dof();
+    let units = GridUnits::new(&dynamics, &problem.start[n..2 * n], &problem.motor_limits, &problem.max_deflection)?;
+    let (w, tf) = (&solution.trajectory.w, solution.final_time);
+    resimulation::discretization_error(&mut dynamics, &problem.start, w, tf, settings.substeps, &units.state)
 }

@@ -98,7 +98,7 @@ pub use braking_shooting::BrakingShootingNlp;
 pub use braking_solve::{braking_settings, minimum_time_braking, solve_braking, BrakingOcpSolution};
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
 pub use problem::OcpProblem;
-pub use scaling::shooting_scaling;
+pub use scaling::{braking_scaling, shooting_scaling};
 pub use settings::{NlpMethod, OcpHessian, OcpSettings, OcpSettingsBuilder};
 pub use shooting::ShootingNlp;
 pub use shooting_grid::ShootingGrid;

@@ -24,34 +24,84 @@
 //! the same program, so the solve is too (`tests/ocp_units.rs`); unscaled, the 3R with lengths in
 //! millimetres stopped at 10⁻⁵ of its speed.
 //!
+//! The braking problem ([`crate::ocp::BrakingShootingNlp`]: minimize t_f) is solved in the same
+//! units, at its start configuration, with its terminal rows q̇(t_f) = 0 by v and θ − q by φmax and
+//! its objective by the time unit.
+//!
 //! The weights ε and R are not scaled: they are part of the problem as paper 000 poses it, in SI
 //! units. Where ε t_f or the control effort outweighs the robot's speeds (the weights of a metre
 //! robot given to a millimetre one), the optimum of the weighted problem is slower than the rigid
 //! robot, and the solve says so ([`crate::Error::BelowRigidSpeed`]).
 
+use super::braking_shooting::BrakingShootingNlp;
 use super::integrator::ElasticDynamics;
 use super::problem::OcpProblem;
 use super::shooting::ShootingNlp;
+use super::shooting_grid::ShootingGrid;
 use crate::error::Result;
 use crate::optim::scaling::nearest_power_of_two;
-use crate::optim::{Nlp, NlpScaling};
+use crate::optim::{Nlp, NlpDims, NlpScaling};
 
-/// The scales of `nlp` (see the [module documentation](self)).
+/// The units of a grid's quantities at one configuration (see the [module documentation](self)).
+pub(crate) struct GridUnits {
+    /// [p, p, v] (3n) for a state [θ, q, q̇].
+    pub(crate) state: Vec<f64>,
+    /// The time unit, 2π √m_max rounded.
+    pub(crate) time: f64,
+    /// φmax rounded (n).
+    pub(crate) deflection: Vec<f64>,
+}
+
+impl GridUnits {
+    /// The units of the robot of `dynamics` at the configuration `q` with the motor limits θ̇max and
+    /// the maximum deflections φmax.
+    pub(crate) fn new(dynamics: &ElasticDynamics, q: &[f64], motor_limits: &[f64], max_deflection: &[f64]) -> Result<Self> {
+        let m_max = dynamics.modal_inertias(q)?.into_iter().fold(0.0, f64::max);
+        let root = m_max.sqrt();
+        let position: Vec<f64> = motor_limits.iter().map(|&l| nearest_power_of_two(l * root)).collect();
+        let velocity = motor_limits.iter().map(|&l| nearest_power_of_two(l));
+        Ok(Self {
+            state: position.iter().chain(&position).copied().chain(velocity).collect(),
+            time: nearest_power_of_two(2.0 * std::f64::consts::PI * root),
+            deflection: max_deflection.iter().map(|&p| nearest_power_of_two(p)).collect(),
+        })
+    }
+
+    fn dof(&self) -> usize {
+        self.deflection.len()
+    }
+    /// p (n).
+    pub(crate) fn position(&self) -> &[f64] {
+        &self.state[self.dof()..2 * self.dof()]
+    }
+    /// v (n).
+    pub(crate) fn velocity(&self) -> &[f64] {
+        &self.state[2 * self.dof()..]
+    }
+
+    /// The variable scales and the grid's row scales of an NLP of `dims` on `grid`; the rows from
+    /// [`ShootingGrid::terminal_start`] are left at 1 for the problem to set.
+    fn grid_scales(&self, grid: &ShootingGrid, dims: NlpDims) -> (Vec<f64>, Vec<f64>) {
+        let (mut variables, mut rows) = (vec![1.0; dims.variables], vec![1.0; dims.constraints]);
+        grid.scales(&self.state, self.velocity(), self.time, &self.deflection, &mut variables, &mut rows);
+        (variables, rows)
+    }
+}
+
+/// The units of the speed problem at q_d.
+pub(crate) fn speed_problem_units(problem: &OcpProblem, dynamics: &ElasticDynamics) -> Result<GridUnits> {
+    GridUnits::new(dynamics, problem.configuration(), problem.motor_limits(), problem.max_deflection())
+}
+
+/// The scales of the speed problem's `nlp` (see the [module documentation](self)).
 pub fn shooting_scaling(nlp: &ShootingNlp) -> Result<NlpScaling> {
     let problem = nlp.problem();
-    let grid = nlp.grid();
+    let units = speed_problem_units(problem, nlp.grid().dynamics())?;
     let n = problem.dof();
-    let root = slowest_modal_inertia(problem, grid.dynamics())?.sqrt();
-    let state = state_scales(problem, grid.dynamics())?;
-    let (position, velocity) = (&state[n..2 * n], &state[2 * n..]);
-    let time = nearest_power_of_two(2.0 * std::f64::consts::PI * root);
-    let deflection: Vec<f64> = problem.max_deflection().iter().map(|&p| nearest_power_of_two(p)).collect();
-    let dims = nlp.dims();
-    let (mut variables, mut rows) = (vec![0.0; dims.variables], vec![0.0; dims.constraints]);
-    grid.scales(&state, velocity, time, &deflection, &mut variables, &mut rows);
+    let (variables, mut rows) = units.grid_scales(nlp.grid(), nlp.dims());
     let speed = nearest_power_of_two(problem.speed_scale());
-    let t = grid.terminal_start();
-    rows[t..t + n].copy_from_slice(position);
+    let t = nlp.grid().terminal_start();
+    rows[t..t + n].copy_from_slice(units.position());
     let e = &problem.terminal_rows;
     for r in 0..e.nrows() {
         rows[t + n + r] = nearest_power_of_two((0..n).map(|j| e[(r, j)].abs() * problem.motor_limits()[j]).sum());
@@ -61,15 +111,15 @@ pub fn shooting_scaling(nlp: &ShootingNlp) -> Result<NlpScaling> {
     NlpScaling::new(variables, rows, speed)
 }
 
-/// The scales of a state [θ, q, q̇] (3n): p, p, v (see the [module documentation](self)).
-pub(crate) fn state_scales(problem: &OcpProblem, dynamics: &ElasticDynamics) -> Result<Vec<f64>> {
-    let root = slowest_modal_inertia(problem, dynamics)?.sqrt();
-    let velocity = problem.motor_limits().iter().map(|&l| nearest_power_of_two(l));
-    let position: Vec<f64> = problem.motor_limits().iter().map(|&l| nearest_power_of_two(l * root)).collect();
-    Ok(position.iter().chain(&position).copied().chain(velocity).collect())
-}
-
-/// m_max = 1 / ω_min² of the slowest vibration mode at q_d.
-fn slowest_modal_inertia(problem: &OcpProblem, dynamics: &ElasticDynamics) -> Result<f64> {
-    Ok(dynamics.modal_inertias(problem.configuration())?.into_iter().fold(0.0, f64::max))
+/// The scales of the braking problem's `nlp`: the grid's units at the start configuration, q̇(t_f) = 0
+/// by v, θ(t_f) − q(t_f) = 0 by φmax, the objective t_f by the time unit.
+pub fn braking_scaling(nlp: &BrakingShootingNlp) -> Result<NlpScaling> {
+    let problem = nlp.problem();
+    let n = problem.dof();
+    let units = GridUnits::new(nlp.grid().dynamics(), &problem.start[n..2 * n], &problem.motor_limits, &problem.max_deflection)?;
+    let (variables, mut rows) = units.grid_scales(nlp.grid(), nlp.dims());
+    let t = nlp.grid().terminal_start();
+    rows[t..t + n].copy_from_slice(units.velocity());
+    rows[t + n..t + 2 * n].copy_from_slice(&units.deflection);
+    NlpScaling::new(variables, rows, units.time)
 }

@@ -19,7 +19,7 @@ use std::time::Instant;
 use super::initial_guess::pumping_guess;
 use super::problem::OcpProblem;
 use super::resimulation;
-use super::scaling::{shooting_scaling, state_scales};
+use super::scaling::{shooting_scaling, speed_problem_units};
 use super::settings::{NlpMethod, OcpSettings};
 use super::shooting::ShootingNlp;
 use super::solution::OcpSolution;
@@ -144,13 +144,13 @@ fn violated_intervals(problem: &OcpProblem, settings: &OcpSettings, solution: &O
 }
 
 /// How far the terminal state moves with twice the sub-steps, from rest at q_d, in the units of the
-/// scaled NLP ([`state_scales`]).
+/// scaled NLP ([`crate::ocp::scaling`]).
 fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<f64> {
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
     let n = problem.dof();
     let start: Vec<f64> = problem.q_d.iter().chain(&problem.q_d).copied().chain(std::iter::repeat_n(0.0, n)).collect();
-    let scales = state_scales(problem, &dynamics)?;
-    resimulation::discretization_error(&mut dynamics, &start, &solution.trajectory.w, solution.final_time, settings.substeps, &scales)
+    let units = speed_problem_units(problem, &dynamics)?;
+    resimulation::discretization_error(&mut dynamics, &start, &solution.trajectory.w, solution.final_time, settings.substeps, &units.state)
 }
 
 /// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) of `problem` with `settings` and interior check points on the intervals
