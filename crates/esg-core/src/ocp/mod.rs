@@ -86,6 +86,7 @@ pub mod integrator;
 pub mod problem;
 mod resimulation;
 pub mod scaling;
+pub mod sense_relaxation;
 pub mod settings;
 pub mod shooting;
 pub mod shooting_grid;

@@ -19,6 +19,7 @@
 //! ```
 
 use super::problem::OcpProblem;
+use super::sense_relaxation::resolve_weak_from_strong;
 use super::settings::OcpSettings;
 use super::solution::OcpSolution;
 use super::solve::solve;
@@ -106,6 +107,9 @@ pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) ->
 ///
 /// Per sense, [`sweep_directions`]: two chains of warm starts, one in the given order and one in
 /// the reverse order; the 2 × |senses| chains run in parallel (rayon, `parallel` feature).
+/// With both senses, a weak solve whose objective is above the strong one's in the same direction
+/// (a worse local optimum: the weak problem relaxes the strong one) is solved again from the strong
+/// solution ([`crate::ocp::sense_relaxation`]), the better kept.
 /// Every solve carries the rigid TMP speed of its direction ([`OcpSolution::rigid_speed`]); one that
 /// converged below it is withheld ([`OcpSolution::speed`] is an error, the MAPE leaves it out).
 /// `progress` is called once after every solve (2 |senses| |directions| calls, or |senses| for one
@@ -148,6 +152,11 @@ pub fn verify_directions(
     for (s, &sense) in senses.iter().enumerate() {
         let mine = jobs.iter().zip(&chains).filter(|((js, _), _)| *js == s).flat_map(|(_, c)| c.iter().cloned());
         solves.push((sense, keep_best(directions.len(), mine)));
+    }
+    let index = |sense: Sense| senses.iter().position(|&s| s == sense);
+    if let (Some(w), Some(st)) = (index(Sense::Weak), index(Sense::Strong)) {
+        let strong = solves[st].1.clone();
+        resolve_weak_from_strong(&problems[w], &mut solves[w].1, &strong, settings)?;
     }
     let speeds = max_speeds(analysis, hypotheses, senses, &unit, Method::Geometric)?;
     // The rigid speeds: those of the table when TMP is among the hypotheses. Rigid speeds at the
