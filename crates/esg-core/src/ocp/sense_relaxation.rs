@@ -1,10 +1,12 @@
 //! The weak problem relaxes the strong one: the same objective and dynamics, and the strong sense's
 //! terminal rows without J_ω(q_d) q̇(t_f) = 0 (paper 000, Sec. II: V_strong ⊆ V_weak). A strong
 //! solution is therefore feasible for the weak problem, and a weak optimum's objective is at most the
-//! strong one's. A weak solve above it has stopped at a worse local optimum of the non-convex problem
-//! (measured: 2 of the 100 directions of the paper's 3R at [140, −100, −100]°, with a weak speed
-//! 0.05–0.18 % below the strong one); it is solved again from the strong solution, and the better of
-//! the two kept.
+//! strong one's. A weak solve above it has stopped at a worse local optimum of the non-convex problem;
+//! it is solved again from the strong solution, and the better of the two kept. Measured on paper
+//! 000's Fig. 5 (README): 4 of the 100 weak solves at [140, −100, −100]° were replaced, none at
+//! [110, −70, −70]°. The fact is about objectives, not speeds: in 3 of the 300 directions the weak
+//! speed stays up to 0.18 % below the strong one at a lower weak objective (the weights ε t_f and
+//! ∫ ½ wᵀRw trade speed for time and motor effort).
 
 use super::problem::OcpProblem;
 use super::settings::OcpSettings;
