@@ -3,7 +3,7 @@
 //! −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ wᵀRw dt:
 //!
 //! - **Lengths times L** (inertias times L², so M times L²), stiffness times L², ε and R times L: the
-//!   same motions solve it, J_v is L times larger, so the speed is L times the original one and t_f
+//!   same motions solve it, J_v is multiplied by L, so the speed is L times the original one and t_f
 //!   is the same.
 //! - **Time divided by s**: θ̇max times s, stiffness times s², T_max and t_min divided by s, ε times s²
 //!   (R unchanged): q(t) ↦ q(s t) maps solutions to solutions, so the speed is s times the original
@@ -11,7 +11,9 @@
 //!
 //! With L = s = 2⁻¹⁰ every transformed input is exact in floating point. The reference is the solve
 //! of the paper's 3R in SI units, transformed. Before the NLP was scaled (`esg_core::ocp::scaling`)
-//! the millimetre 3R came back below the rigid robot's speed and the slow one as well.
+//! the slow 3R "converged" in 7 iterations 4.7× below its speed, the millimetre one 1.1·10⁻⁸ off it
+//! (lengths leave the velocities unchanged; only the objective was 2¹⁰ smaller than the tolerances
+//! assume), and the slow braking failed its line search.
 
 mod common;
 

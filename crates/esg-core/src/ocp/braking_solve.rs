@@ -42,13 +42,13 @@ use std::time::Instant;
 use super::braking_problem::BrakingOcpProblem;
 use super::braking_shooting::BrakingShootingNlp;
 use super::resimulation;
-use super::scaling::{braking_scaling, GridUnits};
-use super::settings::{NlpMethod, OcpSettings};
+use super::scaling::{braking_scaling, solve_in_units, GridUnits};
+use super::settings::OcpSettings;
 use super::solution::Trajectory;
 use crate::control::{simulate_braking, BrakingStatus, SimulationSettings};
 use crate::elastic::ElasticJoints;
 use crate::error::{NumericalMethod, Result};
-use crate::optim::{InteriorPointSolver, KktResiduals, ScaledNlp, SqpCounts, SqpSolver, SqpStatus};
+use crate::optim::{KktResiduals, SqpCounts, SqpStatus};
 use crate::robot::Robot;
 
 /// The settings of the braking problem in the tests and the README: N = 40 intervals of 4 RK4
@@ -253,19 +253,9 @@ fn solve_once(
     warm: Option<(Vec<f64>, Vec<f64>)>,
 ) -> Result<(BrakingOcpSolution, Multipliers)> {
     let start = Instant::now();
-    // The solver works in the units of `scaling` (module `ocp::scaling`); its answer comes back in SI.
-    let scaling = braking_scaling(&nlp)?;
-    let x0 = scaling.scale_point(x0);
-    let warm = warm.map(|(lambda, z)| scaling.scale_multipliers(&lambda, &z));
     let multipliers = warm.as_ref().map(|(l, z)| (l.as_slice(), z.as_slice()));
-    let mut result = {
-        let mut scaled = ScaledNlp::new(&mut nlp, &scaling)?;
-        match settings.nlp_method {
-            NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut scaled, &x0, multipliers)?,
-            NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut scaled, &x0, multipliers)?,
-        }
-    };
-    scaling.unscale_solution(&mut result);
+    let scaling = braking_scaling(&nlp)?;
+    let result = solve_in_units(&mut nlp, &scaling, settings, x0, multipliers)?;
     let point = result.last_iterate();
     let x = point.x.to_vec();
     let n = nlp.problem().dof();

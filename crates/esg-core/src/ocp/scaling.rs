@@ -1,7 +1,7 @@
 //! The units the SQP solves the shooting NLP in ([`crate::optim::scaling`]): each variable and row
 //! divided by a power of two near the size the problem itself gives it, so that the solver's
 //! absolute tolerances (10⁻⁶ on the rows, 10⁻⁴ on stationarity) are relative ones, and a
-//! millimetre robot, a slow motor or a stiff spring is solved as the paper's 3R is.
+//! millimetre robot, or one slowed down in time, is solved as the paper's 3R is.
 //!
 //! ```text
 //!   time              t_s = 2π √m_max       the slowest vibration period at q_d (QᵀKQ = I,
@@ -21,8 +21,8 @@
 //! stiffnesses times L² and the weights ε, R times L (speeds times L, everything else the same);
 //! and time divided by s — θ̇max times s, stiffness times s², damping times s, T_max and t_min
 //! divided by s, ε times s² (speeds times s, t_f divided by s). Under either, the scaled NLP is
-//! the same program, so the solve is too (`tests/ocp_units.rs`); unscaled, the 3R with lengths in
-//! millimetres stopped at 10⁻⁵ of its speed.
+//! the same program, so the solve is too (`tests/ocp_units.rs`); unscaled, the 3R slowed down in
+//! time by 2¹⁰ "converged" in 7 iterations 4.7× below its speed.
 //!
 //! The braking problem ([`crate::ocp::BrakingShootingNlp`]: minimize t_f) is solved in the same
 //! units, at its start configuration, with its terminal rows q̇(t_f) = 0 by v and θ − q by φmax and
@@ -36,11 +36,12 @@
 use super::braking_shooting::BrakingShootingNlp;
 use super::integrator::ElasticDynamics;
 use super::problem::OcpProblem;
+use super::settings::{NlpMethod, OcpSettings};
 use super::shooting::ShootingNlp;
 use super::shooting_grid::ShootingGrid;
 use crate::error::Result;
 use crate::optim::scaling::nearest_power_of_two;
-use crate::optim::{Nlp, NlpDims, NlpScaling};
+use crate::optim::{InteriorPointSolver, Nlp, NlpDims, NlpScaling, ScaledNlp, SqpSolution, SqpSolver};
 
 /// The units of a grid's quantities at one configuration (see the [module documentation](self)).
 pub(crate) struct GridUnits {
@@ -122,4 +123,26 @@ pub fn braking_scaling(nlp: &BrakingShootingNlp) -> Result<NlpScaling> {
     rows[t..t + n].copy_from_slice(units.velocity());
     rows[t + n..t + 2 * n].copy_from_slice(&units.deflection);
     NlpScaling::new(variables, rows, units.time)
+}
+
+/// Solves `nlp` from `x0` (and the multipliers λ, z, if given; all in SI units) by the NLP method of
+/// `settings`, in the units of `scaling`; the solution comes back in SI units
+/// ([`NlpScaling::unscale_solution`]).
+pub(crate) fn solve_in_units<P: Nlp>(
+    nlp: &mut P,
+    scaling: &NlpScaling,
+    settings: &OcpSettings,
+    x0: &[f64],
+    multipliers: Option<(&[f64], &[f64])>,
+) -> Result<SqpSolution> {
+    let x0 = scaling.scale_point(x0);
+    let multipliers = multipliers.map(|(lambda, z)| scaling.scale_multipliers(lambda, z));
+    let multipliers = multipliers.as_ref().map(|(lambda, z)| (lambda.as_slice(), z.as_slice()));
+    let mut scaled = ScaledNlp::new(nlp, scaling)?;
+    let mut result = match settings.nlp_method {
+        NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut scaled, &x0, multipliers)?,
+        NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut scaled, &x0, multipliers)?,
+    };
+    scaling.unscale_solution(&mut result);
+    Ok(result)
 }

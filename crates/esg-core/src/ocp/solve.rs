@@ -19,13 +19,13 @@ use std::time::Instant;
 use super::initial_guess::pumping_guess;
 use super::problem::OcpProblem;
 use super::resimulation;
-use super::scaling::{shooting_scaling, speed_problem_units};
-use super::settings::{NlpMethod, OcpSettings};
+use super::scaling::{shooting_scaling, solve_in_units, speed_problem_units};
+use super::settings::OcpSettings;
 use super::shooting::ShootingNlp;
 use super::solution::OcpSolution;
 use crate::elastic::ElasticJoints;
 use crate::error::Result;
-use crate::optim::{InteriorPointSolver, Nlp, ScaledNlp, SqpSolver};
+use crate::optim::Nlp;
 use crate::robot::Robot;
 use crate::sets::{Sense, TaskAxes};
 
@@ -166,19 +166,8 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         Some(w) => w.variables.clone(),
         None => pumping_guess(&mut nlp)?,
     };
-    // The solver works in the units of `scaling` (module `ocp::scaling`); its answer comes back in SI.
     let scaling = shooting_scaling(&nlp)?;
-    let x0 = scaling.scale_point(&x0);
-    let multipliers = multipliers.map(|(lambda, z)| scaling.scale_multipliers(lambda, z));
-    let multipliers = multipliers.as_ref().map(|(lambda, z)| (lambda.as_slice(), z.as_slice()));
-    let mut result = {
-        let mut scaled = ScaledNlp::new(&mut nlp, &scaling)?;
-        match settings.nlp_method {
-            NlpMethod::Sqp => SqpSolver::new(settings.sqp.clone()).solve_warm(&mut scaled, &x0, multipliers)?,
-            NlpMethod::InteriorPoint => InteriorPointSolver::new(settings.interior_point()).solve_warm(&mut scaled, &x0, multipliers)?,
-        }
-    };
-    scaling.unscale_solution(&mut result);
+    let result = solve_in_units(&mut nlp, &scaling, settings, &x0, multipliers)?;
     let point = result.last_iterate();
     let x = point.x.to_vec();
     let (trajectory, final_time) = nlp.grid().trajectory(&x);
