@@ -210,7 +210,7 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) with at most 300 iterations (cold solves on the 3R took 14–150), QPs without iterative refinement ([`QpSettings::iterative_refinement`]).
+    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most 300 iterations (cold solves on the 3R took 14–150), QPs without iterative refinement ([`QpSettings::iterative_refinement`]).
     pub fn new() -> Self {
         // Stationarity 10⁻⁴ (feasibility and complementarity 10⁻⁶): the SQP converges linearly near the
         // optimum (see the module docs), and on the 3R at [110, −70, −70]° the speed moved by 1.7·10⁻⁷
