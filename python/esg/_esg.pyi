@@ -105,6 +105,7 @@ class _OcpSettings(TypedDict):
     time_weight: float
     max_time: float
     max_iterations: int
+    cold_starts: bool
 
 class _Verification(TypedDict):
     """What :func:`verify` returns (a plain ``dict`` at run time), the layout of ``esg verify``'s JSON."""
@@ -392,6 +393,7 @@ def verify(
     time_weight: float = 1e-3,
     max_time: float = 3.0,
     max_iterations: int = 300,
+    cold_starts: bool = False,
 ) -> _Verification:
     """Verifies the speed hypotheses by optimal control (paper 000 Sec. IV) — ``esg verify``: per sense
     and direction u the largest TCP speed the undamped elastic-joint robot reaches along u, starting at
@@ -409,10 +411,12 @@ def verify(
     limits. hypothesis: "all", one of ``HYPOTHESES`` or a comma-separated list. intervals N: shooting
     intervals (2..10000); substeps: RK4 steps per interval (default 6; doubled when the discretization
     error needs it); max_time: the bound T_max on t_f (s); max_iterations: the SQP iteration limit of
-    each solve (a solve that reaches it has the status "iteration_limit" and no speed).
+    each solve (a solve that reaches it has the status "iteration_limit" and no speed); cold_starts:
+also solve every direction from the pumping guess alone and keep the best of three (about 1.5× the
+time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts).
 
     Returns ``{"directions": (D, d) unit directions, "settings": {"intervals", "substeps",
-    "regularization", "time_weight", "max_time", "max_iterations"}, "solves": {sense: [one dict per direction:
+    "regularization", "time_weight", "max_time", "max_iterations", "cold_starts"}, "solves": {sense: [one dict per direction:
     "direction" (its row), "speed" (m/s), "status", "iterations", "seconds", "final_time" (s),
     "substeps", "max_deflection", "max_deflection_ratio", "discretization_error", "trajectory": {"t":
     (N+1,), "theta", "q", "qd": (N+1, n), "w": (N, n)}]}, "speeds": {sense: {hypothesis: (D,)}},

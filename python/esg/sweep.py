@@ -568,6 +568,7 @@ def verify(
     time_weight: float = 1e-3,
     max_time: float = 3.0,
     max_iterations: int = 300,
+    cold_starts: bool = False,
     designs: Optional[Sequence[Dict[str, Any]]] = None,
     client: Any = None,
     chunk_size: Optional[int] = 1,
@@ -597,6 +598,7 @@ def verify(
         "time_weight": time_weight,
         "max_time": max_time,
         "max_iterations": max_iterations,
+        "cold_starts": cold_starts,
     }
     count = q.shape[0]
     with _connected(client) as connected:

@@ -79,6 +79,7 @@ def test_layout_shapes_and_settings(weak):
         "time_weight": 1e-5,
         "max_time": 2.0,
         "max_iterations": 300,
+        "cold_starts": False,
     }
     assert set(weak["solves"]) == {"weak"} and set(weak["speeds"]) == {"weak"} and set(weak["mape"]) == {"weak"}
     assert list(weak["speeds"]["weak"]) == [h for h in esg.HYPOTHESES if h != "h2c-simple"]

@@ -296,6 +296,11 @@ pub struct VerifyArgs {
     /// the final polish); a solve that reaches it has no speed (status iteration_limit).
     #[arg(long, value_name = "N", default_value_t = 300, allow_hyphen_values = true)]
     pub max_iterations: usize,
+    /// Also solve every direction from the pumping guess alone, beside the two chains of warm starts,
+    /// and keep the best (about 1.5× the time; for few directions on a sphere, whose neighbours are
+    /// too far apart to be good starts).
+    #[arg(long)]
+    pub cold_starts: bool,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,

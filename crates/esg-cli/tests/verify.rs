@@ -111,6 +111,7 @@ fn one_joint_reaches_the_hand_derived_speed() {
     assert_eq!(settings["time_weight"], 1e-5);
     assert_eq!(settings["max_time"], 2.0);
     assert_eq!(settings["max_iterations"], 150);
+    assert_eq!(settings["cold_starts"], false);
     assert!(v["solves"].get("strong").is_none(), "only the weak sense was asked for");
 }
 
@@ -133,6 +134,25 @@ fn the_iteration_limit_ends_a_solve_without_a_speed() {
         stderr.contains("iteration limit (1)") && stderr.contains("--max-iterations"),
         "the error says how to raise the limit: {stderr}"
     );
+}
+
+/// `--cold-starts` on the Cartesian robot (four directions, both senses): the settings say so, and
+/// with a cold solve of every direction among the candidates no kept speed is below the one kept by
+/// the two chains alone (the same deterministic chains are among the candidates; objective and speed
+/// agree in order here, where the control effort is the same on both).
+#[test]
+fn cold_starts_keep_the_best_of_more_candidates() {
+    let (_dir, urdf) = robot_file(CARTESIAN);
+    let chains = run_json(&cartesian_args(&urdf, &["--directions", "4", "--intervals", "10"]));
+    let cold = run_json(&cartesian_args(&urdf, &["--directions", "4", "--intervals", "10", "--cold-starts"]));
+    assert_eq!((&chains["settings"]["cold_starts"], &cold["settings"]["cold_starts"]), (&Value::Bool(false), &Value::Bool(true)));
+    for sense in ["weak", "strong"] {
+        for (a, b) in chains["solves"][sense].as_array().unwrap().iter().zip(cold["solves"][sense].as_array().unwrap()) {
+            assert_eq!(b["status"], "converged", "{sense}: {b}");
+            let (a, b) = (a["speed"].as_f64().unwrap(), b["speed"].as_f64().unwrap());
+            assert!(b >= a - 1e-6 * a, "{sense}: {b} m/s with cold starts, {a} m/s without");
+        }
+    }
 }
 
 /// The JSON document on the Cartesian robot: structure, speeds identical to `esg max-vel`'s block,

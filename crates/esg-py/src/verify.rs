@@ -50,6 +50,7 @@ fn settings(
     time_weight: f64,
     max_time: f64,
     max_iterations: i64,
+    cold_starts: bool,
 ) -> PyResult<OcpSettings> {
     let intervals = count(intervals, "intervals")?;
     let substeps = substeps.map(|s| count(s, "substeps")).transpose()?;
@@ -59,7 +60,8 @@ fn settings(
         .regularization(regularization)
         .time_weight(time_weight)
         .max_time(max_time)
-        .max_iterations(max_iterations);
+        .max_iterations(max_iterations)
+        .cold_starts(cold_starts);
     match substeps {
         Some(s) => builder.substeps(s),
         None => builder,
@@ -102,7 +104,8 @@ fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) 
 #[pyfunction]
 #[pyo3(signature = (
     robot, q, directions, *, stiffness, phi_max, sense="both", hypothesis="all", motor_velocity=None, axes="xyz",
-    intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=300
+    intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=300,
+    cold_starts=false
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn verify<'py>(
@@ -122,6 +125,7 @@ pub(crate) fn verify<'py>(
     time_weight: f64,
     max_time: f64,
     max_iterations: i64,
+    cold_starts: bool,
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = &robot.get().inner;
     let n = robot.dof();
@@ -139,7 +143,7 @@ pub(crate) fn verify<'py>(
     let phi_max = convert::per_joint(Some(phi_max), "maximum deflection", "phi_max")?.unwrap_or_default();
     let motor_velocity = convert::per_joint(motor_velocity, "motor velocity limits", "motor_velocity")?;
     let springs = ElasticJoints::from_stiffness(robot, &stiffness, &phi_max).py()?;
-    let settings = settings(intervals, substeps, regularization, time_weight, max_time, max_iterations)?;
+    let settings = settings(intervals, substeps, regularization, time_weight, max_time, max_iterations, cold_starts)?;
     let options = AnalysisOptions::builder().motor_velocity_if(motor_velocity.as_deref()).springs(springs).axes(axes).build();
     let report = py
         .detach(|| {
@@ -158,6 +162,7 @@ pub(crate) fn verify<'py>(
     used.set_item("time_weight", settings.time_weight())?;
     used.set_item("max_time", settings.max_time())?;
     used.set_item("max_iterations", settings.max_iterations())?;
+    used.set_item("cold_starts", settings.cold_starts())?;
     out.set_item("settings", used)?;
     let solves = PyDict::new(py);
     for (sense, list) in &report.solves {

@@ -10,7 +10,7 @@
 use std::io::{IsTerminal, Write};
 
 use anyhow::{bail, Context, Result};
-use esg_core::ocp::{verify_directions, Mape, OcpSettings, OcpSettingsBuilder, OcpSolution, Verification};
+use esg_core::ocp::{solves_per_direction, verify_directions, Mape, OcpSettings, OcpSettingsBuilder, OcpSolution, Verification};
 use esg_core::optim::SqpStatus;
 use esg_core::{directions, ElasticJoints, Hypothesis, Method, Robot, VelocityAnalysis, MAX_DIRECTIONS};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -39,8 +39,7 @@ pub fn run(args: &VerifyArgs, out: &mut dyn Write) -> Result<()> {
         None => None,
     };
 
-    let passes = if dirs.len() > 1 { 2 } else { 1 };
-    let bar = progress_bar((senses.len() * passes * dirs.len()) as u64);
+    let bar = progress_bar((senses.len() * solves_per_direction(dirs.len(), &settings) * dirs.len()) as u64);
     let report = verify_directions(&analysis, &senses, &dirs, &hypotheses, &settings, &|| bar.inc(1));
     bar.finish_and_clear();
     let report = report.context("optimal-control verification")?;
@@ -114,6 +113,7 @@ fn settings(args: &VerifyArgs) -> Result<OcpSettings> {
         .time_weight(args.time_weight)
         .max_time(args.max_time)
         .max_iterations(args.max_iterations)
+        .cold_starts(args.cold_starts)
         .build()
         .context("--intervals/--regularization/--time-weight/--max-time/--max-iterations")
 }
@@ -254,6 +254,7 @@ fn report_json(analysis: &VelocityAnalysis, report: &Verification, settings: &Oc
             "time_weight": settings.time_weight(),
             "max_time": settings.max_time(),
             "max_iterations": settings.max_iterations(),
+            "cold_starts": settings.cold_starts(),
         },
         "solves": Value::Object(solves),
         "speeds": speeds_block(&report.speeds),

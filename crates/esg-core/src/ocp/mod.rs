@@ -105,4 +105,4 @@ pub use shooting::ShootingNlp;
 pub use shooting_grid::ShootingGrid;
 pub use solution::{OcpSolution, Trajectory, BELOW_RIGID_SLACK};
 pub use solve::{verify_direction, verify_direction_warm};
-pub use verification::{mean_absolute_percentage_error, sweep_directions, verify_directions, Mape, Verification};
+pub use verification::{mean_absolute_percentage_error, solves_per_direction, sweep_directions, verify_directions, Mape, Verification};

@@ -79,6 +79,7 @@ pub struct OcpSettings {
     pub(crate) equality_augmentation: bool,
     pub(crate) eqp_step: bool,
     pub(crate) max_iterations: Option<usize>,
+    pub(crate) cold_starts: bool,
     pub(crate) nlp_method: NlpMethod,
     pub(crate) sqp: SqpSettings,
 }
@@ -170,6 +171,11 @@ impl OcpSettings {
     pub fn max_iterations(&self) -> usize {
         self.sqp.max_iterations()
     }
+    /// Whether a sweep over directions also solves every direction from the pumping guess
+    /// ([`OcpSettingsBuilder::cold_starts`]).
+    pub fn cold_starts(&self) -> bool {
+        self.cold_starts
+    }
     /// The SQP settings.
     pub fn sqp(&self) -> &SqpSettings {
         &self.sqp
@@ -246,6 +252,7 @@ impl OcpSettingsBuilder {
                 equality_augmentation: false,
                 eqp_step: false,
                 max_iterations: None,
+                cold_starts: false,
                 nlp_method: NlpMethod::Sqp,
                 sqp: sqp.unwrap_or_default(),
             },
@@ -355,6 +362,16 @@ impl OcpSettingsBuilder {
     /// the README needs 1231 iterations in all (the longest single SQP solve 617).
     pub fn max_iterations(mut self, iterations: usize) -> Self {
         self.settings.max_iterations = Some(iterations);
+        self
+    }
+    /// Whether [`crate::ocp::verify_directions`] and [`crate::ocp::sweep_directions`] solve every
+    /// direction a third time, from the pumping guess alone, beside the two chains of warm starts,
+    /// and keep the best of the three (default false; about 1.5× the cost). Warm starts help where
+    /// neighbouring directions are close; on a sparse sphere they can be worse than no start: on the
+    /// 7-DOF arm of the README, weak sense, six directions, the chains kept 4.78 m/s at one
+    /// direction where a cold solve alone reaches 5.02 m/s.
+    pub fn cold_starts(mut self, cold: bool) -> Self {
+        self.settings.cold_starts = cold;
         self
     }
     /// The method that solves the shooting NLP (default [`NlpMethod::Sqp`]).

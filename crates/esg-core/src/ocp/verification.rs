@@ -106,14 +106,15 @@ pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) ->
 /// radial speeds of `hypotheses` (those defined in a sense) at the same directions.
 ///
 /// Per sense, [`sweep_directions`]: two chains of warm starts, one in the given order and one in
-/// the reverse order; the 2 × |senses| chains run in parallel (rayon, `parallel` feature).
+/// the reverse order (and the cold pass of [`OcpSettings::cold_starts`]); the passes of all senses
+/// run in parallel (rayon, `parallel` feature).
 /// With both senses, a weak solve whose objective is above the strong one's in the same direction
 /// (a worse local optimum: the weak problem relaxes the strong one) is solved again from the strong
 /// solution ([`crate::ocp::sense_relaxation`]), the better kept.
 /// Every solve carries the rigid TMP speed of its direction ([`OcpSolution::rigid_speed`]); one that
 /// converged below it is withheld ([`OcpSolution::speed`] is an error, the MAPE leaves it out).
-/// `progress` is called once after every solve (2 |senses| |directions| calls, or |senses| for one
-/// direction). The springs of `analysis` must be linear (stiffness and maximum deflection).
+/// `progress` is called once after every solve ([`solves_per_direction`] × |senses| × |directions|
+/// calls). The springs of `analysis` must be linear (stiffness and maximum deflection).
 pub fn verify_directions(
     analysis: &VelocityAnalysis,
     senses: &[Sense],
@@ -145,9 +146,9 @@ pub fn verify_directions(
     let problems: Vec<Vec<OcpProblem>> =
         templates.iter().map(|t| directions.iter().map(|u| t.with_direction(u)).collect::<Result<Vec<_>>>()).collect::<Result<_>>()?;
     let unit: Vec<Vec<f64>> = problems[0].iter().map(|p| p.direction().to_vec()).collect();
-    let passes = if directions.len() > 1 { 2 } else { 1 };
-    let jobs: Vec<(usize, bool)> = (0..senses.len()).flat_map(|s| (0..passes).map(move |p| (s, p == 1))).collect();
-    let chains = try_map(&jobs, |&(s, reverse)| sweep_pass(&problems[s], reverse, settings, progress))?;
+    let sense_passes = passes(directions.len(), settings);
+    let jobs: Vec<(usize, Pass)> = (0..senses.len()).flat_map(|s| sense_passes.iter().map(move |&p| (s, p))).collect();
+    let chains = try_map(&jobs, |&(s, pass)| sweep_pass(&problems[s], pass, settings, progress))?;
     let mut solves = Vec::with_capacity(senses.len());
     for (s, &sense) in senses.iter().enumerate() {
         let mine = jobs.iter().zip(&chains).filter(|((js, _), _)| *js == s).flat_map(|(_, c)| c.iter().cloned());
@@ -188,31 +189,63 @@ pub fn verify_directions(
 /// consecutive directions are far apart (137.5° in azimuth), and this order is kept on purpose: on
 /// the 7-DOF arm its far warm starts found better optima than a nearest-neighbour tour (README,
 /// "The order of the warm starts on the sphere"). The first direction of each pass starts from
-/// the pumping guess, and a direction whose warm start does not converge is retried cold. The two
-/// passes run in parallel (rayon, `parallel` feature).
+/// the pumping guess, and a direction whose warm start does not converge is retried cold. With
+/// [`OcpSettings::cold_starts`] a third pass solves every direction from the pumping guess alone, for
+/// sparse directions whose neighbours are too far to be good starts. The passes run in parallel
+/// (rayon, `parallel` feature).
 ///
 /// `template` gives the robot, configuration, springs, limits and sense; its own direction is
-/// ignored. Costs about two solves per direction (warm solves are the cheaper ones).
+/// ignored. Costs about [`solves_per_direction`] solves per direction (warm solves are the cheaper
+/// ones).
 pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings: &OcpSettings) -> Result<Vec<OcpSolution>> {
     let problems = directions.iter().map(|u| template.with_direction(u)).collect::<Result<Vec<_>>>()?;
-    let passes: &[bool] = if problems.len() > 1 { &[false, true] } else { &[false] };
-    let chains = try_map(passes, |&reverse| sweep_pass(&problems, reverse, settings, &|| {}))?;
+    let chains = try_map(&passes(problems.len(), settings), |&pass| sweep_pass(&problems, pass, settings, &|| {}))?;
     Ok(keep_best(problems.len(), chains.into_iter().flatten()))
 }
 
-/// One chain of warm starts over `problems`, forwards or in reverse; (index, solution) pairs in
-/// the order solved.
+/// How a pass of the sweep starts its solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Pass {
+    /// Warm starts from the previous direction, in the order given.
+    Forward,
+    /// Warm starts from the previous direction, in reverse order.
+    Reverse,
+    /// Every direction from the pumping guess ([`OcpSettings::cold_starts`]).
+    Cold,
+}
+
+/// The passes of a sweep over `count` directions: one chain for a single direction, both orders
+/// otherwise, and the cold pass where the settings ask for it and it solves something new (with
+/// two directions each chain already starts one of them cold).
+fn passes(count: usize, settings: &OcpSettings) -> Vec<Pass> {
+    match count {
+        0 | 1 => vec![Pass::Forward],
+        2 => vec![Pass::Forward, Pass::Reverse],
+        _ if settings.cold_starts() => vec![Pass::Forward, Pass::Reverse, Pass::Cold],
+        _ => vec![Pass::Forward, Pass::Reverse],
+    }
+}
+
+/// The solves [`verify_directions`] and [`sweep_directions`] run per direction and sense (not
+/// counting retries): 1 for a single direction, else 2, or 3 with [`OcpSettings::cold_starts`] and
+/// more than two directions — the length of a progress bar.
+pub fn solves_per_direction(direction_count: usize, settings: &OcpSettings) -> usize {
+    passes(direction_count, settings).len()
+}
+
+/// One pass over `problems`: a chain of warm starts forwards or in reverse, or every direction
+/// cold; (index, solution) pairs in the order solved.
 fn sweep_pass(
     problems: &[OcpProblem],
-    reverse: bool,
+    pass: Pass,
     settings: &OcpSettings,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(usize, OcpSolution)>> {
     let count = problems.len();
     let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(count);
     for k in 0..count {
-        let i = if reverse { count - 1 - k } else { k };
-        let previous = out.last().map(|(_, s)| s).filter(|s| s.is_converged());
+        let i = if pass == Pass::Reverse { count - 1 - k } else { k };
+        let previous = out.last().map(|(_, s)| s).filter(|s| pass != Pass::Cold && s.is_converged());
         let mut solution = solve(problems[i].clone(), settings, previous)?;
         if !solution.is_converged() && previous.is_some() {
             solution = solve(problems[i].clone(), settings, None)?;
