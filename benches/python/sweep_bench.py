@@ -15,11 +15,14 @@ taken far apart measures the drift as much as the sweep): the figure is the medi
 ratios, beside the ratio of the fastest timings. The per-chunk overhead is the time of a sweep of one-configuration
 chunks minus the same work in one chunk, per chunk.
 
-Two controls, in the same turns, say where a shortfall from 2× comes from: inside the two plain
+Controls, in the same turns, say where a shortfall from 2× comes from: inside the two plain
 processes, the esg kernel on half of the configurations run by one process alone and then by both at
-once (no results transferred), and the same for a pure-Python integer loop that touches no memory.
-If the loop reaches 2× and the kernel not, the two cores share something the kernel needs (cache,
-memory bandwidth); if neither does, the machine does not give two full cores."""
+once (no results transferred), and the same for a pure-Python integer loop that touches no memory and
+for a matrix product that stays in each core's own L2 cache (vector floating point, as the kernel).
+If the loop and the product reach 2× and the kernel not, the two cores share something the kernel
+needs (the L3 cache, memory bandwidth); if the product falls short as the kernel does, the two virtual
+cores share floating-point units on the host (e.g. hyperthreads of one physical core); if nothing
+reaches 2×, the machine does not give two full cores."""
 
 from __future__ import annotations
 
@@ -30,11 +33,15 @@ import os
 import time
 from pathlib import Path
 
-import numpy as np
+# One BLAS thread for the in-cache floating-point control below (before numpy loads OpenBLAS; the
+# esg kernel itself calls no BLAS).
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import esg
-import esg.sweep
-from distributed import Client, LocalCluster
+import numpy as np  # noqa: E402
+
+import esg  # noqa: E402
+import esg.sweep  # noqa: E402
+from distributed import Client, LocalCluster  # noqa: E402
 
 
 def panda() -> esg.Robot:
@@ -76,6 +83,19 @@ def _pool_spin(_: int) -> float:
     total = 0
     for i in range(10_000_000):
         total += i * i
+    return time.perf_counter() - t
+
+
+def _pool_flops(_: int) -> float:
+    """Seconds of floating-point work that stays in the core's own L2 cache (a 128×128 matrix product,
+    384 KB of operands, repeated on one BLAS thread): the second control, with the vector units busy as
+    in the esg kernel but no traffic to the shared L3 or memory."""
+    rng = np.random.default_rng(0)
+    a, b = rng.standard_normal((128, 128)), rng.standard_normal((128, 128))
+    c = np.empty_like(a)
+    t = time.perf_counter()
+    for _ in range(4000):
+        np.matmul(a, b, out=c)
     return time.perf_counter() - t
 
 
@@ -141,6 +161,7 @@ def main() -> None:
                     (
                         _pair_scaling(pool, _pool_timed_part, (0, 2), [(0, 2), (1, 2)]),
                         _pair_scaling(pool, _pool_spin, 0, [0, 1]),
+                        _pair_scaling(pool, _pool_flops, 0, [0, 1]),
                     )
                 )
             # Per-chunk overhead: 400 one-configuration chunks against one chunk of the same 400.
@@ -180,10 +201,11 @@ def main() -> None:
           f" (the machine's ceiling for two workers; LocalCluster / plain {np.median([c / b for _, b, c in turns]):.2f})")
     print(
         "two-core scaling inside the plain processes (2 t_alone / t_pair, 2.0 = ideal; median of the turns):"
-        f" the esg kernel without the transfer {np.median([a for a, _ in controls]):.2f}x,"
-        f" a pure-Python integer loop (no memory traffic) {np.median([b for _, b in controls]):.2f}x"
+        f" the esg kernel without the transfer {np.median([a for a, _, _ in controls]):.2f}x,"
+        f" a pure-Python integer loop (no memory traffic) {np.median([b for _, b, _ in controls]):.2f}x,"
+        f" an in-cache matrix product (vector units, no memory traffic) {np.median([c for _, _, c in controls]):.2f}x"
     )
-    print("  turns (kernel, loop): " + ", ".join(f"({a:.2f}, {b:.2f})" for a, b in controls))
+    print("  turns (kernel, loop, matrix product): " + ", ".join(f"({a:.2f}, {b:.2f}, {c:.2f})" for a, b, c in controls))
     print("LocalCluster, 2 thread workers (processes=False), turns (serial s, cluster s): "
           + ", ".join(f"({a:.2f}, {b:.2f})" for a, b in thread_turns))
     print(f"  speed-up: median of the turns {np.median([a / b for a, b in thread_turns]):.2f}x")
