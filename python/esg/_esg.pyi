@@ -412,8 +412,8 @@ def verify(
     intervals (2..10000); substeps: RK4 steps per interval (default 6; doubled when the discretization
     error needs it); max_time: the bound T_max on t_f (s); max_iterations: the SQP iteration limit of
     each solve (a solve that reaches it has the status "iteration_limit" and no speed); cold_starts:
-also solve every direction from the pumping guess alone and keep the best of three (about 1.5× the
-time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts).
+    also solve every direction from the pumping guess alone and keep the best of three (about 1.5× the
+    time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts).
 
     Returns ``{"directions": (D, d) unit directions, "settings": {"intervals", "substeps",
     "regularization", "time_weight", "max_time", "max_iterations", "cold_starts"}, "solves": {sense: [one dict per direction:

@@ -3,10 +3,13 @@
 //! ±y, along which the TCP moves, and (0.6, 0.8) between them, along which it cannot — its optimum is
 //! standing still, the objective ε t_f at the shortest time):
 //! it adds one solve per direction and sense (counted through the progress callback: 3 × 3 against
-//! 2 × 3; none for two directions, whose two chains already start one each cold), and the solve kept
-//! per direction is the best of a superset of candidates — the same deterministic chains and a cold
-//! solve of every direction — so its objective is at most the one kept without the cold pass and at
-//! most that of a cold solve of the direction alone (`verify_direction`, the independent reference).
+//! 2 × 3; none for two directions, whose two chains already start one each cold — the assertion that
+//! fails if the pass is not run), and the solve kept per direction is the best of a superset of
+//! candidates — the same deterministic chains and a cold solve of every direction — so its objective
+//! is at most the one kept without the cold pass (fails if the best is not kept) and at most that of a
+//! cold solve of the direction alone (`verify_direction`). On this robot the three solves of a
+//! direction reach the same optimum, so the last two assertions check the keeping, not that the cold
+//! pass finds better optima: that is the arm7 measurement of the README (too long for a test).
 
 mod common;
 

@@ -199,7 +199,7 @@ pub fn verify_directions(
 /// ones).
 pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings: &OcpSettings) -> Result<Vec<OcpSolution>> {
     let problems = directions.iter().map(|u| template.with_direction(u)).collect::<Result<Vec<_>>>()?;
-    let chains = try_map(&passes(problems.len(), settings), |&pass| sweep_pass(&problems, pass, settings, &|| {}))?;
+    let chains = try_map(passes(problems.len(), settings), |&pass| sweep_pass(&problems, pass, settings, &|| {}))?;
     Ok(keep_best(problems.len(), chains.into_iter().flatten()))
 }
 
@@ -217,12 +217,12 @@ enum Pass {
 /// The passes of a sweep over `count` directions: one chain for a single direction, both orders
 /// otherwise, and the cold pass where the settings ask for it and it solves something new (with
 /// two directions each chain already starts one of them cold).
-fn passes(count: usize, settings: &OcpSettings) -> Vec<Pass> {
+fn passes(count: usize, settings: &OcpSettings) -> &'static [Pass] {
     match count {
-        0 | 1 => vec![Pass::Forward],
-        2 => vec![Pass::Forward, Pass::Reverse],
-        _ if settings.cold_starts() => vec![Pass::Forward, Pass::Reverse, Pass::Cold],
-        _ => vec![Pass::Forward, Pass::Reverse],
+        0 | 1 => &[Pass::Forward],
+        2 => &[Pass::Forward, Pass::Reverse],
+        _ if settings.cold_starts() => &[Pass::Forward, Pass::Reverse, Pass::Cold],
+        _ => &[Pass::Forward, Pass::Reverse],
     }
 }
 
