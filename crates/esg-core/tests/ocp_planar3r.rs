@@ -98,6 +98,12 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
             println!("{}", lines.last().unwrap());
             let speed = solution.speed().unwrap_or_else(|e| panic!("{sense:?} {angle}: {e}; {}", lines.last().unwrap()));
             assert!(speed >= rigid * (1.0 - 1e-6), "OC {speed} below the rigid TMP speed {rigid}");
+            // The work counts cover every solve of the direction (check-point rounds, refinements,
+            // polish), as the iterations do: each SQP iteration solves at least one QP, and each of
+            // Clarabel's QP solves takes at least one interior-point iteration.
+            let counts = solution.counts;
+            assert!(counts.qp_solves >= solution.iterations as u64, "{} QPs for {} SQP iterations", counts.qp_solves, solution.iterations);
+            assert!(counts.qp_iterations >= counts.qp_solves, "{counts:?}");
             // Fine re-simulation from the controls.
             let (q_end, qd_end, worst) = resimulate(&robot, &q, &solution, 20);
             let position_error = q_end.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -71,7 +71,7 @@ pub struct BrakingOcpSolution {
     pub seconds: f64,
     /// Seconds of `seconds` spent evaluating the shooting NLP.
     pub evaluation_seconds: f64,
-    /// The SQP's work counts of the last solve.
+    /// The SQP's work counts, summed over every solve (check-point rounds, refinements).
     pub counts: SqpCounts,
     /// The objective t_f + ∫ ½ r wᵀw dt at the last iterate.
     pub objective: f64,
@@ -192,7 +192,7 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
     let mut nlp = BrakingShootingNlp::with_checked_intervals(problem.clone(), current.clone(), checked.clone())?;
     let x0 = from_controls(&mut nlp, controls, tf)?;
     let mut run = solve_once(nlp, &current, &x0, None)?;
-    let (mut iterations, mut evaluation) = (run.0.iterations, run.0.evaluation_seconds);
+    let (mut iterations, mut evaluation, mut counts) = (run.0.iterations, run.0.evaluation_seconds, run.0.counts);
     let (mut refinements, mut rounds) = (0, 0);
     while run.0.is_converged() {
         let violated = if adaptive { violated_intervals(&problem, &current, &run.0)? } else { Vec::new() };
@@ -219,11 +219,13 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
         let next = solve_once(nlp, &current, &x, warm)?;
         iterations += next.0.iterations;
         evaluation += next.0.evaluation_seconds;
+        counts += next.0.counts;
         run = next;
     }
     let mut solution = run.0;
     solution.iterations = iterations;
     solution.evaluation_seconds = evaluation;
+    solution.counts = counts;
     solution.seconds = start.elapsed().as_secs_f64();
     Ok(solution)
 }

@@ -37,7 +37,8 @@ pub struct OcpSolution {
     /// Seconds of `seconds` spent evaluating the shooting NLP (integration, sensitivities,
     /// Hessians); the rest is the SQP's own work, mostly its QP subproblems.
     pub evaluation_seconds: f64,
-    /// The SQP's work counts (QP solves and their interior-point iterations, evaluations).
+    /// The SQP's work counts (QP solves and their interior-point iterations, evaluations), summed
+    /// over every solve of the direction (check-point rounds, refinements, polish).
     pub counts: SqpCounts,
     /// The objective −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ wᵀRw dt at the last iterate.
     pub objective: f64,

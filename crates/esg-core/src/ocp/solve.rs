@@ -83,7 +83,7 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 ///   [`OcpSettings::max_refinements`] times — before the final polish, which runs once, on the
 ///   last discretization.
 ///
-/// The iterations and seconds of the result count every solve.
+/// The iterations, work counts and seconds of the result count every solve.
 pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
     let start = Instant::now();
     let mut current = settings.clone();
@@ -100,7 +100,7 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
         current.sqp.tol_stationarity = tight.max(GENERATION_STATIONARITY);
     }
     let mut solution = solve_once(problem.clone(), &current, checked.clone(), warm)?;
-    let (mut iterations, mut evaluation) = (solution.iterations, solution.evaluation_seconds);
+    let (mut iterations, mut evaluation, mut counts) = (solution.iterations, solution.evaluation_seconds, solution.counts);
     let (mut refinements, mut rounds) = (0, 0);
     while solution.is_converged() {
         let violated = if adaptive { violated_intervals(&problem, &current, &solution)? } else { Vec::new() };
@@ -129,10 +129,12 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
         let next = solve_once(problem.clone(), &current, checked.clone(), Some(&solution))?;
         iterations += next.iterations;
         evaluation += next.evaluation_seconds;
+        counts += next.counts;
         solution = next;
     }
     solution.iterations = iterations;
     solution.evaluation_seconds = evaluation;
+    solution.counts = counts;
     solution.seconds = start.elapsed().as_secs_f64();
     Ok(solution)
 }

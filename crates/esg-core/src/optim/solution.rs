@@ -48,6 +48,22 @@ pub struct SqpCounts {
     pub hessian_resets: u64,
 }
 
+impl std::ops::AddAssign for SqpCounts {
+    /// Adds the counts of another solve (the work of several solves of one problem, as the
+    /// optimal-control verifier's check-point rounds and refinements).
+    fn add_assign(&mut self, other: Self) {
+        self.qp_solves += other.qp_solves;
+        self.qp_iterations += other.qp_iterations;
+        self.function_evaluations += other.function_evaluations;
+        self.derivative_evaluations += other.derivative_evaluations;
+        self.elastic_iterations += other.elastic_iterations;
+        self.second_order_corrections += other.second_order_corrections;
+        self.eqp_steps += other.eqp_steps;
+        self.curvature_steps += other.curvature_steps;
+        self.hessian_resets += other.hessian_resets;
+    }
+}
+
 /// A point of the solve: variables, multipliers, objective.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Point<'a> {
