@@ -10,7 +10,8 @@ and SVG plot to DIR, and prints a markdown table: per sense and hypothesis the M
 converged OC speeds, cumulative over the three configurations (as the paper's bar graph), the MAPE
 per configuration, and how often the hypothesis is above the OC speed (a hypothesis that is always
 above is conservative for safety: the paper says H1b is the only one). Then the solver statistics:
-converged solves, median seconds and SQP iterations of the kept solves, and the wall-clock time.
+converged solves, median seconds and SQP iterations of the kept solves, Clarabel's interior-point
+iterations per QP subproblem, and the wall-clock time.
 
 ``--from DIR`` only prints the table of the JSON files already in DIR. ``--cold K`` then also solves K
 of the directions per configuration again, each alone from esg's pumping guess (``esg verify
@@ -80,17 +81,23 @@ def table(reports: dict[tuple[int, ...], dict]) -> str:
             total = f"{100 * statistics.fmean(errors):.1f} %" if errors else "—"
             lines.append(f"| {sense} | {h} | {total} | " + " | ".join(per_config) + f" | {above}/{len(errors)} |")
     lines.append("")
-    lines.append("| configuration | sense | converged | median s per kept solve | median SQP iterations | wall clock (s) |")
-    lines.append("|---|---|---|---|---|---|")
+    lines.append(
+        "| configuration | sense | converged | median s per kept solve | median SQP iterations "
+        "| Clarabel iterations per QP | wall clock (s) |"
+    )
+    lines.append("|---|---|---|---|---|---|---|")
     for q, report in reports.items():
         for sense in senses:
             solves = report["solves"][sense]
             ok = [s for s in solves if s["speed"] is not None]
             sec = statistics.median(s["seconds"] for s in solves)
             its = statistics.median(s["iterations"] for s in solves)
+            # Clarabel's interior-point iterations per QP over all kept solves (older JSON has no counts).
+            qps = sum(s.get("qp_solves", 0) for s in solves)
+            per_qp = f"{sum(s['qp_iterations'] for s in solves) / qps:.1f}" if qps else "—"
             wall = report.get("wall_seconds")
             lines.append(
-                f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | "
+                f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | {per_qp} | "
                 + (f"{wall:.0f} (both senses)" if wall is not None else "—") + " |"
             )
     return "\n".join(lines)

@@ -179,9 +179,14 @@ fn json_report_carries_solves_speeds_and_their_mape() {
         for (k, s) in solves.iter().enumerate() {
             assert_eq!(s["direction"], k);
             assert_eq!(s["status"], "converged", "{sense} {k}: {s}");
-            for key in ["speed", "final_time", "iterations", "seconds", "max_deflection", "max_deflection_ratio"] {
+            for key in
+                ["speed", "final_time", "iterations", "qp_solves", "qp_iterations", "seconds", "max_deflection", "max_deflection_ratio"]
+            {
                 assert!(s[key].is_number(), "{sense} {k}: {key} in {s}");
             }
+            // Every SQP iteration solves at least one QP, every QP takes at least one Clarabel iteration.
+            let count = |key: &str| s[key].as_u64().unwrap();
+            assert!(count("qp_iterations") >= count("qp_solves") && count("qp_solves") >= count("iterations"), "{sense} {k}: {s}");
         }
         // Directions 0° (x, joint x carries 2 kg) and 90° (y, 1 kg): θ̇max + √(2U/m).
         for (k, mass) in [(0, 2.0), (1, 1.0)] {

@@ -206,7 +206,7 @@ fn number(x: f64) -> Value {
     }
 }
 
-/// One solve: status, iterations and seconds always; the speed and what describes the trajectory only
+/// One solve: status, iterations (SQP; QP solves and Clarabel's iterations in them) and seconds always; the speed and what describes the trajectory only
 /// when it converged (null otherwise).
 fn solve_json(k: usize, s: &OcpSolution) -> Value {
     let converged = |x: f64| if s.has_speed() { number(x) } else { Value::Null };
@@ -215,6 +215,8 @@ fn solve_json(k: usize, s: &OcpSolution) -> Value {
         "speed": s.speed().ok(),
         "status": s.status_name(),
         "iterations": s.iterations,
+        "qp_solves": s.counts.qp_solves,
+        "qp_iterations": s.counts.qp_iterations,
         "seconds": s.seconds,
         "final_time": converged(s.final_time),
         "substeps": s.trajectory.substeps,
