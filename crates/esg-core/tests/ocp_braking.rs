@@ -64,6 +64,8 @@ fn one_joint_minimum_time_equals_the_one_dof_theory() {
             oc.guess_time,
             (t - t_min) / (t / n_int)
         );
+        // The work counts cover every solve (check-point rounds, refinements), as the iterations do.
+        assert!(oc.counts.qp_solves >= oc.iterations as u64 && oc.counts.qp_iterations >= oc.counts.qp_solves, "{:?}", oc.counts);
         // A lower bound up to the RK4 error; above it by less than half an interval of the control grid
         // (observed: 0.01 intervals, the regularization's share).
         assert!(t >= t_min * (1.0 - 1e-4), "{t} < {t_min}");

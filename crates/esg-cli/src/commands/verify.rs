@@ -206,8 +206,8 @@ fn number(x: f64) -> Value {
     }
 }
 
-/// One solve: status, iterations (SQP; QP solves and Clarabel's iterations in them) and seconds always; the speed and what describes the trajectory only
-/// when it converged (null otherwise).
+/// One solve: status, iterations (SQP; the QP solves and Clarabel's iterations in them) and seconds
+/// always; the speed and what describes the trajectory only when it converged (null otherwise).
 fn solve_json(k: usize, s: &OcpSolution) -> Value {
     let converged = |x: f64| if s.has_speed() { number(x) } else { Value::Null };
     json!({
