@@ -52,15 +52,27 @@ impl std::ops::AddAssign for SqpCounts {
     /// Adds the counts of another solve (the work of several solves of one problem, as the
     /// optimal-control verifier's check-point rounds and refinements).
     fn add_assign(&mut self, other: Self) {
-        self.qp_solves += other.qp_solves;
-        self.qp_iterations += other.qp_iterations;
-        self.function_evaluations += other.function_evaluations;
-        self.derivative_evaluations += other.derivative_evaluations;
-        self.elastic_iterations += other.elastic_iterations;
-        self.second_order_corrections += other.second_order_corrections;
-        self.eqp_steps += other.eqp_steps;
-        self.curvature_steps += other.curvature_steps;
-        self.hessian_resets += other.hessian_resets;
+        // Destructured, so that a new count cannot be left out of the sum.
+        let Self {
+            qp_solves,
+            qp_iterations,
+            function_evaluations,
+            derivative_evaluations,
+            elastic_iterations,
+            second_order_corrections,
+            eqp_steps,
+            curvature_steps,
+            hessian_resets,
+        } = other;
+        self.qp_solves += qp_solves;
+        self.qp_iterations += qp_iterations;
+        self.function_evaluations += function_evaluations;
+        self.derivative_evaluations += derivative_evaluations;
+        self.elastic_iterations += elastic_iterations;
+        self.second_order_corrections += second_order_corrections;
+        self.eqp_steps += eqp_steps;
+        self.curvature_steps += curvature_steps;
+        self.hessian_resets += hessian_resets;
     }
 }
 
