@@ -392,7 +392,7 @@ def verify(
     regularization: float = 0.1,
     time_weight: float = 1e-3,
     max_time: float = 3.0,
-    max_iterations: int = 300,
+    max_iterations: int = 1000,
     cold_starts: bool = False,
 ) -> _Verification:
     """Verifies the speed hypotheses by optimal control (paper 000 Sec. IV) — ``esg verify``: per sense

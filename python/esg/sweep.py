@@ -567,7 +567,7 @@ def verify(
     regularization: float = 0.1,
     time_weight: float = 1e-3,
     max_time: float = 3.0,
-    max_iterations: int = 300,
+    max_iterations: int = 1000,
     cold_starts: bool = False,
     designs: Optional[Sequence[Dict[str, Any]]] = None,
     client: Any = None,

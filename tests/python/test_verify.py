@@ -7,6 +7,8 @@ l = 0.8 m differ, so the check sees both. The small R and ε (1e-4, 1e-5) keep t
 
 from __future__ import annotations
 
+import inspect
+
 import numpy as np
 import pytest
 
@@ -78,9 +80,12 @@ def test_layout_shapes_and_settings(weak):
         "regularization": 1e-4,
         "time_weight": 1e-5,
         "max_time": 2.0,
-        "max_iterations": 300,
+        "max_iterations": 1000,
         "cold_starts": False,
     }
+    # esg.sweep.verify repeats the binding's defaults in Python; the core's limit must be its default too
+    sweep = pytest.importorskip("esg.sweep")
+    assert inspect.signature(sweep.verify).parameters["max_iterations"].default == weak["settings"]["max_iterations"]
     assert set(weak["solves"]) == {"weak"} and set(weak["speeds"]) == {"weak"} and set(weak["mape"]) == {"weak"}
     assert list(weak["speeds"]["weak"]) == [h for h in esg.HYPOTHESES if h != "h2c-simple"]
     for k, solve in enumerate(weak["solves"]["weak"]):

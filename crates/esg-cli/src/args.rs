@@ -294,7 +294,7 @@ pub struct VerifyArgs {
     pub max_time: f64,
     /// SQP iteration limit of each solve (a direction runs several: check-point rounds, refinements,
     /// the final polish); a solve that reaches it has no speed (status iteration_limit).
-    #[arg(long, value_name = "N", default_value_t = 300, allow_hyphen_values = true)]
+    #[arg(long, value_name = "N", default_value_t = esg_core::ocp::OcpSettings::DEFAULT_MAX_ITERATIONS, allow_hyphen_values = true)]
     pub max_iterations: usize,
     /// Also solve every direction from the pumping guess alone, beside the two chains of warm starts,
     /// and keep the best (about 1.5× the time; for few directions on a sphere, whose neighbours are

@@ -106,7 +106,7 @@ fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) 
 #[pyfunction]
 #[pyo3(signature = (
     robot, q, directions, *, stiffness, phi_max, sense="both", hypothesis="all", motor_velocity=None, axes="xyz",
-    intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=300,
+    intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=OcpSettings::DEFAULT_MAX_ITERATIONS as i64,
     cold_starts=false
 ))]
 #[allow(clippy::too_many_arguments)]

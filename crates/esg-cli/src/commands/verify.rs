@@ -175,7 +175,7 @@ fn check_converged(report: &Verification, settings: &OcpSettings) -> Result<()> 
     let hint = if at_limit {
         format!(
             "; a solve that reached the iteration limit ({}) may converge with a larger --max-iterations \
-             (a 7-DOF arm's weak-sense solve has needed more than 600)",
+             (the limit is per SQP solve; a direction runs several)",
             settings.max_iterations()
         )
     } else {

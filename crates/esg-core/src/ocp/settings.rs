@@ -7,7 +7,7 @@
 //! assert_eq!(settings.intervals(), 30);
 //! assert!(OcpSettings::builder().intervals(0).build().is_err());
 //! assert_eq!(OcpSettings::builder().max_iterations(2000).build()?.max_iterations(), 2000);
-//! assert_eq!(OcpSettings::default().max_iterations(), 300);
+//! assert_eq!(OcpSettings::default().max_iterations(), OcpSettings::DEFAULT_MAX_ITERATIONS);
 //! assert!(OcpSettings::builder().max_iterations(0).build().is_err());
 //! # Ok::<(), esg_core::Error>(())
 //! ```
@@ -91,6 +91,12 @@ impl Default for OcpSettings {
 }
 
 impl OcpSettings {
+    /// The default SQP iteration limit of each SQP solve ([`OcpSettingsBuilder::max_iterations`]).
+    /// Solves that converge stop long before it (the paper's 3R: 14–150 per SQP solve; the 600
+    /// directions of Fig. 5 at most 500 in all SQP solves of a direction); 1000 rather than 300
+    /// because slow 7-DOF solves do converge past 300: on arm7's 100-direction strong sphere
+    /// (README) three directions stopped at 300 and converge at 1000, after 704–903 iterations in all.
+    pub const DEFAULT_MAX_ITERATIONS: usize = 1000;
     /// A builder with the defaults.
     pub fn builder() -> OcpSettingsBuilder {
         OcpSettingsBuilder::new()
@@ -216,7 +222,7 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most 300 iterations (cold solves on the 3R took 14–150), QPs without iterative refinement ([`QpSettings::iterative_refinement`]).
+    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most [`OcpSettings::DEFAULT_MAX_ITERATIONS`] iterations per SQP solve, QPs without iterative refinement ([`QpSettings::iterative_refinement`]).
     pub fn new() -> Self {
         // Stationarity 10⁻⁴ (feasibility and complementarity 10⁻⁶): the SQP converges linearly near the
         // optimum (see the module docs), and on the 3R at [110, −70, −70]° the speed moved by 1.7·10⁻⁷
@@ -229,7 +235,7 @@ impl OcpSettingsBuilder {
             .hessian(HessianMode::Exact)
             .tolerance(1e-6)
             .tol_stationarity(1e-4)
-            .max_iterations(300)
+            .max_iterations(OcpSettings::DEFAULT_MAX_ITERATIONS)
             .equality_augmentation(false)
             .qp(qp)
             .build();
@@ -357,7 +363,8 @@ impl OcpSettingsBuilder {
         self
     }
     /// The SQP iteration limit of each SQP solve (a direction's solve runs several: check-point
-    /// rounds, refinements, the final polish); at least 1, default 300. A solve that reaches it is
+    /// rounds, refinements, the final polish); at least 1, default
+    /// [`OcpSettings::DEFAULT_MAX_ITERATIONS`]. A solve that reaches it is
     /// reported with the status `iteration_limit`, without a speed. The Panda's weak-sense solve of
     /// the README needs 1231 iterations in all (the longest single SQP solve 617).
     pub fn max_iterations(mut self, iterations: usize) -> Self {
