@@ -95,7 +95,7 @@ impl OcpSettings {
     /// Solves that converge stop long before it (the paper's 3R: 14–150 per SQP solve; the 600
     /// directions of Fig. 5 at most 500 in all SQP solves of a direction); 1000 rather than 300
     /// because slow 7-DOF solves do converge past 300: on arm7's 100-direction strong sphere
-    /// (README) three directions stopped at 300 and converge at 1000, after 704–903 iterations in all.
+    /// (README) three directions stopped at 300 and converge at 1000, after 704–935 iterations in all.
     pub const DEFAULT_MAX_ITERATIONS: usize = 1000;
     /// A builder with the defaults.
     pub fn builder() -> OcpSettingsBuilder {
