@@ -53,6 +53,13 @@ def _stub_parameters(node: ast.FunctionDef) -> list[tuple[str, object, object]]:
     return out
 
 
+def stub_defaults(name: str) -> dict[str, object]:
+    """The defaults the stub writes for the module function ``name``, by parameter name (for the tests
+    of defaults that pyo3 cannot show, e.g. ``verify``'s ``max_iterations``, which names a constant)."""
+    (node,) = [n for n in _stub_tree().body if isinstance(n, ast.FunctionDef) and n.name == name]
+    return {n: d for n, _, d in _stub_parameters(node) if d is not inspect.Parameter.empty}
+
+
 def _binding_parameters(obj: object) -> list[tuple[str, object, object]]:
     return [(p.name, p.kind, p.default) for p in inspect.signature(obj).parameters.values()]
 

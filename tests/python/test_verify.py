@@ -7,14 +7,13 @@ l = 0.8 m differ, so the check sees both. The small R and ε (1e-4, 1e-5) keep t
 
 from __future__ import annotations
 
-import ast
 import inspect
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 import esg
+from test_stubs import stub_defaults
 
 K, PHI, VMAX = 500.0, np.radians(8.0), 2.0
 MASS, R_COM, IZZ, LEVER = 2.0, 0.4, 0.02, 0.8
@@ -89,12 +88,7 @@ def test_layout_shapes_and_settings(weak):
     sweep = pytest.importorskip("esg.sweep")
     assert inspect.signature(sweep.verify).parameters["max_iterations"].default == weak["settings"]["max_iterations"]
     # and so does the stub, whose literal the binding cannot show (its signature names the constant)
-    stub = ast.parse((Path(__file__).resolve().parents[2] / "python" / "esg" / "_esg.pyi").read_text(encoding="utf-8"))
-    (verify_stub,) = [n for n in stub.body if isinstance(n, ast.FunctionDef) and n.name == "verify"]
-    stub_defaults = {
-        a.arg: ast.literal_eval(d) for a, d in zip(verify_stub.args.kwonlyargs, verify_stub.args.kw_defaults) if d is not None
-    }
-    assert stub_defaults["max_iterations"] == weak["settings"]["max_iterations"]
+    assert stub_defaults("verify")["max_iterations"] == weak["settings"]["max_iterations"]
     assert set(weak["solves"]) == {"weak"} and set(weak["speeds"]) == {"weak"} and set(weak["mape"]) == {"weak"}
     assert list(weak["speeds"]["weak"]) == [h for h in esg.HYPOTHESES if h != "h2c-simple"]
     for k, solve in enumerate(weak["solves"]["weak"]):
