@@ -394,6 +394,7 @@ def verify(
     max_time: float = 3.0,
     max_iterations: int = 1000,
     cold_starts: bool = False,
+    journal: Optional[Union[str, "PathLike[str]"]] = None,
 ) -> _Verification:
     """Verifies the speed hypotheses by optimal control (paper 000 Sec. IV) — ``esg verify``: per sense
     and direction u the largest TCP speed the undamped elastic-joint robot reaches along u, starting at
@@ -413,7 +414,12 @@ def verify(
     error needs it); max_time: the bound T_max on t_f (s); max_iterations: the SQP iteration limit of
     each solve (a solve that reaches it has the status "iteration_limit" and no speed); cold_starts:
     also solve every direction from the pumping guess alone and keep the best of three (about 1.5× the
-    time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts).
+    time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts);
+    journal: a file (JSON lines) to which every finished solve of the chains is appended; if it
+    already holds solves of the same verification (robot, q, springs, limits, axes, senses,
+    directions, settings) they are not solved again — a sweep stopped part-way resumes where it
+    stopped, with the result of one that was not (``esg verify --journal``); a journal of another
+    verification, or a line of it that does not parse, raises ``EsgError``.
 
     Returns ``{"directions": (D, d) unit directions, "settings": {"intervals", "substeps",
     "regularization", "time_weight", "max_time", "max_iterations", "cold_starts"}, "solves": {sense: [one dict per direction:

@@ -215,3 +215,37 @@ def test_bad_input_raises_naming_the_problem(one_joint, directions, overrides, e
 def test_springs_are_required(one_joint):
     with pytest.raises(TypeError, match="stiffness"):
         esg.verify(one_joint, Q, [[0.0, 1.0]], phi_max=PHI)  # type: ignore[call-arg]
+
+
+def _without_seconds(report: dict) -> dict:
+    """The report with the solves' wall-clock seconds dropped and the arrays as lists (comparable)."""
+
+    def plain(x):
+        if isinstance(x, dict):
+            return {k: plain(v) for k, v in x.items() if k != "seconds"}
+        if isinstance(x, (list, tuple)):
+            return [plain(v) for v in x]
+        if isinstance(x, np.ndarray):
+            return x.tolist()
+        return x
+
+    return plain(report)
+
+
+def test_a_journal_resumes_a_stopped_sweep_with_the_same_result(one_joint, weak, tmp_path):
+    """``journal=``: the reference is the same verification without a journal (the ``weak`` fixture):
+    a fresh journal gets a header and one line per solve of the two chains (2 directions × 2), a run
+    from the journal cut after one solve gives the same report (but for ``seconds``), and a journal of
+    other settings raises naming it."""
+    path = tmp_path / "sweep.jsonl"
+    kwargs = dict(stiffness=K, phi_max=PHI, motor_velocity=VMAX, sense="weak", axes="xy", **FAST)
+    fresh = esg.verify(one_joint, Q, DIRECTIONS, journal=path, **kwargs)
+    assert _without_seconds(fresh) == _without_seconds(weak)
+    lines = path.read_text().splitlines()
+    assert len(lines) == 1 + 4
+    path.write_text("\n".join(lines[:2]) + "\n" + lines[2][:10])
+    resumed = esg.verify(one_joint, Q, DIRECTIONS, journal=str(path), **kwargs)
+    assert _without_seconds(resumed) == _without_seconds(weak)
+    assert len(path.read_text().splitlines()) == 1 + 4
+    with pytest.raises(esg.EsgError, match=r"line 1: written for another verification"):
+        esg.verify(one_joint, Q, DIRECTIONS, journal=path, **{**kwargs, "intervals": 21})

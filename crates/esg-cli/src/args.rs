@@ -301,6 +301,12 @@ pub struct VerifyArgs {
     /// too far apart to be good starts).
     #[arg(long)]
     pub cold_starts: bool,
+    /// Append every finished solve to this journal (JSON lines) and, if it already holds solves of
+    /// the same verification (robot, configuration, springs, limits, axes, senses, directions,
+    /// settings), skip them: a sweep stopped part-way resumes where it stopped, with the result of
+    /// the sweep that was not stopped.
+    #[arg(long, value_name = "FILE.jsonl")]
+    pub journal: Option<PathBuf>,
     /// Output format.
     #[arg(long, value_enum, default_value_t = Format::Table)]
     pub format: Format,

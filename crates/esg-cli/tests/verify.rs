@@ -155,6 +155,52 @@ fn cold_starts_keep_the_best_of_more_candidates() {
     }
 }
 
+/// `--journal` on the Cartesian robot (four directions, both senses, 16 solves of the chains): a
+/// fresh journal gets a header and one line per solve, and the report equals the one without a
+/// journal (but for the solves' seconds); a run stopped after six solves (the journal cut to them)
+/// resumes — saying so — with the same report; a journal of other settings is refused, naming it.
+#[test]
+fn a_journal_resumes_a_stopped_sweep_with_the_same_report() {
+    let (dir, urdf) = robot_file(CARTESIAN);
+    let journal = dir.path().join("sweep.jsonl");
+    let journal = journal.to_str().unwrap();
+    let without_seconds = |mut v: Value| {
+        for sense in ["weak", "strong"] {
+            for solve in v["solves"][sense].as_array_mut().unwrap() {
+                solve["seconds"] = Value::Null;
+            }
+        }
+        v
+    };
+    let base = ["--directions", "4", "--intervals", "10"];
+    let reference = without_seconds(run_json(&cartesian_args(&urdf, &base)));
+    let with_journal = [&base[..], &["--journal", journal]].concat();
+    assert_eq!(without_seconds(run_json(&cartesian_args(&urdf, &with_journal))), reference);
+    let text = std::fs::read_to_string(journal).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 1 + 16, "header and one record per solve");
+    let header: Value = serde_json::from_str(lines[0]).unwrap();
+    assert_eq!(
+        (&header["journal"], &header["robot"], &header["directions"]),
+        (&Value::from("esg verify"), &Value::from("cartesian_xy"), &Value::from(4))
+    );
+
+    std::fs::write(journal, format!("{}\n", lines[..7].join("\n"))).unwrap();
+    let out = esg().args(cartesian_args(&urdf, &with_journal)).args(["--format", "json"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        String::from_utf8_lossy(&out.stderr).contains("resuming from") && String::from_utf8_lossy(&out.stderr).contains("6 solves done")
+    );
+    assert_eq!(without_seconds(serde_json::from_slice(&out.stdout).unwrap()), reference, "the resumed sweep's report");
+    assert_eq!(std::fs::read_to_string(journal).unwrap().lines().count(), 1 + 16);
+
+    let other = [&base[..2], &["--intervals", "12", "--journal", journal]].concat();
+    let out = run(&cartesian_args(&urdf, &other));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("--journal") && stderr.contains("line 1") && stderr.contains("another verification"), "{stderr}");
+}
+
 /// The JSON document on the Cartesian robot: structure, speeds identical to `esg max-vel`'s block,
 /// no null speed, the hand formula along x (2 kg) and y (1 kg), and the MAPE recomputed from the
 /// document's own solves and speeds.

@@ -288,6 +288,18 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// A file that esg writes as it goes (the journal of a verification sweep) could not be written.
+    /// The operating system's error is the [`source`](std::error::Error::source).
+    #[error("cannot write {what} file {}", .path.display())]
+    FileWrite {
+        /// What the file holds, e.g. "verification journal".
+        what: String,
+        /// The file.
+        path: PathBuf,
+        /// What the operating system said.
+        #[source]
+        source: std::io::Error,
+    },
     /// The text of an injury-limit data file is not what its format requires (TOML syntax, a missing or
     /// unknown key, a value of the wrong type, a CSV without rows).
     #[error("malformed {what}: {reason}")]
@@ -327,7 +339,8 @@ pub enum Error {
 }
 
 /// A numerical method of esg-core that can stop without an answer ([`Error::NotConverged`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum NumericalMethod {
     /// The second-order cone program of the exact radial value, solved by Clarabel

@@ -37,6 +37,7 @@ pub mod error;
 pub mod geometry;
 pub mod joint;
 pub mod kinematics;
+mod lossless_json;
 pub mod ocp;
 pub mod optim;
 mod parallel;

@@ -2,7 +2,7 @@
 //! `ocp::verify_directions`) — per sense the OC speed along every direction, the hypotheses' radial
 //! speeds at the same directions and their MAPE against the converged OC speeds, as `esg verify`'s JSON.
 
-use esg_core::ocp::{verify_directions, OcpSettings, OcpSolution};
+use esg_core::ocp::{verify_directions, verify_directions_with_journal, OcpSettings, OcpSolution, VerificationJournal};
 use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, TaskAxes, VelocityAnalysis};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -107,7 +107,7 @@ fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) 
 #[pyo3(signature = (
     robot, q, directions, *, stiffness, phi_max, sense="both", hypothesis="all", motor_velocity=None, axes="xyz",
     intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=OcpSettings::DEFAULT_MAX_ITERATIONS as i64,
-    cold_starts=false
+    cold_starts=false, journal=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn verify<'py>(
@@ -128,6 +128,7 @@ pub(crate) fn verify<'py>(
     max_time: f64,
     max_iterations: i64,
     cold_starts: bool,
+    journal: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = &robot.get().inner;
     let n = robot.dof();
@@ -150,7 +151,13 @@ pub(crate) fn verify<'py>(
     let report = py
         .detach(|| {
             let analysis = VelocityAnalysis::new(robot, &q, &options)?;
-            verify_directions(&analysis, &senses, &directions, &hypotheses, &settings, &|| {})
+            match journal {
+                Some(path) => {
+                    let journal = VerificationJournal::open(path, &analysis, &senses, &directions, &settings)?;
+                    verify_directions_with_journal(&analysis, &senses, &directions, &hypotheses, &settings, &journal, &|| {})
+                }
+                None => verify_directions(&analysis, &senses, &directions, &hypotheses, &settings, &|| {}),
+            }
         })
         .py()?;
 

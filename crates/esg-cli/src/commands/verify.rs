@@ -3,14 +3,17 @@
 //! rest by direct multiple shooting, the hypotheses' speeds at the same directions, and the MAPE of
 //! each hypothesis against the converged solves.
 //!
-//! Every argument is checked, and the `--plot` and `--trajectory` files opened, before the first
-//! solve. The report is always written; if a solve did not converge the command then fails with the
+//! Every argument is checked, and the `--plot`, `--trajectory` and `--journal` files opened, before
+//! the first solve. The report is always written; if a solve did not converge the command then fails with the
 //! list of those solves and their status (exit status 1).
 
 use std::io::{IsTerminal, Write};
 
 use anyhow::{bail, Context, Result};
-use esg_core::ocp::{solves_per_direction, verify_directions, Mape, OcpSettings, OcpSettingsBuilder, OcpSolution, Verification};
+use esg_core::ocp::{
+    solves_per_direction, verify_directions, verify_directions_with_journal, Mape, OcpSettings, OcpSettingsBuilder, OcpSolution,
+    Verification, VerificationJournal,
+};
 use esg_core::optim::SqpStatus;
 use esg_core::{directions, ElasticJoints, Hypothesis, Method, Robot, VelocityAnalysis, MAX_DIRECTIONS};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
@@ -39,8 +42,23 @@ pub fn run(args: &VerifyArgs, out: &mut dyn Write) -> Result<()> {
         None => None,
     };
 
+    let journal = match &args.journal {
+        Some(path) => {
+            let journal = VerificationJournal::open(path, &analysis, &senses, &dirs, &settings).context("--journal")?;
+            if journal.restored_solves() > 0 {
+                // A note only: if standard error is gone, there is no one to tell.
+                let _ = writeln!(std::io::stderr(), "resuming from {}: {} solves done", path.display(), journal.restored_solves());
+            }
+            Some(journal)
+        }
+        None => None,
+    };
+
     let bar = progress_bar((senses.len() * solves_per_direction(dirs.len(), &settings) * dirs.len()) as u64);
-    let report = verify_directions(&analysis, &senses, &dirs, &hypotheses, &settings, &|| bar.inc(1));
+    let report = match &journal {
+        Some(journal) => verify_directions_with_journal(&analysis, &senses, &dirs, &hypotheses, &settings, journal, &|| bar.inc(1)),
+        None => verify_directions(&analysis, &senses, &dirs, &hypotheses, &settings, &|| bar.inc(1)),
+    };
     bar.finish_and_clear();
     let report = report.context("optimal-control verification")?;
 

@@ -72,7 +72,7 @@
 //! (RK4 and its exact sensitivities by dual numbers), [`shooting_grid`] (the multiple-shooting
 //! layout both problems share), [`shooting`] (the [`crate::optim::Nlp`]),
 //! [`initial_guess`], [`solution`], [`solve`] (one direction), [`verification`] (many directions,
-//! both sweeps, the MAPE of the hypotheses).
+//! both sweeps, the MAPE of the hypotheses), [`journal`] (a sweep that resumes where it stopped).
 //!
 //! The same machinery also solves the minimum-time braking problem of paper 001, Sec. IV (the
 //! reference for the braking controller of [`crate::control`]): [`braking_problem`] (the data and
@@ -83,6 +83,7 @@ pub mod braking_shooting;
 pub mod braking_solve;
 pub mod initial_guess;
 pub mod integrator;
+pub mod journal;
 pub mod problem;
 mod resimulation;
 pub mod scaling;
@@ -98,6 +99,7 @@ pub use braking_problem::BrakingOcpProblem;
 pub use braking_shooting::BrakingShootingNlp;
 pub use braking_solve::{braking_settings, minimum_time_braking, solve_braking, BrakingOcpSolution};
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
+pub use journal::VerificationJournal;
 pub use problem::OcpProblem;
 pub use scaling::{braking_scaling, shooting_scaling};
 pub use settings::{NlpMethod, OcpHessian, OcpSettings, OcpSettingsBuilder};
@@ -105,4 +107,7 @@ pub use shooting::ShootingNlp;
 pub use shooting_grid::ShootingGrid;
 pub use solution::{OcpSolution, Trajectory, BELOW_RIGID_SLACK};
 pub use solve::{verify_direction, verify_direction_warm};
-pub use verification::{mean_absolute_percentage_error, solves_per_direction, sweep_directions, verify_directions, Mape, Verification};
+pub use verification::{
+    mean_absolute_percentage_error, solves_per_direction, sweep_directions, verify_directions, verify_directions_with_journal, Mape,
+    Verification,
+};

@@ -8,17 +8,22 @@ use crate::sets::Sense;
 /// velocity w_k constant on [t_k, t_{k+1}) (N intervals). Re-simulating it from `w` with
 /// `substeps` RK4 steps per interval gives back the node states (to the SQP's feasibility
 /// tolerance); a finer integrator gives them to its own accuracy.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Trajectory {
     /// Node times t_k (s) (N + 1).
+    #[serde(with = "crate::lossless_json::vector")]
     pub t: Vec<f64>,
     /// Motor positions θ(t_k) (N + 1 rows of n).
+    #[serde(with = "crate::lossless_json::rows")]
     pub theta: Vec<Vec<f64>>,
     /// Link positions q(t_k).
+    #[serde(with = "crate::lossless_json::rows")]
     pub q: Vec<Vec<f64>>,
     /// Link velocities q̇(t_k).
+    #[serde(with = "crate::lossless_json::rows")]
     pub qd: Vec<Vec<f64>>,
     /// Motor velocities w on each interval (N rows of n).
+    #[serde(with = "crate::lossless_json::rows")]
     pub w: Vec<Vec<f64>>,
     /// RK4 sub-steps per interval of the transcription.
     pub substeps: usize,
@@ -26,38 +31,49 @@ pub struct Trajectory {
 
 /// The result of [`crate::ocp::verify_direction`]: how the SQP ended, its statistics, the last
 /// iterate's trajectory, and — only if it converged — the speed ([`OcpSolution::speed`]).
-#[derive(Clone, Debug, PartialEq)]
+///
+/// It serializes (serde) with every `f64` exact ([`crate::ocp::VerificationJournal`] stores solves
+/// so), the warm-start data included.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct OcpSolution {
     /// How the SQP ended; only [`SqpStatus::Converged`] gives a speed.
     pub status: SqpStatus,
     /// SQP iterations.
     pub iterations: usize,
     /// Wall-clock seconds of the solve (the SQP and the evaluations it made).
+    #[serde(with = "crate::lossless_json::scalar")]
     pub seconds: f64,
     /// Seconds of `seconds` spent evaluating the shooting NLP (integration, sensitivities,
     /// Hessians); the rest is the SQP's own work, mostly its QP subproblems.
+    #[serde(with = "crate::lossless_json::scalar")]
     pub evaluation_seconds: f64,
     /// The SQP's work counts (QP solves and their interior-point iterations, evaluations), summed
     /// over every solve of the direction (check-point rounds, refinements, polish).
     pub counts: SqpCounts,
     /// The objective −uᵀJ_v q̇(t_f) + ε t_f + ∫ ½ wᵀRw dt at the last iterate.
+    #[serde(with = "crate::lossless_json::scalar")]
     pub objective: f64,
     /// KKT residuals at the last iterate: `feasibility` is the primal residual (largest constraint
     /// violation), `stationarity` the (scaled) dual residual.
     pub residuals: KktResiduals,
     /// t_f of the last iterate (s).
+    #[serde(with = "crate::lossless_json::scalar")]
     pub final_time: f64,
     /// The transcription's integration error estimate: |x_N^(S) − x_N^(2S)|∞, the terminal states
     /// re-simulated from the controls with S and 2S RK4 sub-steps (NaN when not converged).
+    #[serde(with = "crate::lossless_json::scalar")]
     pub discretization_error: f64,
     /// The largest deflection |θᵢ − qᵢ| / φmax,ᵢ over the nodes and interior sub-steps of the
     /// transcription (1 = at the bound).
+    #[serde(with = "crate::lossless_json::scalar")]
     pub max_deflection_ratio: f64,
     /// The largest deflection |θᵢ − qᵢ| (rad or m) over the same points.
+    #[serde(with = "crate::lossless_json::scalar")]
     pub max_deflection: f64,
     /// The trajectory of the last iterate.
     pub trajectory: Trajectory,
     /// The unit task direction u.
+    #[serde(with = "crate::lossless_json::vector")]
     pub direction: Vec<f64>,
     /// The sense of the terminal condition.
     pub sense: Sense,
@@ -68,14 +84,19 @@ pub struct OcpSolution {
     /// converged speed below it by more than [`BELOW_RIGID_SLACK`] is not a maximum speed but the
     /// optimum of a problem whose weights (ε t_f, R, in SI units) outweigh this robot's speeds, or
     /// whose horizon is short against its slowest vibration: [`OcpSolution::speed`] withholds it.
+    #[serde(with = "crate::lossless_json::optional")]
     pub rigid_speed: Option<f64>,
     /// The NLP method of the last solve ([`crate::ocp::NlpMethod`]), named in the error of a
     /// solve that did not converge.
     pub(crate) method: NumericalMethod,
     /// uᵀ J_v(q_d) q̇(t_f) at the last iterate, converged or not.
+    #[serde(rename = "speed_at_last_iterate", with = "crate::lossless_json::scalar")]
     pub(crate) last_speed: f64,
+    #[serde(with = "crate::lossless_json::vector")]
     pub(crate) variables: Vec<f64>,
+    #[serde(with = "crate::lossless_json::vector")]
     pub(crate) constraint_multipliers: Vec<f64>,
+    #[serde(with = "crate::lossless_json::vector")]
     pub(crate) bound_multipliers: Vec<f64>,
     /// The intervals whose interior check points the NLP imposed.
     pub(crate) checked: Vec<bool>,

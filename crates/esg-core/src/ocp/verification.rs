@@ -18,6 +18,7 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
+use super::journal::{Pass, VerificationJournal};
 use super::problem::OcpProblem;
 use super::sense_relaxation::resolve_weak_from_strong;
 use super::settings::OcpSettings;
@@ -123,6 +124,40 @@ pub fn verify_directions(
     settings: &OcpSettings,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Verification> {
+    verify(analysis, senses, directions, hypotheses, settings, None, progress)
+}
+
+/// [`verify_directions`] with a journal: the solves `journal` already holds are not solved again
+/// (each chain of warm starts continues from its last journaled solve), and every new solve of the
+/// chains is appended to it as it finishes — a sweep stopped part-way resumes where it stopped, with
+/// the same result as one that was not stopped (but for the solves' `seconds`; see
+/// [`crate::ocp::journal`]). `progress` is called for the restored solves too.
+///
+/// # Errors
+/// Those of [`verify_directions`]; [`Error::TableRow`] (line 1) if `journal` was opened for another
+/// verification (other arguments); [`Error::FileWrite`] if a record cannot be written.
+pub fn verify_directions_with_journal(
+    analysis: &VelocityAnalysis,
+    senses: &[Sense],
+    directions: &[Vec<f64>],
+    hypotheses: &[Hypothesis],
+    settings: &OcpSettings,
+    journal: &VerificationJournal,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Verification> {
+    journal.ensure_for(analysis, senses, directions, settings)?;
+    verify(analysis, senses, directions, hypotheses, settings, Some(journal), progress)
+}
+
+fn verify(
+    analysis: &VelocityAnalysis,
+    senses: &[Sense],
+    directions: &[Vec<f64>],
+    hypotheses: &[Hypothesis],
+    settings: &OcpSettings,
+    journal: Option<&VerificationJournal>,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Verification> {
     let springs = analysis.elastic().ok_or_else(|| Error::OutOfRange {
         what: "springs of the optimal-control problem".into(),
         requirement: "given (stiffness and maximum deflection)".into(),
@@ -148,7 +183,7 @@ pub fn verify_directions(
     let unit: Vec<Vec<f64>> = problems[0].iter().map(|p| p.direction().to_vec()).collect();
     let sense_passes = passes(directions.len(), settings);
     let jobs: Vec<(usize, Pass)> = (0..senses.len()).flat_map(|s| sense_passes.iter().map(move |&p| (s, p))).collect();
-    let chains = try_map(&jobs, |&(s, pass)| sweep_pass(&problems[s], pass, settings, progress))?;
+    let chains = try_map(&jobs, |&(s, pass)| sweep_pass(&problems[s], pass, settings, journal.map(|j| (j, senses[s])), progress))?;
     let mut solves = Vec::with_capacity(senses.len());
     for (s, &sense) in senses.iter().enumerate() {
         let mine = jobs.iter().zip(&chains).filter(|((js, _), _)| *js == s).flat_map(|(_, c)| c.iter().cloned());
@@ -199,19 +234,8 @@ pub fn verify_directions(
 /// ones).
 pub fn sweep_directions(template: &OcpProblem, directions: &[Vec<f64>], settings: &OcpSettings) -> Result<Vec<OcpSolution>> {
     let problems = directions.iter().map(|u| template.with_direction(u)).collect::<Result<Vec<_>>>()?;
-    let chains = try_map(passes(problems.len(), settings), |&pass| sweep_pass(&problems, pass, settings, &|| {}))?;
+    let chains = try_map(passes(problems.len(), settings), |&pass| sweep_pass(&problems, pass, settings, None, &|| {}))?;
     Ok(keep_best(problems.len(), chains.into_iter().flatten()))
-}
-
-/// How a pass of the sweep starts its solves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Pass {
-    /// Warm starts from the previous direction, in the order given.
-    Forward,
-    /// Warm starts from the previous direction, in reverse order.
-    Reverse,
-    /// Every direction from the pumping guess ([`OcpSettings::cold_starts`]).
-    Cold,
 }
 
 /// The passes of a sweep over `count` directions: one chain for a single direction, both orders
@@ -234,21 +258,40 @@ pub fn solves_per_direction(direction_count: usize, settings: &OcpSettings) -> u
 }
 
 /// One pass over `problems`: a chain of warm starts forwards or in reverse, or every direction
-/// cold; (index, solution) pairs in the order solved.
+/// cold; (index, solution) pairs in the order solved. With a journal (and the sense of `problems`),
+/// the pass begins with the solves it holds for this pass and records each new one.
 fn sweep_pass(
     problems: &[OcpProblem],
     pass: Pass,
     settings: &OcpSettings,
+    journal: Option<(&VerificationJournal, Sense)>,
     progress: &(dyn Fn() + Sync),
 ) -> Result<Vec<(usize, OcpSolution)>> {
     let count = problems.len();
+    let order = |k: usize| if pass == Pass::Reverse { count - 1 - k } else { k };
     let mut out: Vec<(usize, OcpSolution)> = Vec::with_capacity(count);
-    for k in 0..count {
-        let i = if pass == Pass::Reverse { count - 1 - k } else { k };
+    if let Some((journal, sense)) = journal {
+        for (k, (i, solution)) in journal.restored(sense, pass).into_iter().enumerate() {
+            if k >= count || i != order(k) {
+                return Err(Error::OutOfRange {
+                    what: format!("journaled solve {} of the {pass:?} pass, {sense:?} sense, in '{}'", k + 1, journal.path().display()),
+                    requirement: format!("of direction {} (the pass's order)", if k < count { order(k) } else { count }),
+                    value: i as f64,
+                });
+            }
+            out.push((i, solution));
+            progress();
+        }
+    }
+    for k in out.len()..count {
+        let i = order(k);
         let previous = out.last().map(|(_, s)| s).filter(|s| pass != Pass::Cold && s.is_converged());
         let mut solution = solve(problems[i].clone(), settings, previous)?;
         if !solution.is_converged() && previous.is_some() {
             solution = solve(problems[i].clone(), settings, None)?;
+        }
+        if let Some((journal, sense)) = journal {
+            journal.record(sense, pass, i, &solution)?;
         }
         out.push((i, solution));
         progress();

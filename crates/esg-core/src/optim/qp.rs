@@ -78,7 +78,8 @@ impl BoundKind {
 }
 
 /// How a QP solve ended: Clarabel's status, one to one.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum QpStatus {
     /// Solved to Clarabel's tolerances.

@@ -15,18 +15,21 @@ use crate::error::{NumericalMethod, Result};
 ///
 /// where λ⁺ = max(λ, 0), λ⁻ = max(−λ, 0); a multiplier of the wrong sign for the bounds present
 /// (e.g. λᵢ > 0 with c_U,i = ∞) counts in full as complementarity.
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Default, serde::Serialize, serde::Deserialize)]
 pub struct KktResiduals {
     /// Scaled stationarity of the Lagrangian (dual residual).
+    #[serde(with = "crate::lossless_json::scalar")]
     pub stationarity: f64,
     /// Largest constraint violation (primal residual).
+    #[serde(with = "crate::lossless_json::scalar")]
     pub feasibility: f64,
     /// Scaled complementarity.
+    #[serde(with = "crate::lossless_json::scalar")]
     pub complementarity: f64,
 }
 
 /// Counts of the work an SQP solve did.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 pub struct SqpCounts {
     /// QP subproblems solved (all kinds: regular, regularized retries, elastic, corrections).
     pub qp_solves: u64,

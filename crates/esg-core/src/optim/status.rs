@@ -9,7 +9,8 @@ use crate::error::{Error, NumericalMethod, SolverStatus};
 /// [`InteriorPointSolver::solve`](crate::optim::InteriorPointSolver::solve), which shares it —
 /// ended. Only [`SqpStatus::Converged`] comes with an answer
 /// ([`SqpSolution::optimal`](crate::optim::SqpSolution::optimal)).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
 #[non_exhaustive]
 pub enum SqpStatus {
     /// The KKT residuals are below the tolerances: a first-order (KKT) point, local minimum if the

@@ -72,7 +72,8 @@ impl FromStr for Hypothesis {
 }
 
 /// Weak sense: the angular velocity of the TCP is free. Strong sense: it must be zero.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Sense {
     /// S = J_v(set).
     Weak,
