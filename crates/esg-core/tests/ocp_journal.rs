@@ -119,6 +119,9 @@ fn a_journal_of_another_verification_or_a_broken_line_is_refused() {
     let wrong_call =
         verify_directions_with_journal(&analysis, &Sense::ALL, &one, &[Hypothesis::Tmp], &settings(), &journal, &|| {}).unwrap_err();
     assert!(matches!(&wrong_call, Error::TableRow { line: 1, reason, .. } if reason.contains("another verification")), "{wrong_call}");
+    // A second open of the same file (a second sweep) while the first holds it: refused.
+    let busy = open(&analysis, &path).unwrap_err();
+    assert!(matches!(&busy, Error::FileWrite { .. }) && esg_core::error::report(&busy).contains("locked by another process"), "{busy}");
     drop(journal);
 
     // Other settings: the fingerprint differs.

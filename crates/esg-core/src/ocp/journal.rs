@@ -23,7 +23,8 @@
 //! the chains and are not journaled: a resumed sweep runs them again (they are a few solves).
 //!
 //! A line cut short by a kill (no final newline) is dropped and rewritten; any other line that does
-//! not parse is an error naming its line.
+//! not parse is an error naming its line. The file is locked while open (advisory, `File::try_lock`):
+//! a second sweep on the same journal is refused rather than interleaved with the first.
 
 use std::fmt::Write as _;
 use std::fs::{File, OpenOptions};
@@ -94,7 +95,8 @@ impl VerificationJournal {
     /// empty, else reads the solves it holds.
     ///
     /// # Errors
-    /// [`Error::DataFileRead`] / [`Error::FileWrite`] if the file cannot be read or written;
+    /// [`Error::DataFileRead`] / [`Error::FileWrite`] if the file cannot be read or written, or is
+    /// locked by another open journal (another sweep);
     /// [`Error::TableRow`] naming the line if it is not a journal of esg verify, was written for
     /// another verification (another robot, configuration, springs, limits, axes, senses, directions,
     /// settings or esg version), or holds a line that does not parse.
@@ -110,6 +112,20 @@ impl VerificationJournal {
         let read_error = |source| Error::DataFileRead { what: "verification journal".into(), path: path.clone(), source };
         let write_error = |source| Error::FileWrite { what: "verification journal".into(), path: path.clone(), source };
         let mut file = OpenOptions::new().read(true).append(true).create(true).open(&path).map_err(write_error)?;
+        // One writer at a time: two sweeps appending to one journal would interleave their chains.
+        // The lock is advisory (flock on Unix) and goes with the file; where the file system has
+        // no locks, the journal works without.
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(std::fs::TryLockError::WouldBlock) => {
+                return Err(write_error(std::io::Error::new(
+                    std::io::ErrorKind::WouldBlock,
+                    "it is locked by another process (another esg verify with the same journal?)",
+                )))
+            }
+            Err(std::fs::TryLockError::Error(e)) if e.kind() == std::io::ErrorKind::Unsupported => {}
+            Err(std::fs::TryLockError::Error(e)) => return Err(write_error(e)),
+        }
         let mut text = String::new();
         file.read_to_string(&mut text).map_err(read_error)?;
         // Lines end with '\n'; what follows the last one was cut short by a kill: dropped.
