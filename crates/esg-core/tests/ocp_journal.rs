@@ -126,8 +126,12 @@ fn a_journal_of_another_verification_or_a_broken_line_is_refused() {
 
     // Other settings: the fingerprint differs.
     let other = OcpSettings::builder().intervals(21).build().unwrap();
+    let before = std::fs::read_to_string(&path).unwrap();
+    std::fs::write(&path, format!("{before}{{\"sense\"")).unwrap();
     let err = VerificationJournal::open(&path, &analysis, &Sense::ALL, &directions(), &other).unwrap_err();
     assert!(matches!(&err, Error::TableRow { line: 1, reason, .. } if reason.contains("another verification")), "{err}");
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), format!("{before}{{\"sense\""), "another verification's journal is not touched");
+    std::fs::write(&path, &before).unwrap();
     // Another configuration.
     let robot = Robot::from_urdf_str(common::ONE_JOINT_URDF, &ChainOptions::default()).unwrap();
     let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
@@ -141,9 +145,18 @@ fn a_journal_of_another_verification_or_a_broken_line_is_refused() {
     std::fs::write(&path, format!("{header}{{\"sense\": \"weak\"}}\n{{}}\n")).unwrap();
     let err = open(&analysis, &path).unwrap_err();
     assert!(matches!(&err, Error::TableRow { line: 2, reason, .. } if reason.starts_with("not a solve record")), "{err}");
-    // Not a journal at all.
-    std::fs::write(&path, "sense,direction\n").unwrap();
-    let err = open(&analysis, &path).unwrap_err();
-    assert!(matches!(&err, Error::TableRow { line: 1, .. }), "{err}");
+    // Not a journal at all, with and without a final newline: refused, and the file left as it was.
+    for other in ["sense,direction\n", "sense,direction"] {
+        std::fs::write(&path, other).unwrap();
+        let err = open(&analysis, &path).unwrap_err();
+        assert!(matches!(&err, Error::TableRow { line: 1, .. }), "{err}");
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), other);
+    }
+    // A header cut short (killed while writing it): a fresh journal.
+    std::fs::write(&path, &header[..header.len() / 2]).unwrap();
+    let journal = open(&analysis, &path).unwrap();
+    assert_eq!(journal.restored_solves(), 0);
+    drop(journal);
+    assert_eq!(std::fs::read_to_string(&path).unwrap(), header);
     let _ = std::fs::remove_file(&path);
 }

@@ -42,6 +42,9 @@ use crate::sets::{Sense, VelocityAnalysis};
 /// The version of the journal's format; a journal of another version is refused.
 const FORMAT: u32 = 1;
 
+/// How the header line of every journal begins (serde writes the fields in their order).
+const HEADER_START: &str = r#"{"journal":"esg verify","#;
+
 /// How a pass of the sweep starts its solves (see [`crate::ocp::sweep_directions`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -128,11 +131,9 @@ impl VerificationJournal {
         }
         let mut text = String::new();
         file.read_to_string(&mut text).map_err(read_error)?;
-        // Lines end with '\n'; what follows the last one was cut short by a kill: dropped.
+        // Lines end with '\n'; what follows the last one was cut short by a kill: dropped, once the
+        // rest has been read as this verification's journal (never from another one's).
         let complete = text.rfind('\n').map_or(0, |i| i + 1);
-        if complete < text.len() {
-            file.set_len(complete as u64).map_err(write_error)?;
-        }
         let row = |line: usize, reason: String| Error::TableRow {
             what: format!("verification journal '{}'", path.display()),
             line: line as u64,
@@ -142,6 +143,12 @@ impl VerificationJournal {
         let mut restored = Vec::new();
         match lines.next() {
             None => {
+                // An empty file, or a header cut short: anything else is some other file, kept.
+                let partial = &text[complete..];
+                if !(HEADER_START.starts_with(partial) || partial.starts_with(HEADER_START)) {
+                    return Err(row(1, "not a journal of esg verify (it does not begin with its header); name a new file".into()));
+                }
+                file.set_len(0).map_err(write_error)?;
                 let header = Header {
                     journal: "esg verify".into(),
                     format: FORMAT,
@@ -185,6 +192,9 @@ impl VerificationJournal {
                         ));
                     }
                     restored.push((record.sense, record.pass, record.direction, record.solution));
+                }
+                if complete < text.len() {
+                    file.set_len(complete as u64).map_err(write_error)?;
                 }
             }
         }
