@@ -7,7 +7,8 @@
 //! warm start would begin elsewhere and, over the SQP's iterations, end elsewhere), if a chain
 //! resumed from another solve than its last, or if the restored solves were not the ones kept.
 //! The robot is the one-joint robot of the optimal-control tests (K = 500 Nm/rad, φmax = 8°,
-//! θ̇max = 2 rad/s), both senses, three directions: 2 senses × 2 chains × 3 = 12 journaled solves.
+//! θ̇max = 2 rad/s), both senses, three directions: 2 senses × 2 chains × 3 = 12 journaled solves, 18
+//! with the cold pass.
 
 mod common;
 
@@ -56,9 +57,9 @@ fn fingerprint_of(report: &Verification) -> Vec<String> {
 }
 
 /// Runs the journaled sweep, counting the progress calls.
-fn run(analysis: &VelocityAnalysis, journal: &VerificationJournal) -> (Verification, usize) {
+fn run(analysis: &VelocityAnalysis, settings: &OcpSettings, journal: &VerificationJournal) -> (Verification, usize) {
     let calls = AtomicUsize::new(0);
-    let report = verify_directions_with_journal(analysis, &Sense::ALL, &directions(), &[Hypothesis::Tmp], &settings(), journal, &|| {
+    let report = verify_directions_with_journal(analysis, &Sense::ALL, &directions(), &[Hypothesis::Tmp], settings, journal, &|| {
         calls.fetch_add(1, Ordering::Relaxed);
     })
     .unwrap();
@@ -66,45 +67,61 @@ fn run(analysis: &VelocityAnalysis, journal: &VerificationJournal) -> (Verificat
 }
 
 fn open(analysis: &VelocityAnalysis, path: &PathBuf) -> esg_core::Result<VerificationJournal> {
-    VerificationJournal::open(path, analysis, &Sense::ALL, &directions(), &settings())
+    open_with(analysis, &settings(), path)
+}
+
+fn open_with(analysis: &VelocityAnalysis, settings: &OcpSettings, path: &PathBuf) -> esg_core::Result<VerificationJournal> {
+    VerificationJournal::open(path, analysis, &Sense::ALL, &directions(), settings)
 }
 
 #[test]
 fn a_resumed_sweep_equals_the_uninterrupted_one() {
+    resume_case("resume", &settings(), 12);
+}
+
+/// The same with the cold pass ([`OcpSettings::cold_starts`]): three passes per sense, 18 solves.
+#[test]
+fn a_resumed_sweep_with_the_cold_pass_equals_the_uninterrupted_one() {
+    resume_case("resume_cold", &OcpSettings::builder().intervals(20).cold_starts(true).build().unwrap(), 18);
+}
+
+/// Sweeps with a fresh journal (`solves` records), then cut after five records and mid-line in the
+/// sixth, then complete; each against the sweep without a journal.
+fn resume_case(name: &str, settings: &OcpSettings, solves: usize) {
     let analysis = analysis();
-    let reference = verify_directions(&analysis, &Sense::ALL, &directions(), &[Hypothesis::Tmp], &settings(), &|| {}).unwrap();
+    let reference = verify_directions(&analysis, &Sense::ALL, &directions(), &[Hypothesis::Tmp], settings, &|| {}).unwrap();
     let expected = fingerprint_of(&reference);
     assert!(reference.solves.iter().all(|(_, s)| s.iter().all(|s| s.is_converged())), "every reference solve converges");
 
     // A fresh journal: every solve recorded, the result that of the sweep without a journal.
-    let path = journal_path("resume");
-    let journal = open(&analysis, &path).unwrap();
+    let path = journal_path(name);
+    let journal = open_with(&analysis, settings, &path).unwrap();
     assert_eq!(journal.restored_solves(), 0);
-    let (fresh, calls) = run(&analysis, &journal);
+    let (fresh, calls) = run(&analysis, settings, &journal);
     drop(journal);
-    assert_eq!(calls, 12);
+    assert_eq!(calls, solves);
     assert_eq!(fingerprint_of(&fresh), expected);
     let text = std::fs::read_to_string(&path).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 1 + 12, "a header and one record per solve of the chains");
+    assert_eq!(lines.len(), 1 + solves, "a header and one record per solve of the chains");
 
     // Stopped after five solves, in the middle of writing the sixth (no final newline).
     let cut = format!("{}\n{}", lines[..6].join("\n"), &lines[6][..lines[6].len() / 2]);
     std::fs::write(&path, cut).unwrap();
-    let journal = open(&analysis, &path).unwrap();
+    let journal = open_with(&analysis, settings, &path).unwrap();
     assert_eq!(journal.restored_solves(), 5, "the half-written line is dropped");
-    let (resumed, calls) = run(&analysis, &journal);
+    let (resumed, calls) = run(&analysis, settings, &journal);
     drop(journal);
-    assert_eq!(calls, 12, "progress counts the restored solves too");
+    assert_eq!(calls, solves, "progress counts the restored solves too");
     assert_eq!(fingerprint_of(&resumed), expected, "the resumed sweep is the uninterrupted one");
     let text = std::fs::read_to_string(&path).unwrap();
-    assert_eq!(text.lines().count(), 1 + 12);
+    assert_eq!(text.lines().count(), 1 + solves);
     assert!(text.ends_with('\n'));
 
     // A complete journal: nothing is solved again (every chain restored, only the weak re-solves run).
-    let journal = open(&analysis, &path).unwrap();
-    assert_eq!(journal.restored_solves(), 12);
-    let (again, _) = run(&analysis, &journal);
+    let journal = open_with(&analysis, settings, &path).unwrap();
+    assert_eq!(journal.restored_solves(), solves);
+    let (again, _) = run(&analysis, settings, &journal);
     assert_eq!(fingerprint_of(&again), expected);
     assert_eq!(std::fs::read_to_string(&path).unwrap(), text, "nothing new recorded");
 }
