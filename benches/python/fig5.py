@@ -13,6 +13,10 @@ above is conservative for safety: the paper says H1b is the only one). Then the 
 converged solves, median seconds and SQP iterations of the kept solves, Clarabel's interior-point
 iterations per QP subproblem, and the wall-clock time.
 
+Each run journals its solves to DIR (``esg verify --journal``): if the script is stopped, running it
+again with the same DIR resumes every configuration where it stopped, with the same result; the
+wall clock of a resumed configuration then counts only the last run and is marked so.
+
 ``--from DIR`` only prints the table of the JSON files already in DIR. ``--cold K`` then also solves K
 of the directions per configuration again, each alone from esg's pumping guess (``esg verify
 --direction``, no sweep, no warm start), and prints how far those cold solves are from the sweep's —
@@ -39,8 +43,10 @@ def run(esg: str, directions: int, out: Path) -> dict[tuple[int, ...], dict]:
         cmd = [
             esg, "verify", str(ROOT / "data/planar3r.urdf"), f"--q={','.join(str(v) for v in q)}", "--deg",
             "--stiffness", "500", "--phi-max", "8", "--axes", "xy", "--directions", str(directions),
-            "--format", "json", "--plot", str(out / f"fig5_{name}.svg"),
+            "--format", "json", "--plot", str(out / f"fig5_{name}.svg"), "--journal", str(out / f"fig5_{name}.jsonl"),
         ]
+        journal = out / f"fig5_{name}.jsonl"
+        resumed = journal.exists() and len(journal.read_text().splitlines()) > 1
         start = time.perf_counter()
         done = subprocess.run(cmd, capture_output=True, text=True)
         seconds = time.perf_counter() - start
@@ -49,6 +55,7 @@ def run(esg: str, directions: int, out: Path) -> dict[tuple[int, ...], dict]:
         (out / f"fig5_{name}.json").write_text(done.stdout)
         report = json.loads(done.stdout)
         report["wall_seconds"] = seconds
+        report["resumed"] = resumed
         reports[q] = report
     return reports
 
@@ -98,7 +105,8 @@ def table(reports: dict[tuple[int, ...], dict]) -> str:
             wall = report.get("wall_seconds")
             lines.append(
                 f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | {per_qp} | "
-                + (f"{wall:.0f} (both senses)" if wall is not None else "—") + " |"
+                + (f"{wall:.0f} (both senses{'; resumed, this run only' if report.get('resumed') else ''})" if wall is not None else "—")
+                + " |"
             )
     return "\n".join(lines)
 
