@@ -1,5 +1,6 @@
-//! With the `parallel` feature, `max_speeds` and `path_speed_limits` run on rayon's threads; their
-//! results must equal, bit for bit, the same calls inside a one-thread pool (the serial order).
+//! With the `parallel` feature, `max_speeds`, `path_speed_limits` and the optimal-control solves
+//! (their shooting intervals: integration, sensitivities, Hessian blocks) run on rayon's threads;
+//! their results must equal, bit for bit, the same calls inside a one-thread pool (the serial order).
 
 mod common;
 
@@ -41,4 +42,25 @@ fn path_speed_limits_are_bit_identical() {
     let (a, b) = (serially(run), in_parallel(run));
     assert_eq!(a, b);
     assert_eq!(a.len(), 300);
+}
+
+/// One optimal-control solve of the paper's 3R ([110, −70, −70]°, K = 500 Nm/rad, φmax = 8°,
+/// θ̇max = 2 rad/s, 10 intervals, at most 12 SQP iterations: converged or not, the iterates of 12
+/// iterations must agree), compared as its serde JSON with the wall-clock figures zeroed: every
+/// float of the solution, the trajectory and the warm-start data.
+#[test]
+fn an_optimal_control_solve_is_bit_identical() {
+    use esg_core::ocp::{verify_direction, OcpSettings};
+    let robot = planar3r();
+    let springs = ElasticJoints::from_stiffness(&robot, &[500.0], &[8f64.to_radians()]).unwrap();
+    let settings = OcpSettings::builder().intervals(10).max_iterations(12).build().unwrap();
+    let q = deg(&[110.0, -70.0, -70.0]);
+    let run = || {
+        let mut s = verify_direction(&robot, &q, &springs, &[2.0; 3], &"xy".parse().unwrap(), &[0.0, 1.0], Sense::Weak, &settings).unwrap();
+        s.seconds = 0.0;
+        s.evaluation_seconds = 0.0;
+        serde_json::to_string(&s).unwrap()
+    };
+    let (a, b) = (serially(run), in_parallel(run));
+    assert_eq!(a, b);
 }

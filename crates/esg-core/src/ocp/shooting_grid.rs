@@ -44,6 +44,7 @@ use super::settings::{OcpHessian, OcpSettings};
 use super::solution::Trajectory;
 use crate::error::{Error, Result};
 use crate::optim::{Stage, StageLayout};
+use crate::parallel::try_map_init;
 
 /// The layout, interval rows and integrator of a multiple-shooting NLP (see the
 /// [module documentation](self)).
@@ -323,12 +324,16 @@ impl ShootingGrid {
         let n = self.n;
         let (n_int, steps) = (self.intervals(), self.settings.substeps);
         c[..3 * n].copy_from_slice(&x[..3 * n]);
-        for k in 0..n_int {
+        let maps = self.per_interval(|dynamics, k| {
             let (xs, w, t) = self.block(x, k);
+            dynamics.interval(xs, w, t, n_int, steps)
+        });
+        for (k, map) in maps.into_iter().enumerate() {
+            let (_, _, t) = self.block(x, k);
             let mut row = self.group_starts[k];
             let next = self.state_index(k + 1);
             let rows = self.sub_rows_of(k);
-            match self.dynamics.interval(xs, w, t, n_int, steps) {
+            match map {
                 Ok((end, sub)) => {
                     for a in 0..3 * n {
                         c[row + a] = x[next + a] - end[a];
@@ -431,18 +436,34 @@ impl ShootingGrid {
     /// The sensitivities of every interval at x (None where the integration failed).
     fn all_sensitivities(&mut self, x: &[f64]) -> Vec<Option<IntervalSensitivities>> {
         let (n_int, s) = (self.intervals(), self.settings.substeps);
-        (0..n_int)
-            .map(|k| {
-                let (xs, w, t) = self.block(x, k);
-                match self.dynamics.sensitivities(xs, w, t, n_int, s) {
-                    Ok(sens) => Some(sens),
-                    Err(e) => {
-                        self.record(e);
-                        None
-                    }
+        let results = self.per_interval(|dynamics, k| {
+            let (xs, w, t) = self.block(x, k);
+            dynamics.sensitivities(xs, w, t, n_int, s)
+        });
+        results
+            .into_iter()
+            .map(|r| match r {
+                Ok(sens) => Some(sens),
+                Err(e) => {
+                    self.record(e);
+                    None
                 }
             })
             .collect()
+    }
+
+    /// `f(dynamics, k)` for every interval k, in interval order: in parallel (the `parallel`
+    /// feature), each worker with its own copy of the dynamics and its workspaces. The intervals
+    /// are independent and each is computed by the same code on any thread, so the values are
+    /// those of the serial loop, bit for bit. A single direction's solve so uses both cores; in a
+    /// sweep, whose chains already keep the cores busy, the intervals run on the chain's thread.
+    fn per_interval<R: Send>(&self, f: impl Fn(&mut ElasticDynamics, usize) -> R + Sync + Send) -> Vec<R> {
+        let intervals: Vec<usize> = (0..self.intervals()).collect();
+        let dynamics = &self.dynamics;
+        match try_map_init(&intervals, || dynamics.clone(), |d, &k| Ok::<R, std::convert::Infallible>(f(d, k))) {
+            Ok(values) => values,
+            Err(never) => match never {},
+        }
     }
 
     /// The stages of the grid for the SQP's stage-wise convexification: the states of stage k are
@@ -499,12 +520,11 @@ impl ShootingGrid {
         let r = self.settings.regularization;
         let steps = self.settings.substeps;
         v.fill(0.0);
-        let mut p = 0;
-        for k in 0..n_int {
+        let blocks = self.per_interval(|dynamics, k| {
             let (xs, w, t) = self.block(x, k);
             let row = self.group_starts[k];
             let end_weights: Vec<f64> = lambda[row..row + 3 * n].iter().map(|l| -l).collect();
-            let result = match self.settings.hessian {
+            match self.settings.hessian {
                 OcpHessian::Exact => {
                     let sub_start = row + self.head_rows(k);
                     let hessian_steps = self.settings.hessian_substeps();
@@ -515,14 +535,18 @@ impl ShootingGrid {
                     }
                     if hessian_steps == 1 && full_sub.iter().all(|v| *v == 0.0) {
                         // The same matrix, by the second-order adjoint of the step.
-                        self.dynamics.weighted_rk4_hessian(xs, w, t, n_int, &end_weights)
+                        dynamics.weighted_rk4_hessian(xs, w, t, n_int, &end_weights)
                     } else {
-                        self.dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub)
+                        dynamics.weighted_hessian(xs, w, t, n_int, hessian_steps, &end_weights, &full_sub)
                     }
                 }
-                OcpHessian::EulerModel => self.dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights),
+                OcpHessian::EulerModel => dynamics.weighted_euler_hessian(xs, w, t, n_int, &end_weights),
                 OcpHessian::GaussNewton => Ok(DMatrix::from_diagonal_element(m, m, self.settings.proximal)),
-            };
+            }
+        });
+        let mut p = 0;
+        for (k, result) in blocks.into_iter().enumerate() {
+            let (_, w, t) = self.block(x, k);
             let mut h = result.unwrap_or_else(|e| {
                 self.record(e);
                 DMatrix::zeros(m, m)
