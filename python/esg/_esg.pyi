@@ -106,6 +106,7 @@ class _OcpSettings(TypedDict):
     max_time: float
     max_iterations: int
     cold_starts: bool
+    check_points: Literal["intervals", "points"]
 
 class _Verification(TypedDict):
     """What :func:`verify` returns (a plain ``dict`` at run time), the layout of ``esg verify``'s JSON."""
@@ -394,6 +395,7 @@ def verify(
     max_time: float = 3.0,
     max_iterations: int = 1000,
     cold_starts: bool = False,
+    check_points: Literal["intervals", "points"] = "intervals",
     journal: Optional[Union[str, "PathLike[str]"]] = None,
 ) -> _Verification:
     """Verifies the speed hypotheses by optimal control (paper 000 Sec. IV) — ``esg verify``: per sense
@@ -415,14 +417,17 @@ def verify(
     each solve (a solve that reaches it has the status "iteration_limit" and no speed); cold_starts:
     also solve every direction from the pumping guess alone and keep the best of three (about 1.5× the
     time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts);
-    journal: a file (JSON lines) to which every finished solve of the chains is appended; if it
+    check_points: where a solve broke the deflection bound between the nodes, impose it again at every
+    sub-step of those intervals ("intervals") or only at the violated points and those within 2 % of
+    the bound ("points": far smaller QPs on 7-DOF arms, but more rounds and other local optima on some
+    directions; ``esg verify --check-points``); journal: a file (JSON lines) to which every finished solve of the chains is appended; if it
     already holds solves of the same verification (robot, q, springs, limits, axes, senses,
     directions, settings) they are not solved again — a sweep stopped part-way resumes where it
     stopped, with the result of one that was not (``esg verify --journal``); a journal of another
     verification, or a line of it that does not parse, raises ``EsgError``.
 
     Returns ``{"directions": (D, d) unit directions, "settings": {"intervals", "substeps",
-    "regularization", "time_weight", "max_time", "max_iterations", "cold_starts"}, "solves": {sense: [one dict per direction:
+    "regularization", "time_weight", "max_time", "max_iterations", "cold_starts", "check_points"}, "solves": {sense: [one dict per direction:
     "direction" (its row), "speed" (m/s), "status", "iterations" (SQP), "qp_solves", "qp_iterations"
     (Clarabel's, summed over the QPs), "seconds", "final_time" (s),
     "substeps", "max_deflection", "max_deflection_ratio", "discretization_error", "trajectory": {"t":

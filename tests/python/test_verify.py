@@ -83,6 +83,7 @@ def test_layout_shapes_and_settings(weak):
         "max_time": 2.0,
         "max_iterations": 1000,
         "cold_starts": False,
+        "check_points": "intervals",
     }
     # esg.sweep.verify repeats the binding's defaults in Python; the core's limit must be its default too
     sweep = pytest.importorskip("esg.sweep")

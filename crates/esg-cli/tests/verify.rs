@@ -112,7 +112,29 @@ fn one_joint_reaches_the_hand_derived_speed() {
     assert_eq!(settings["max_time"], 2.0);
     assert_eq!(settings["max_iterations"], 150);
     assert_eq!(settings["cold_starts"], false);
+    assert_eq!(settings["check_points"], "intervals");
     assert!(v["solves"].get("strong").is_none(), "only the weak sense was asked for");
+}
+
+/// `--check-points points` on the one joint: the settings and the table say so, the speed is the
+/// hand-derived one as with the default (`intervals`), and a value that is neither is refused
+/// naming the flag and both values.
+#[test]
+fn check_points_by_point_are_a_flag() {
+    let (_dir, urdf) = robot_file(ONE_JOINT);
+    let weights = ["--regularization", "1e-4", "--time-weight", "1e-5", "--max-time", "2", "--intervals", "24"];
+    let by_point: Vec<&str> = weights.iter().copied().chain(["--check-points", "points"]).collect();
+    let v = run_json(&one_joint_args(&urdf, "0", &by_point));
+    assert_eq!(v["settings"]["check_points"], "points");
+    let (k, phi, theta_dot, m, l) = (500.0, 8f64.to_radians(), 2.0, 2.0, 0.5);
+    let exact = l * theta_dot + (2.0 * (0.5 * k * phi * phi) / m).sqrt();
+    let speed = v["solves"]["weak"][0]["speed"].as_f64().unwrap();
+    assert!((speed - exact).abs() <= 5e-3 * exact, "OC speed {speed} vs hand-derived {exact} m/s");
+    let table = run(&one_joint_args(&urdf, "0", &by_point));
+    assert!(String::from_utf8_lossy(&table.stdout).contains("check points by point"));
+    let out = run(&one_joint_args(&urdf, "0", &["--check-points", "nodes"]));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && stderr.contains("--check-points") && stderr.contains("intervals, points"), "{stderr}");
 }
 
 /// `--max-iterations 1`: no solve of the one-joint robot converges in one SQP iteration from its

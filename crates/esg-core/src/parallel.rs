@@ -16,6 +16,26 @@ pub(crate) fn try_map<T: Sync, R: Send, E: Send>(items: &[T], f: impl Fn(&T) -> 
     }
 }
 
+/// `items.map(f)` collected in order with per-thread state made by `init` (rayon's `map_init`: one
+/// state per work split, reused across the items it maps), in parallel when the `parallel` feature
+/// is on.
+pub(crate) fn map_init<T: Sync, S, R: Send>(
+    items: &[T],
+    init: impl Fn() -> S + Sync + Send,
+    f: impl Fn(&mut S, &T) -> R + Sync + Send,
+) -> Vec<R> {
+    #[cfg(feature = "parallel")]
+    {
+        use rayon::prelude::*;
+        items.par_iter().map_init(init, f).collect()
+    }
+    #[cfg(not(feature = "parallel"))]
+    {
+        let mut state = init();
+        items.iter().map(|item| f(&mut state, item)).collect()
+    }
+}
+
 /// [`try_map`] with per-thread state made by `init` (rayon's `map_init`: one state per work split,
 /// reused across the items it maps).
 pub(crate) fn try_map_init<T: Sync, S, R: Send, E: Send>(

@@ -15,7 +15,7 @@
 mod common;
 
 use esg_core::nalgebra::DVector;
-use esg_core::ocp::{verify_direction, OcpSettings, OcpSolution};
+use esg_core::ocp::{verify_direction, CheckPointGeneration, OcpSettings, OcpSolution};
 use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 
 const K: f64 = 500.0;
@@ -55,15 +55,10 @@ fn resimulate(robot: &Robot, q_d: &[f64], solution: &OcpSolution, refine: usize)
     (x.rows(n, n).iter().copied().collect(), x.rows(2 * n, n).iter().copied().collect(), worst)
 }
 
-fn check_configuration(q_deg: [f64; 3], count: usize) {
-    let robot = common::planar3r();
-    let q = common::deg(&q_deg);
-    let springs = ElasticJoints::from_stiffness(&robot, &[K], &[phi_max()]).unwrap();
-    let axes: esg_core::TaskAxes = "xy".parse().unwrap();
-    let analysis =
-        VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build()).unwrap();
-    let jacobian = robot.jacobian(&q).unwrap();
-    let settings = match std::env::var("ESG_OCP_GN") {
+/// The settings of the runs: the defaults, or a Hessian chosen by `ESG_OCP_GN`, `ESG_OCP_EULER` or
+/// `ESG_OCP_HS=steps`.
+fn settings_from_env() -> OcpSettings {
+    match std::env::var("ESG_OCP_GN") {
         Ok(_) => OcpSettings::builder().hessian(esg_core::ocp::OcpHessian::GaussNewton).build().unwrap(),
         Err(_) if std::env::var("ESG_OCP_EULER").is_ok() => {
             OcpSettings::builder().hessian(esg_core::ocp::OcpHessian::EulerModel).build().unwrap()
@@ -72,7 +67,17 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
             Ok(v) => OcpSettings::builder().hessian_substeps(v.parse().unwrap()).build().unwrap(),
             Err(_) => OcpSettings::default(),
         },
-    };
+    }
+}
+
+fn check_configuration(q_deg: [f64; 3], count: usize, settings: &OcpSettings) {
+    let robot = common::planar3r();
+    let q = common::deg(&q_deg);
+    let springs = ElasticJoints::from_stiffness(&robot, &[K], &[phi_max()]).unwrap();
+    let axes: esg_core::TaskAxes = "xy".parse().unwrap();
+    let analysis =
+        VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build()).unwrap();
+    let jacobian = robot.jacobian(&q).unwrap();
     let mut lines = Vec::new();
     for sense in Sense::ALL {
         let tmp = analysis.velocity_set(Hypothesis::Tmp, sense).unwrap();
@@ -80,7 +85,7 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
         for d in 0..count {
             let angle = 2.0 * std::f64::consts::PI * (d as f64 + 0.25) / count as f64;
             let u = [angle.cos(), angle.sin()];
-            let solution = verify_direction(&robot, &q, &springs, &[LIMIT; 3], &axes, &u, sense, &settings).unwrap();
+            let solution = verify_direction(&robot, &q, &springs, &[LIMIT; 3], &axes, &u, sense, settings).unwrap();
             let rigid = tmp.radial_speed(&u, Method::Geometric).unwrap();
             let hypothesis = h2c.radial_speed(&u, Method::Geometric).unwrap();
             lines.push(format!(
@@ -124,7 +129,16 @@ fn check_configuration(q_deg: [f64; 3], count: usize) {
 #[test]
 fn planar3r_converges_beats_tmp_and_resimulates() {
     let count = if std::env::var("ESG_OCP_LONG").is_ok() { 12 } else { 2 };
-    check_configuration([110.0, -70.0, -70.0], count);
+    check_configuration([110.0, -70.0, -70.0], count, &settings_from_env());
+}
+
+/// The same checks with the check points generated point by point
+/// ([`CheckPointGeneration::Points`]): between the imposed points the re-simulated deflection stays
+/// within 0.5 % of φmax too.
+#[test]
+fn check_points_by_point_resimulate_within_the_bound() {
+    let settings = OcpSettings::builder().check_point_generation(CheckPointGeneration::POINTS).build().unwrap();
+    check_configuration([110.0, -70.0, -70.0], 2, &settings);
 }
 
 /// The paper's two other configurations, 4 directions per sense (behind `ESG_OCP_LONG=1`: about a
@@ -134,6 +148,6 @@ fn other_paper_configurations() {
     if std::env::var("ESG_OCP_LONG").is_err() {
         return;
     }
-    check_configuration([140.0, -100.0, -100.0], 4);
-    check_configuration([70.0, 30.0, 30.0], 4);
+    check_configuration([140.0, -100.0, -100.0], 4, &settings_from_env());
+    check_configuration([70.0, 30.0, 30.0], 4, &settings_from_env());
 }

@@ -112,7 +112,7 @@ fn converged_solve_satisfies_the_second_order_sufficient_condition() {
     // The NLP of the last solve: its sub-steps and check points.
     let problem = OcpProblem::new(&robot, &q_d, &springs, &limits, &axes, &u, Sense::Strong).unwrap();
     let last = OcpSettings::builder().substeps(solution.trajectory.substeps).build().unwrap();
-    let mut nlp = ShootingNlp::with_checked_intervals(problem, last, solution.checked_intervals().to_vec()).unwrap();
+    let mut nlp = ShootingNlp::with_check_points(problem, last, solution.check_points().clone()).unwrap();
     let dims = nlp.dims();
     let (n, m) = (dims.variables, dims.constraints);
     let x = solution.variables().to_vec();
@@ -175,7 +175,7 @@ fn local_rates_of_the_qp_models() {
         let problem = OcpProblem::new(&robot, &q_d, &springs, &limits, &axes, &u, sense).unwrap();
         for hessian in [OcpHessian::EulerModel, OcpHessian::Exact] {
             let last = OcpSettings::builder().substeps(solution.trajectory.substeps).hessian(hessian).build().unwrap();
-            let mut nlp = ShootingNlp::with_checked_intervals(problem.clone(), last, solution.checked_intervals().to_vec()).unwrap();
+            let mut nlp = ShootingNlp::with_check_points(problem.clone(), last, solution.check_points().clone()).unwrap();
             let n = nlp.dims().variables;
             let x = solution.variables().to_vec();
             let (lambda, z) = solution.multipliers();

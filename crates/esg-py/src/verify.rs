@@ -43,6 +43,7 @@ fn count(value: i64, name: &str) -> PyResult<usize> {
 }
 
 /// The verifier's numerical settings through esg-core's validated builder.
+#[allow(clippy::too_many_arguments)]
 fn settings(
     intervals: i64,
     substeps: Option<i64>,
@@ -51,6 +52,7 @@ fn settings(
     max_time: f64,
     max_iterations: i64,
     cold_starts: bool,
+    check_points: &str,
 ) -> PyResult<OcpSettings> {
     let intervals = count(intervals, "intervals")?;
     let substeps = substeps.map(|s| count(s, "substeps")).transpose()?;
@@ -61,7 +63,8 @@ fn settings(
         .time_weight(time_weight)
         .max_time(max_time)
         .max_iterations(max_iterations)
-        .cold_starts(cold_starts);
+        .cold_starts(cold_starts)
+        .check_point_generation(check_points.parse().py()?);
     match substeps {
         Some(s) => builder.substeps(s),
         None => builder,
@@ -107,7 +110,7 @@ fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) 
 #[pyo3(signature = (
     robot, q, directions, *, stiffness, phi_max, sense="both", hypothesis="all", motor_velocity=None, axes="xyz",
     intervals=40, substeps=None, regularization=0.1, time_weight=1e-3, max_time=3.0, max_iterations=OcpSettings::DEFAULT_MAX_ITERATIONS as i64,
-    cold_starts=false, journal=None
+    cold_starts=false, check_points="intervals", journal=None
 ))]
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn verify<'py>(
@@ -128,6 +131,7 @@ pub(crate) fn verify<'py>(
     max_time: f64,
     max_iterations: i64,
     cold_starts: bool,
+    check_points: &str,
     journal: Option<std::path::PathBuf>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let robot = &robot.get().inner;
@@ -146,7 +150,7 @@ pub(crate) fn verify<'py>(
     let phi_max = convert::per_joint(Some(phi_max), "maximum deflection", "phi_max")?.unwrap_or_default();
     let motor_velocity = convert::per_joint(motor_velocity, "motor velocity limits", "motor_velocity")?;
     let springs = ElasticJoints::from_stiffness(robot, &stiffness, &phi_max).py()?;
-    let settings = settings(intervals, substeps, regularization, time_weight, max_time, max_iterations, cold_starts)?;
+    let settings = settings(intervals, substeps, regularization, time_weight, max_time, max_iterations, cold_starts, check_points)?;
     let options = AnalysisOptions::builder().motor_velocity_if(motor_velocity.as_deref()).springs(springs).axes(axes).build();
     let report = py
         .detach(|| {
@@ -172,6 +176,7 @@ pub(crate) fn verify<'py>(
     used.set_item("max_time", settings.max_time())?;
     used.set_item("max_iterations", settings.max_iterations())?;
     used.set_item("cold_starts", settings.cold_starts())?;
+    used.set_item("check_points", settings.check_point_generation().name())?;
     out.set_item("settings", used)?;
     let solves = PyDict::new(py);
     for (sense, list) in &report.solves {

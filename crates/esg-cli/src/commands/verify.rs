@@ -11,8 +11,8 @@ use std::io::{IsTerminal, Write};
 
 use anyhow::{bail, Context, Result};
 use esg_core::ocp::{
-    solves_per_direction, verify_directions, verify_directions_with_journal, Mape, OcpSettings, OcpSettingsBuilder, OcpSolution,
-    Verification, VerificationJournal,
+    solves_per_direction, verify_directions, verify_directions_with_journal, CheckPointGeneration, Mape, OcpSettings, OcpSettingsBuilder,
+    OcpSolution, Verification, VerificationJournal,
 };
 use esg_core::optim::SqpStatus;
 use esg_core::{directions, ElasticJoints, Hypothesis, Method, Robot, VelocityAnalysis, MAX_DIRECTIONS};
@@ -132,6 +132,7 @@ fn settings(args: &VerifyArgs) -> Result<OcpSettings> {
         .max_time(args.max_time)
         .max_iterations(args.max_iterations)
         .cold_starts(args.cold_starts)
+        .check_point_generation(args.check_points)
         .build()
         .context("--intervals/--regularization/--time-weight/--max-time/--max-iterations")
 }
@@ -275,6 +276,7 @@ fn report_json(analysis: &VelocityAnalysis, report: &Verification, settings: &Oc
             "max_time": settings.max_time(),
             "max_iterations": settings.max_iterations(),
             "cold_starts": settings.cold_starts(),
+            "check_points": settings.check_point_generation().name(),
         },
         "solves": Value::Object(solves),
         "speeds": speeds_block(&report.speeds),
@@ -351,12 +353,16 @@ fn write_table(out: &mut dyn Write, analysis: &VelocityAnalysis, report: &Verifi
     }
     writeln!(
         out,
-        "optimal control: {} intervals x {} RK4 steps, R = {} I, epsilon = {}, t_f <= {} s",
+        "optimal control: {} intervals x {} RK4 steps, R = {} I, epsilon = {}, t_f <= {} s{}",
         settings.intervals(),
         settings.substeps(),
         settings.regularization(),
         settings.time_weight(),
-        settings.max_time()
+        settings.max_time(),
+        match settings.check_point_generation() {
+            CheckPointGeneration::Intervals => "",
+            CheckPointGeneration::Points { .. } => ", check points by point",
+        }
     )?;
     writeln!(out, "maximum TCP speed [m/s]: optimal control (OC) and the sets ({} method)", Method::Geometric.name())?;
     let dim = analysis.axes().dim();

@@ -25,6 +25,7 @@
 use std::ops::Range;
 
 use super::braking_problem::BrakingOcpProblem;
+use super::check_points::CheckPoints;
 use super::settings::OcpSettings;
 use super::shooting_grid::ShootingGrid;
 use crate::error::Result;
@@ -39,11 +40,11 @@ pub struct BrakingShootingNlp {
 }
 
 impl BrakingShootingNlp {
-    /// The NLP with the interior check points imposed on the intervals k with `checked[k]` (the
-    /// nodes are always checked).
-    pub fn with_checked_intervals(problem: BrakingOcpProblem, settings: OcpSettings, checked: Vec<bool>) -> Result<Self> {
+    /// The NLP with the interior check points `check_points` imposed (the nodes are always
+    /// checked).
+    pub fn with_check_points(problem: BrakingOcpProblem, settings: OcpSettings, check_points: CheckPoints) -> Result<Self> {
         let dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-        let grid = ShootingGrid::new(dynamics, settings, checked, false)?;
+        let grid = ShootingGrid::new(dynamics, settings, check_points, false)?;
         Ok(Self { n: problem.dof(), problem, grid })
     }
 
@@ -64,10 +65,10 @@ impl BrakingShootingNlp {
         self.grid.settings()
     }
 
-    /// Constraint multipliers of an NLP of the same problem with the checked intervals `from`
-    /// (`from_sub_rows` interior rows each) lifted to this NLP's rows (new interior rows at 0).
-    pub fn lift_multipliers(&self, from: &[bool], from_sub_rows: usize, lambda: &[f64]) -> Option<Vec<f64>> {
-        self.grid.lift_multipliers(self.dims().constraints, from, from_sub_rows, lambda)
+    /// Constraint multipliers of an NLP of the same problem with the check points `from` lifted
+    /// to this NLP's rows (rows new to this one at 0).
+    pub fn lift_multipliers(&self, from: &CheckPoints, lambda: &[f64]) -> Option<Vec<f64>> {
+        self.grid.lift_multipliers(self.dims().constraints, from, lambda)
     }
 }
 

@@ -41,6 +41,7 @@ use std::time::Instant;
 
 use super::braking_problem::BrakingOcpProblem;
 use super::braking_shooting::BrakingShootingNlp;
+use super::check_points::CheckPoints;
 use super::resimulation;
 use super::scaling::{braking_scaling, solve_in_units, GridUnits};
 use super::settings::OcpSettings;
@@ -175,33 +176,35 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 
 /// Solves `problem` from the controls `controls` (N rows of n, clipped to the limits) and final
 /// time `tf`, with the check-point generation and the sub-step refinement of
-/// [`crate::ocp::solve::solve`]: the interior check points imposed only on the intervals a
-/// converged solve violated, then polished to the settings' stationarity, then the sub-steps
-/// doubled while the terminal state re-simulated with twice the sub-steps moves by more than
+/// [`crate::ocp::solve::solve`]: the interior check points imposed only where a converged solve
+/// violated the bound ([`CheckPoints::impose_violated`]), then polished to the settings'
+/// stationarity, then the sub-steps doubled while the terminal state re-simulated with twice the
+/// sub-steps moves by more than
 /// [`OcpSettings::discretization_tolerance`]; every re-solve warm-started.
 pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, controls: &[Vec<f64>], tf: f64) -> Result<BrakingOcpSolution> {
     let start = Instant::now();
     let mut current = settings.clone();
     let n_int = settings.intervals;
     let adaptive = settings.substep_deflection && settings.adaptive_check_points;
-    let mut checked = vec![settings.substep_deflection && !adaptive; n_int];
+    let n = problem.dof();
+    let mut points = CheckPoints::uniform(n_int, settings.substeps, n, settings.substep_deflection && !adaptive);
     let tight = settings.sqp.tol_stationarity;
     if adaptive {
         current.sqp.tol_stationarity = tight.max(GENERATION_STATIONARITY);
     }
-    let mut nlp = BrakingShootingNlp::with_checked_intervals(problem.clone(), current.clone(), checked.clone())?;
+    let mut nlp = BrakingShootingNlp::with_check_points(problem.clone(), current.clone(), points.clone())?;
     let x0 = from_controls(&mut nlp, controls, tf)?;
     let mut run = solve_once(nlp, &current, &x0, None)?;
     let (mut iterations, mut evaluation, mut counts) = (run.0.iterations, run.0.evaluation_seconds, run.0.counts);
     let (mut refinements, mut rounds) = (0, 0);
     while run.0.is_converged() {
-        let violated = if adaptive { violated_intervals(&problem, &current, &run.0)? } else { Vec::new() };
-        let fresh: Vec<usize> = violated.into_iter().filter(|&k| !checked[k]).collect();
-        if !fresh.is_empty() && rounds < MAX_GENERATION_ROUNDS {
+        let imposed = if adaptive && rounds < MAX_GENERATION_ROUNDS {
+            points.impose_violated(&deflection_ratios(&problem, &current, &run.0)?, settings.check_point_generation)?
+        } else {
+            0
+        };
+        if imposed > 0 {
             rounds += 1;
-            for k in fresh {
-                checked[k] = true;
-            }
         } else if current.sqp.tol_stationarity > tight {
             current.sqp.tol_stationarity = tight;
         } else {
@@ -211,9 +214,14 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
             }
             refinements += 1;
             current.substeps *= 2;
+            points = if adaptive {
+                points.at_substeps(current.substeps)
+            } else {
+                CheckPoints::uniform(n_int, current.substeps, n, settings.substep_deflection)
+            };
         }
-        let nlp = BrakingShootingNlp::with_checked_intervals(problem.clone(), current.clone(), checked.clone())?;
-        let lifted = nlp.lift_multipliers(&run.1.checked, run.1.interior_rows, &run.1.lambda);
+        let nlp = BrakingShootingNlp::with_check_points(problem.clone(), current.clone(), points.clone())?;
+        let lifted = nlp.lift_multipliers(&run.1.check_points, &run.1.lambda);
         let warm = lifted.map(|l| (l, run.1.z.clone()));
         let x = run.0.variables.clone();
         let next = solve_once(nlp, &current, &x, warm)?;
@@ -234,8 +242,7 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
 struct Multipliers {
     lambda: Vec<f64>,
     z: Vec<f64>,
-    checked: Vec<bool>,
-    interior_rows: usize,
+    check_points: CheckPoints,
 }
 
 /// The variables for `controls` and `tf`: the node states simulated from the start with the
@@ -285,8 +292,7 @@ fn solve_once(
     let multipliers = Multipliers {
         lambda: point.constraint_multipliers.to_vec(),
         z: point.bound_multipliers.to_vec(),
-        checked: nlp.grid().checked_intervals().to_vec(),
-        interior_rows: nlp.grid().interior_rows(),
+        check_points: nlp.grid().check_points().clone(),
     };
     let solution = BrakingOcpSolution {
         status: result.status,
@@ -309,10 +315,10 @@ fn solve_once(
     Ok((solution, multipliers))
 }
 
-/// The intervals where the solution breaks the deflection bound between the nodes.
-fn violated_intervals(problem: &BrakingOcpProblem, settings: &OcpSettings, solution: &BrakingOcpSolution) -> Result<Vec<usize>> {
+/// The solution's deflection ratios at every interior check point ([`resimulation::deflection_ratios`]).
+fn deflection_ratios(problem: &BrakingOcpProblem, settings: &OcpSettings, solution: &BrakingOcpSolution) -> Result<Vec<Vec<f64>>> {
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-    resimulation::violated_intervals(&mut dynamics, &problem.max_deflection, &solution.trajectory, solution.final_time, settings.substeps)
+    resimulation::deflection_ratios(&mut dynamics, &problem.max_deflection, &solution.trajectory, solution.final_time, settings.substeps)
 }
 
 /// How far the terminal state moves with twice the sub-steps, from the braking start state, in the

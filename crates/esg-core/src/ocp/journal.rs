@@ -5,13 +5,13 @@
 //! **Resuming gives the sweep that was not interrupted.** A chain of warm starts
 //! ([`crate::ocp::sweep_directions`]) starts each solve from the previous converged solution of the
 //! same chain. The journal stores every solution whole — trajectory, statistics and the warm-start
-//! data (the NLP's variables and multipliers, the checked intervals), every `f64` bit for bit
+//! data (the NLP's variables and multipliers, the imposed check points), every `f64` bit for bit
 //! (`lossless_json`) — so a resumed chain continues from the same point as the uninterrupted one, and
 //! the solves are deterministic: the same solutions but for their `seconds`
 //! (`tests/ocp_journal.rs` checks this by cutting a journal short and resuming it).
 //!
 //! **Format** (JSON lines, one object per line): first a header
-//! `{"journal": "esg verify", "format": 1, "esg": version, "fingerprint": "…", "robot": name,
+//! `{"journal": "esg verify", "format": 2, "esg": version, "fingerprint": "…", "robot": name,
 //! "joints": n, "senses": […], "directions": D}`, then one record per finished solve:
 //! `{"sense": "strong", "pass": "forward" | "reverse" | "cold", "direction": index, "solution": {…}}`
 //! in the order solved (the passes run in parallel, so their records interleave). The fingerprint
@@ -40,7 +40,7 @@ use crate::error::{Error, Result};
 use crate::sets::{Sense, VelocityAnalysis};
 
 /// The version of the journal's format; a journal of another version is refused.
-const FORMAT: u32 = 1;
+const FORMAT: u32 = 2;
 
 /// How the header line of every journal begins (serde writes the fields in their order).
 const HEADER_START: &str = r#"{"journal":"esg verify","#;

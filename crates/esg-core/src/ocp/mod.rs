@@ -69,7 +69,8 @@
 //! optimum the SQP converges linearly (see the Hessian above).
 //!
 //! Layout: [`problem`] (the data, validated), [`settings`] (the numerical choices), [`integrator`]
-//! (RK4 and its exact sensitivities by dual numbers), [`shooting_grid`] (the multiple-shooting
+//! (RK4 and its exact sensitivities by dual numbers), [`check_points`] (where the deflection bound is
+//! imposed between the nodes), [`shooting_grid`] (the multiple-shooting
 //! layout both problems share), [`shooting`] (the [`crate::optim::Nlp`]),
 //! [`initial_guess`], [`solution`], [`solve`] (one direction), [`verification`] (many directions,
 //! both sweeps, the MAPE of the hypotheses), [`journal`] (a sweep that resumes where it stopped).
@@ -81,6 +82,7 @@
 pub mod braking_problem;
 pub mod braking_shooting;
 pub mod braking_solve;
+pub mod check_points;
 pub mod initial_guess;
 pub mod integrator;
 pub mod journal;
@@ -98,6 +100,7 @@ pub mod verification;
 pub use braking_problem::BrakingOcpProblem;
 pub use braking_shooting::BrakingShootingNlp;
 pub use braking_solve::{braking_settings, minimum_time_braking, solve_braking, BrakingOcpSolution};
+pub use check_points::{CheckPointGeneration, CheckPoints};
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
 pub use journal::VerificationJournal;
 pub use problem::OcpProblem;

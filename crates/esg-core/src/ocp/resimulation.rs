@@ -1,35 +1,30 @@
 //! Re-simulating a solved trajectory from its controls, shared by the speed and the braking solvers:
-//! which intervals break the deflection bound between the nodes, and how far the terminal state moves
+//! how close it comes to the deflection bound between the nodes, and how far the terminal state moves
 //! when the integrator is refined.
 
+use super::check_points::ratios_from_deflections;
 use super::integrator::ElasticDynamics;
 use super::solution::Trajectory;
 use crate::error::Result;
 
-/// A check point counts as violated when |θᵢ − qᵢ| exceeds φmax,ᵢ by more than this fraction.
-pub(crate) const CHECK_POINT_SLACK: f64 = 1e-4;
-
-/// The intervals of `trajectory` (final time `final_time`) whose interior check points — the
-/// integrator's sub-step deflections with `substeps` RK4 steps — exceed (1 + [`CHECK_POINT_SLACK`])
-/// φmax,ᵢ somewhere.
-pub(crate) fn violated_intervals(
+/// Per interval of `trajectory` (final time `final_time`), |θᵢ − qᵢ| / φmax,ᵢ at every interior
+/// check point — the integrator's sub-step deflections with `substeps` RK4 steps, each interval
+/// integrated from its node — for [`super::check_points::CheckPoints::impose_violated`].
+pub(crate) fn deflection_ratios(
     dynamics: &mut ElasticDynamics,
     max_deflection: &[f64],
     trajectory: &Trajectory,
     final_time: f64,
     substeps: usize,
-) -> Result<Vec<usize>> {
-    let n = max_deflection.len();
+) -> Result<Vec<Vec<f64>>> {
     let tr = trajectory;
-    let mut out = Vec::new();
-    for k in 0..tr.w.len() {
-        let x: Vec<f64> = tr.theta[k].iter().chain(&tr.q[k]).chain(&tr.qd[k]).copied().collect();
-        let (_, sub) = dynamics.interval(&x, &tr.w[k], final_time, tr.w.len(), substeps)?;
-        if sub.iter().enumerate().any(|(b, d)| d.abs() > (1.0 + CHECK_POINT_SLACK) * max_deflection[b % n]) {
-            out.push(k);
-        }
-    }
-    Ok(out)
+    (0..tr.w.len())
+        .map(|k| {
+            let x: Vec<f64> = tr.theta[k].iter().chain(&tr.q[k]).chain(&tr.qd[k]).copied().collect();
+            let (_, sub) = dynamics.interval(&x, &tr.w[k], final_time, tr.w.len(), substeps)?;
+            Ok(ratios_from_deflections(&sub, max_deflection))
+        })
+        .collect()
 }
 
 /// maxᵢ |x_N,i^(S) − x_N,i^(2S)| / sᵢ: the terminal states simulated from `start` = [θ₀, q₀, q̇₀]

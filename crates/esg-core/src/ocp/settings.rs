@@ -12,6 +12,7 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
+use super::check_points::CheckPointGeneration;
 use crate::error::{Error, Result};
 use crate::optim::{HessianMode, InteriorPointSettings, QpSettings, SqpSettings};
 
@@ -76,6 +77,7 @@ pub struct OcpSettings {
     pub(crate) proximal: f64,
     pub(crate) substep_deflection: bool,
     pub(crate) adaptive_check_points: bool,
+    pub(crate) check_point_generation: CheckPointGeneration,
     pub(crate) equality_augmentation: bool,
     pub(crate) eqp_step: bool,
     pub(crate) max_iterations: Option<usize>,
@@ -164,6 +166,10 @@ impl OcpSettings {
     /// from the start (only with [`OcpSettings::substep_deflection`]).
     pub fn adaptive_check_points(&self) -> bool {
         self.adaptive_check_points
+    }
+    /// What the check-point generation imposes ([`OcpSettingsBuilder::check_point_generation`]).
+    pub fn check_point_generation(&self) -> CheckPointGeneration {
+        self.check_point_generation
     }
     /// Whether the SQP may convexify with ρJ_EᵀJ_E ([`OcpSettingsBuilder::equality_augmentation`]).
     pub fn equality_augmentation(&self) -> bool {
@@ -255,6 +261,7 @@ impl OcpSettingsBuilder {
                 proximal: 1e-4,
                 substep_deflection: true,
                 adaptive_check_points: true,
+                check_point_generation: CheckPointGeneration::Intervals,
                 equality_augmentation: false,
                 eqp_step: false,
                 max_iterations: None,
@@ -337,6 +344,15 @@ impl OcpSettingsBuilder {
     /// [`OcpSettings::adaptive_check_points`]).
     pub fn adaptive_check_points(mut self, on: bool) -> Self {
         self.settings.adaptive_check_points = on;
+        self
+    }
+    /// What the check-point generation imposes where a solve violated the deflection bound
+    /// between the nodes ([`crate::ocp::CheckPoints::impose_violated`]): whole intervals (the default) or
+    /// single points with a margin. Measured (README, "Check points"): on arm7 points cut the cost of
+    /// an SQP iteration, on the paper's 3R a strong sweep with points ends in longer optima (t_f
+    /// up to 1.7 s instead of 0.8 s, up to 0.2 % faster) on some directions after more SQP iterations.
+    pub fn check_point_generation(mut self, generation: CheckPointGeneration) -> Self {
+        self.settings.check_point_generation = generation;
         self
     }
     /// Whether the SQP may try H + ρJ_EᵀJ_E before eigenvalue modification
@@ -427,6 +443,9 @@ impl OcpSettingsBuilder {
         )?;
         check("max_refinements", s.max_refinements as f64, s.max_refinements <= 4, "at most 4")?;
         check("proximal", s.proximal, non_negative(s.proximal), "non-negative and finite")?;
+        if let CheckPointGeneration::Points { margin } = s.check_point_generation {
+            check("check_point_generation margin", margin, non_negative(margin), "non-negative and finite")?;
+        }
         if s.eqp_step && s.hessian != OcpHessian::Exact {
             return Err(Error::OutOfRange {
                 what: "optimal-control setting eqp_step".to_owned(),

@@ -26,6 +26,7 @@
 
 use std::ops::Range;
 
+use super::check_points::CheckPoints;
 use super::problem::OcpProblem;
 use super::settings::OcpSettings;
 use super::shooting_grid::ShootingGrid;
@@ -43,24 +44,23 @@ pub struct ShootingNlp {
 impl ShootingNlp {
     /// The NLP of `problem` with `settings`.
     pub fn new(problem: OcpProblem, settings: OcpSettings) -> Result<Self> {
-        let checked = vec![settings.substep_deflection; settings.intervals];
-        Self::with_checked_intervals(problem, settings, checked)
+        let points = CheckPoints::uniform(settings.intervals, settings.substeps, problem.dof(), settings.substep_deflection);
+        Self::with_check_points(problem, settings, points)
     }
 
-    /// The NLP with the interior deflection check points imposed on the intervals k with
-    /// `checked[k]` only (the nodes are always checked): the device of [`crate::ocp::solve`]'s
-    /// constraint generation.
-    pub fn with_checked_intervals(problem: OcpProblem, settings: OcpSettings, checked: Vec<bool>) -> Result<Self> {
+    /// The NLP with the interior deflection check points `check_points` imposed (the nodes are
+    /// always checked): the device of [`crate::ocp::solve`]'s constraint generation.
+    pub fn with_check_points(problem: OcpProblem, settings: OcpSettings, check_points: CheckPoints) -> Result<Self> {
         let dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-        let grid = ShootingGrid::new(dynamics, settings, checked, true)?;
+        let grid = ShootingGrid::new(dynamics, settings, check_points, true)?;
         Ok(Self { n: problem.dof(), problem, grid })
     }
 
-    /// Constraint multipliers `lambda` of an NLP of the same problem with the checked intervals
-    /// `from` and `from_sub_rows` interior rows per checked interval, lifted to this NLP's rows:
-    /// every row both have keeps its multiplier, interior rows new to this one start at 0.
-    pub fn lift_multipliers(&self, from: &[bool], from_sub_rows: usize, lambda: &[f64]) -> Option<Vec<f64>> {
-        self.grid.lift_multipliers(self.dims().constraints, from, from_sub_rows, lambda)
+    /// Constraint multipliers `lambda` of an NLP of the same problem with the check points
+    /// `from`, lifted to this NLP's rows: every row both have keeps its multiplier (an interior
+    /// point where `from` has one at the same instant), rows new to this one start at 0.
+    pub fn lift_multipliers(&self, from: &CheckPoints, lambda: &[f64]) -> Option<Vec<f64>> {
+        self.grid.lift_multipliers(self.dims().constraints, from, lambda)
     }
 
     /// The problem.

@@ -17,7 +17,7 @@
 //!   for k = 0 … N − 1:
 //!     x_{k+1} − F(x_k, w_k, T_k) = 0                    continuity (RK4, [`integrator`]) (3n)
 //!     T_{k+1} − T_k = 0                                 k < N − 1                       (1)
-//!     −φmax ≤ s(x_k, w_k, T_k) ≤ φmax                   interior check points, if imposed ((2S−1)n)
+//!     −φmax ≤ s_b(x_k, w_k, T_k) ≤ φmax                 interior check points b imposed ([`CheckPoints`])
 //!     −φmax ≤ θ_{k+1} − q_{k+1} ≤ φmax                  node deflection (k + 1 < N, or always) (n)
 //! ```
 //!
@@ -39,12 +39,13 @@ use std::ops::Range;
 
 use nalgebra::DMatrix;
 
+use super::check_points::CheckPoints;
 use super::integrator::{ElasticDynamics, IntervalSensitivities};
 use super::settings::{OcpHessian, OcpSettings};
 use super::solution::Trajectory;
 use crate::error::{Error, Result};
 use crate::optim::{Stage, StageLayout};
-use crate::parallel::try_map_init;
+use crate::parallel::map_init;
 
 /// The layout, interval rows and integrator of a multiple-shooting NLP (see the
 /// [module documentation](self)).
@@ -53,10 +54,8 @@ pub struct ShootingGrid {
     settings: OcpSettings,
     dynamics: ElasticDynamics,
     n: usize,
-    /// Interior deflection rows of a checked interval ((2S − 1) n).
-    sub_rows: usize,
-    /// Per interval: whether |θ − q| ≤ φmax is imposed at its interior check points.
-    checked: Vec<bool>,
+    /// Per interval, the interior check points where |θ − q| ≤ φmax is imposed.
+    check_points: CheckPoints,
     /// Whether the node deflection row follows the last interval too (it does not where the
     /// problem's terminal rows fix the deflection there).
     final_node_deflection: bool,
@@ -70,18 +69,23 @@ pub struct ShootingGrid {
 }
 
 impl ShootingGrid {
-    /// The grid of `settings` for the `dynamics`, with the interior check points imposed on the
-    /// intervals k with `checked[k]`.
-    pub(crate) fn new(dynamics: ElasticDynamics, settings: OcpSettings, checked: Vec<bool>, final_node_deflection: bool) -> Result<Self> {
+    /// The grid of `settings` for the `dynamics`, with the interior `check_points` imposed (of
+    /// the settings' intervals, sub-steps and the dynamics' joints).
+    pub(crate) fn new(
+        dynamics: ElasticDynamics,
+        settings: OcpSettings,
+        check_points: CheckPoints,
+        final_node_deflection: bool,
+    ) -> Result<Self> {
         let n = dynamics.dof();
-        crate::error::ensure_count("checked intervals", checked.len(), settings.intervals)?;
-        let sub_rows = (2 * settings.substeps - 1) * n;
+        crate::error::ensure_count("intervals of the check points", check_points.intervals(), settings.intervals)?;
+        crate::error::ensure_count("sub-steps of the check points", check_points.substeps(), settings.substeps)?;
+        crate::error::ensure_count("joints of the check points", check_points.dof(), n)?;
         let mut grid = Self {
             settings,
             dynamics,
             n,
-            sub_rows,
-            checked,
+            check_points,
             final_node_deflection,
             group_starts: Vec::new(),
             error: None,
@@ -108,13 +112,9 @@ impl ShootingGrid {
     pub fn dynamics_mut(&mut self) -> &mut ElasticDynamics {
         &mut self.dynamics
     }
-    /// Per interval, whether its interior check points are imposed.
-    pub fn checked_intervals(&self) -> &[bool] {
-        &self.checked
-    }
-    /// Interior deflection rows of a checked interval, (2S − 1) n.
-    pub fn interior_rows(&self) -> usize {
-        self.sub_rows
+    /// The interior check points imposed.
+    pub fn check_points(&self) -> &CheckPoints {
+        &self.check_points
     }
     /// The first evaluation error since the NLP was made, if any.
     pub fn evaluation_error(&self) -> Option<&crate::Error> {
@@ -156,11 +156,7 @@ impl ShootingGrid {
 
     /// Interior deflection rows of interval k.
     fn sub_rows_of(&self, k: usize) -> usize {
-        if self.checked[k] {
-            self.sub_rows
-        } else {
-            0
-        }
+        self.check_points.of(k).len()
     }
     /// Whether interval k's group ends with the deflection rows of node k + 1.
     fn has_node_deflection(&self, k: usize) -> bool {
@@ -169,6 +165,13 @@ impl ShootingGrid {
     /// Whether interval k's group has the row T_{k+1} − T_k.
     fn has_time_row(&self, k: usize) -> bool {
         k + 1 < self.intervals()
+    }
+    /// The joint of each deflection row of interval k's group, in order: its interior check
+    /// points, then node k + 1's n rows if it has them.
+    fn deflection_joints(&self, k: usize) -> impl Iterator<Item = usize> + '_ {
+        let n = self.n;
+        let node = if self.has_node_deflection(k) { 0..n } else { 0..0 };
+        self.check_points.of(k).iter().map(move |b| b % n).chain(node)
     }
     /// Rows of interval k's group before its interior check points.
     fn head_rows(&self, k: usize) -> usize {
@@ -199,27 +202,32 @@ impl ShootingGrid {
         out
     }
 
-    /// Constraint multipliers `lambda` of an NLP of the same problem with the checked intervals
-    /// `from` and `from_sub_rows` interior rows per checked interval, lifted to this grid's rows
-    /// (`rows` in all, terminal rows included): every row both have keeps its multiplier, interior
-    /// rows new to this one start at 0.
-    pub(crate) fn lift_multipliers(&self, rows: usize, from: &[bool], from_sub_rows: usize, lambda: &[f64]) -> Option<Vec<f64>> {
+    /// Constraint multipliers `lambda` of an NLP of the same problem with the check points
+    /// `from`, lifted to this grid's rows (`rows` in all, terminal rows included): every row both
+    /// have keeps its multiplier — an interior check point when `from` imposes one at the same
+    /// instant of the interval, for the same joint —, rows new to this one start at 0.
+    pub(crate) fn lift_multipliers(&self, rows: usize, from: &CheckPoints, lambda: &[f64]) -> Option<Vec<f64>> {
         let n = self.n;
-        if from.len() != self.intervals() {
+        if from.intervals() != self.intervals() || from.dof() != n {
             return None;
         }
+        let steps = self.settings.substeps;
         let mut out = vec![0.0; rows];
         out[..3 * n].copy_from_slice(lambda.get(..3 * n)?);
         let mut old = 3 * n;
-        for (k, &was) in from.iter().enumerate() {
+        for k in 0..self.intervals() {
             let new = self.group_starts[k];
             let head = self.head_rows(k);
             let tail = if self.has_node_deflection(k) { n } else { 0 };
             out[new..new + head].copy_from_slice(lambda.get(old..old + head)?);
-            let old_sub = if was { from_sub_rows } else { 0 };
+            let old_rows = from.of(k);
+            let old_sub = old_rows.len();
             let new_sub = self.sub_rows_of(k);
-            if old_sub == new_sub {
-                out[new + head..new + head + new_sub].copy_from_slice(lambda.get(old + head..old + head + old_sub)?);
+            for (r, &b) in self.check_points.of(k).iter().enumerate() {
+                if let Some(was) = from.same_instant(k, b, steps) {
+                    let at = old_rows.binary_search(&was).ok()?;
+                    out[new + head + r] = *lambda.get(old + head + at)?;
+                }
             }
             out[new + head + new_sub..new + head + new_sub + tail]
                 .copy_from_slice(lambda.get(old + head + old_sub..old + head + old_sub + tail)?);
@@ -258,10 +266,10 @@ impl ShootingGrid {
             let head = self.head_rows(k);
             lower[first..first + head].fill(0.0);
             upper[first..first + head].fill(0.0);
-            let deflection_rows = self.sub_rows_of(k) + if self.has_node_deflection(k) { n } else { 0 };
-            for (r, row) in (first + head..first + head + deflection_rows).enumerate() {
-                lower[row] = -max_deflection[r % n];
-                upper[row] = max_deflection[r % n];
+            let row = first + head;
+            for (row, i) in (row..).zip(self.deflection_joints(k)) {
+                lower[row] = -max_deflection[i];
+                upper[row] = max_deflection[i];
             }
         }
     }
@@ -289,9 +297,8 @@ impl ShootingGrid {
                 rows[row] = time;
                 row += 1;
             }
-            let deflection_rows = self.sub_rows_of(k) + if self.has_node_deflection(k) { n } else { 0 };
-            for (b, r) in (row..row + deflection_rows).enumerate() {
-                rows[r] = deflection[b % n];
+            for (r, i) in (row..).zip(self.deflection_joints(k)) {
+                rows[r] = deflection[i];
             }
         }
     }
@@ -343,7 +350,9 @@ impl ShootingGrid {
                         c[row] = x[self.time_index(k + 1)] - t;
                         row += 1;
                     }
-                    c[row..row + rows].copy_from_slice(&sub[..rows]);
+                    for (r, &b) in self.check_points.of(k).iter().enumerate() {
+                        c[row + r] = sub[b];
+                    }
                     row += rows;
                 }
                 Err(e) => {
@@ -416,7 +425,7 @@ impl ShootingGrid {
                 v[p + 1] = -1.0;
                 p += 2;
             }
-            for b in 0..self.sub_rows_of(k) {
+            for &b in self.check_points.of(k) {
                 for j in 0..m {
                     v[p] = s.as_ref().map_or(f64::NAN, |s| s.d_sub[(b, j)]);
                     p += 1;
@@ -460,10 +469,7 @@ impl ShootingGrid {
     fn per_interval<R: Send>(&self, f: impl Fn(&mut ElasticDynamics, usize) -> R + Sync + Send) -> Vec<R> {
         let intervals: Vec<usize> = (0..self.intervals()).collect();
         let dynamics = &self.dynamics;
-        match try_map_init(&intervals, || dynamics.clone(), |d, &k| Ok::<R, std::convert::Infallible>(f(d, k))) {
-            Ok(values) => values,
-            Err(never) => match never {},
-        }
+        map_init(&intervals, || dynamics.clone(), |d, &k| f(d, k))
     }
 
     /// The stages of the grid for the SQP's stage-wise convexification: the states of stage k are
@@ -530,8 +536,9 @@ impl ShootingGrid {
                     let hessian_steps = self.settings.hessian_substeps();
                     let mut full_sub = vec![0.0; (2 * hessian_steps - 1) * n];
                     if hessian_steps == steps {
-                        let rows = self.sub_rows_of(k);
-                        full_sub[..rows].copy_from_slice(&lambda[sub_start..sub_start + rows]);
+                        for (r, &b) in self.check_points.of(k).iter().enumerate() {
+                            full_sub[b] = lambda[sub_start + r];
+                        }
                     }
                     if hessian_steps == 1 && full_sub.iter().all(|v| *v == 0.0) {
                         // The same matrix, by the second-order adjoint of the step.

@@ -1,5 +1,6 @@
 //! The result of one optimal-control solve.
 
+use super::check_points::CheckPoints;
 use crate::error::{NumericalMethod, Result};
 use crate::optim::{KktResiduals, SqpCounts, SqpStatus};
 use crate::sets::Sense;
@@ -98,10 +99,8 @@ pub struct OcpSolution {
     pub(crate) constraint_multipliers: Vec<f64>,
     #[serde(with = "crate::lossless_json::vector")]
     pub(crate) bound_multipliers: Vec<f64>,
-    /// The intervals whose interior check points the NLP imposed.
-    pub(crate) checked: Vec<bool>,
-    /// Interior rows per checked interval of that NLP.
-    pub(crate) interior_rows: usize,
+    /// The interior check points the NLP imposed.
+    pub(crate) check_points: CheckPoints,
 }
 
 /// The relative amount by which a converged OC speed may fall below the rigid TMP speed
@@ -172,16 +171,16 @@ impl OcpSolution {
 
     /// The multipliers of the last iterate: (λ of the constraint rows, z of the variable bounds),
     /// in the layout and sign convention of [`crate::optim::Nlp`] for the
-    /// [`crate::ocp::ShootingNlp`] of [`OcpSolution::checked_intervals`] — for warm starts and for
+    /// [`crate::ocp::ShootingNlp`] of [`OcpSolution::check_points`] — for warm starts and for
     /// checking optimality conditions.
     pub fn multipliers(&self) -> (&[f64], &[f64]) {
         (&self.constraint_multipliers, &self.bound_multipliers)
     }
 
-    /// The intervals whose interior check points the last NLP imposed (see
-    /// [`crate::ocp::ShootingNlp::with_checked_intervals`]); with [`Trajectory::substeps`] they
-    /// rebuild that NLP.
-    pub fn checked_intervals(&self) -> &[bool] {
-        &self.checked
+    /// The interior check points the last NLP imposed: with the settings' intervals and
+    /// [`Trajectory::substeps`] they rebuild that NLP
+    /// ([`crate::ocp::ShootingNlp::with_check_points`]).
+    pub fn check_points(&self) -> &CheckPoints {
+        &self.check_points
     }
 }

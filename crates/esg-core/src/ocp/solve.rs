@@ -16,6 +16,7 @@
 
 use std::time::Instant;
 
+use super::check_points::CheckPoints;
 use super::initial_guess::pumping_guess;
 use super::problem::OcpProblem;
 use super::resimulation;
@@ -71,11 +72,14 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 ///
 /// - **Check points between the nodes** (constraint generation, the exchange method of
 ///   semi-infinite programming: Hettich & Kortanek, *Semi-infinite programming*, SIAM Review 35,
-///   1993, §7). With [`OcpSettings::adaptive_check_points`], |θ − q| ≤ φmax is imposed at the
-///   interior check points of an interval only once a solve has violated it there (by more than
-///   10⁻⁴ φmax): the trajectory touches the bound on a few intervals, and every imposed interval
-///   adds (2S − 1) n dense rows to each QP. A warm start begins with the intervals its solution
-///   needed.
+///   1993, §7). With [`OcpSettings::adaptive_check_points`], |θᵢ − qᵢ| ≤ φmax,ᵢ is imposed at the
+///   interior check points (one joint, one sub-step instant) only once a solve has violated the
+///   bound between the nodes (by more than 10⁻⁴ φmax): on the violated intervals, or only at the
+///   violated points and those near the bound ([`OcpSettings::check_point_generation`],
+///   [`CheckPoints::impose_violated`]). The trajectory touches the bound at a few dozen of the
+///   thousands of points, and each imposed one is a dense row of every QP. A warm start begins with
+///   the points its solution needed, at the same instants ([`CheckPoints::at_substeps`]); a
+///   refinement keeps them.
 /// - **Integration accuracy**: the controls of a converged solve are re-simulated with twice the
 ///   RK4 sub-steps, and if the terminal state differs from the one with the transcription's
 ///   sub-steps by more than [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse
@@ -88,10 +92,13 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
     let start = Instant::now();
     let mut current = settings.clone();
     let n_int = settings.intervals;
+    let n = problem.dof();
     let adaptive = settings.substep_deflection && settings.adaptive_check_points;
-    let mut checked = match warm {
-        Some(w) if adaptive && w.checked.len() == n_int => w.checked.clone(),
-        _ => vec![settings.substep_deflection && !adaptive; n_int],
+    let mut points = match warm {
+        Some(w) if adaptive && w.check_points.intervals() == n_int && w.check_points.dof() == n => {
+            w.check_points.at_substeps(settings.substeps)
+        }
+        _ => CheckPoints::uniform(n_int, settings.substeps, n, settings.substep_deflection && !adaptive),
     };
     // The generation rounds only need the intervals that touch the bound: they stop at a looser
     // stationarity, and the solve is polished to the settings' tolerance once no interval is added.
@@ -99,17 +106,17 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
     if adaptive {
         current.sqp.tol_stationarity = tight.max(GENERATION_STATIONARITY);
     }
-    let mut solution = solve_once(problem.clone(), &current, checked.clone(), warm)?;
+    let mut solution = solve_once(problem.clone(), &current, points.clone(), warm)?;
     let (mut iterations, mut evaluation, mut counts) = (solution.iterations, solution.evaluation_seconds, solution.counts);
     let (mut refinements, mut rounds) = (0, 0);
     while solution.is_converged() {
-        let violated = if adaptive { violated_intervals(&problem, &current, &solution)? } else { Vec::new() };
-        let fresh: Vec<usize> = violated.into_iter().filter(|&k| !checked[k]).collect();
-        if !fresh.is_empty() && rounds < MAX_GENERATION_ROUNDS {
+        let imposed = if adaptive && rounds < MAX_GENERATION_ROUNDS {
+            points.impose_violated(&deflection_ratios(&problem, &current, &solution)?, settings.check_point_generation)?
+        } else {
+            0
+        };
+        if imposed > 0 {
             rounds += 1;
-            for k in fresh {
-                checked[k] = true;
-            }
         } else {
             // The sub-steps are refined while the tolerance is still loose (the integration error
             // of the controls does not depend on how tightly they are optimal), so that only the
@@ -120,13 +127,18 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
             if !accurate {
                 refinements += 1;
                 current.substeps *= 2;
+                points = if adaptive {
+                    points.at_substeps(current.substeps)
+                } else {
+                    CheckPoints::uniform(n_int, current.substeps, n, settings.substep_deflection)
+                };
             } else if current.sqp.tol_stationarity > tight {
                 current.sqp.tol_stationarity = tight;
             } else {
                 break;
             }
         }
-        let next = solve_once(problem.clone(), &current, checked.clone(), Some(&solution))?;
+        let next = solve_once(problem.clone(), &current, points.clone(), Some(&solution))?;
         iterations += next.iterations;
         evaluation += next.evaluation_seconds;
         counts += next.counts;
@@ -139,10 +151,10 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
     Ok(solution)
 }
 
-/// The intervals where the solution breaks the deflection bound between the nodes.
-fn violated_intervals(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<Vec<usize>> {
+/// The solution's deflection ratios at every interior check point ([`resimulation::deflection_ratios`]).
+fn deflection_ratios(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<Vec<Vec<f64>>> {
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-    resimulation::violated_intervals(&mut dynamics, problem.max_deflection(), &solution.trajectory, solution.final_time, settings.substeps)
+    resimulation::deflection_ratios(&mut dynamics, problem.max_deflection(), &solution.trajectory, solution.final_time, settings.substeps)
 }
 
 /// How far the terminal state moves with twice the sub-steps, from rest at q_d, in the units of the
@@ -155,14 +167,14 @@ fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: 
     resimulation::discretization_error(&mut dynamics, &start, &solution.trajectory.w, solution.final_time, settings.substeps, &units.state)
 }
 
-/// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) of `problem` with `settings` and interior check points on the intervals
-/// `checked` (no refinement).
-fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
+/// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) of `problem` with `settings`
+/// and the interior `check_points` (no refinement).
+fn solve_once(problem: OcpProblem, settings: &OcpSettings, check_points: CheckPoints, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
     let start = Instant::now();
-    let mut nlp = ShootingNlp::with_checked_intervals(problem, settings.clone(), checked)?;
+    let mut nlp = ShootingNlp::with_check_points(problem, settings.clone(), check_points)?;
     let dims = nlp.dims();
     let warm = warm.filter(|w| w.variables.len() == dims.variables);
-    let lifted = warm.and_then(|w| nlp.lift_multipliers(&w.checked, w.interior_rows, &w.constraint_multipliers));
+    let lifted = warm.and_then(|w| nlp.lift_multipliers(&w.check_points, &w.constraint_multipliers));
     let multipliers = warm.zip(lifted.as_deref()).map(|(w, l)| (l, w.bound_multipliers.as_slice()));
     let x0 = match warm {
         Some(w) => w.variables.clone(),
@@ -195,8 +207,7 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, checked: Vec<bool>, w
         method: result.method,
         constraint_multipliers: point.constraint_multipliers.to_vec(),
         bound_multipliers: point.bound_multipliers.to_vec(),
-        checked: nlp.grid().checked_intervals().to_vec(),
-        interior_rows: nlp.grid().interior_rows(),
+        check_points: nlp.grid().check_points().clone(),
         variables: x,
         rigid_speed: None,
     })
