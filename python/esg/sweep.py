@@ -569,6 +569,7 @@ def verify(
     max_time: float = 3.0,
     max_iterations: int = 1000,
     cold_starts: bool = False,
+    check_points: str = "intervals",
     designs: Optional[Sequence[Dict[str, Any]]] = None,
     client: Any = None,
     chunk_size: Optional[int] = 1,
@@ -599,6 +600,7 @@ def verify(
         "max_time": max_time,
         "max_iterations": max_iterations,
         "cold_starts": cold_starts,
+        "check_points": check_points,
     }
     count = q.shape[0]
     with _connected(client) as connected:

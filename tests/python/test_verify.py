@@ -88,6 +88,7 @@ def test_layout_shapes_and_settings(weak):
     # esg.sweep.verify repeats the binding's defaults in Python; the core's limit must be its default too
     sweep = pytest.importorskip("esg.sweep")
     assert inspect.signature(sweep.verify).parameters["max_iterations"].default == weak["settings"]["max_iterations"]
+    assert inspect.signature(sweep.verify).parameters["check_points"].default == weak["settings"]["check_points"]
     # and so does the stub, whose literal the binding cannot show (its signature names the constant)
     assert stub_defaults("verify")["max_iterations"] == weak["settings"]["max_iterations"]
     assert set(weak["solves"]) == {"weak"} and set(weak["speeds"]) == {"weak"} and set(weak["mape"]) == {"weak"}
@@ -204,6 +205,7 @@ def test_tangent_direction_away_from_zero(one_joint):
         ([[0.0, 1.0]], {"motor_velocity": 0.0}, esg.EsgError, r"^motor velocity limit must be positive, got 0$"),
         ([[0.0, 1.0]], {"sense": "sideways"}, esg.EsgError, r"^unknown sense 'sideways'"),
         ([[0.0, 1.0]], {"hypothesis": "h9"}, esg.EsgError, r"^unknown hypothesis 'h9'"),
+        ([[0.0, 1.0]], {"check_points": "nodes"}, esg.EsgError, r"^unknown check-point generation 'nodes' \(expected one of intervals, points\)"),
     ],
 )
 def test_bad_input_raises_naming_the_problem(one_joint, directions, overrides, error, message):
@@ -211,6 +213,18 @@ def test_bad_input_raises_naming_the_problem(one_joint, directions, overrides, e
     kwargs.update(overrides)
     with pytest.raises(error, match=message):
         esg.verify(one_joint, Q, directions, **kwargs)
+
+
+def test_check_points_by_point_reach_the_hand_derived_speed(one_joint):
+    """check_points="points" (the deflection bound imposed again only at the violated points): the
+    settings say so and the speed is the hand-derived one, as with the default."""
+    out = esg.verify(
+        one_joint, Q, TANGENT, stiffness=K, phi_max=PHI, motor_velocity=VMAX, sense="weak", axes="xy", check_points="points", **FAST
+    )
+    assert out["settings"]["check_points"] == "points"
+    solve = out["solves"]["weak"][0]
+    assert solve["status"] == "converged"
+    assert solve["speed"] == pytest.approx(hand_speed(), rel=5e-3)
 
 
 def test_springs_are_required(one_joint):

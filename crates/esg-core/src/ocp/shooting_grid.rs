@@ -45,7 +45,7 @@ use super::settings::{OcpHessian, OcpSettings};
 use super::solution::Trajectory;
 use crate::error::{Error, Result};
 use crate::optim::{Stage, StageLayout};
-use crate::parallel::map_init;
+use crate::parallel::StatePool;
 
 /// The layout, interval rows and integrator of a multiple-shooting NLP (see the
 /// [module documentation](self)).
@@ -66,6 +66,8 @@ pub struct ShootingGrid {
     error: Option<crate::Error>,
     /// Wall-clock seconds spent in the evaluations (values, derivatives, Hessians).
     evaluation_seconds: f64,
+    /// The parallel evaluations' copies of `dynamics` (their workspaces), kept between evaluations.
+    workers: StatePool<ElasticDynamics>,
 }
 
 impl ShootingGrid {
@@ -90,6 +92,7 @@ impl ShootingGrid {
             group_starts: Vec::new(),
             error: None,
             evaluation_seconds: 0.0,
+            workers: StatePool::new(),
         };
         let mut row = 3 * n;
         for k in 0..grid.intervals() {
@@ -462,14 +465,15 @@ impl ShootingGrid {
     }
 
     /// `f(dynamics, k)` for every interval k, in interval order: in parallel (the `parallel`
-    /// feature), each worker with its own copy of the dynamics and its workspaces. The intervals
+    /// feature), each worker with its own copy of the dynamics and its workspaces, kept in the grid
+    /// for the next evaluation (the workspaces hold no results between calls). The intervals
     /// are independent and each is computed by the same code on any thread, so the values are
     /// those of the serial loop, bit for bit. A single direction's solve so uses both cores; in a
     /// sweep, whose chains already keep the cores busy, the intervals run on the chain's thread.
     fn per_interval<R: Send>(&self, f: impl Fn(&mut ElasticDynamics, usize) -> R + Sync + Send) -> Vec<R> {
         let intervals: Vec<usize> = (0..self.intervals()).collect();
         let dynamics = &self.dynamics;
-        map_init(&intervals, || dynamics.clone(), |d, &k| f(d, k))
+        self.workers.map(&intervals, || dynamics.clone(), |d, &k| f(d, k))
     }
 
     /// The stages of the grid for the SQP's stage-wise convexification: the states of stage k are
