@@ -19,7 +19,7 @@ pub(crate) fn try_map<T: Sync, R: Send, E: Send>(items: &[T], f: impl Fn(&T) -> 
 /// Per-thread states kept between parallel maps, so that a map on a hot path does not make them
 /// again: [`StatePool::map`] lends each work split a state from the pool (or a fresh one) and takes it
 /// back when the split ends.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub(crate) struct StatePool<S> {
     idle: std::sync::Mutex<Vec<S>>,
 }

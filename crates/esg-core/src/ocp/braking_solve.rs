@@ -199,7 +199,8 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
     let (mut refinements, mut rounds) = (0, 0);
     while run.0.is_converged() {
         let imposed = if adaptive && rounds < MAX_GENERATION_ROUNDS {
-            points.impose_violated(&deflection_ratios(&problem, &current, &run.0)?, settings.check_point_generation)?
+            let ratios = resimulation::deflection_ratios(std::mem::take(&mut run.1.between), &problem.max_deflection)?;
+            points.impose_violated(&ratios, settings.check_point_generation)?
         } else {
             0
         };
@@ -238,11 +239,14 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
     Ok(solution)
 }
 
-/// The multipliers and the row layout of a finished solve, for the warm start of the next.
+/// The multipliers and the row layout of a finished solve, for the warm start of the next, and its
+/// trajectory's deflections between the nodes ([`resimulation::substep_deflections`]), for the
+/// check-point generation.
 struct Multipliers {
     lambda: Vec<f64>,
     z: Vec<f64>,
     check_points: CheckPoints,
+    between: Vec<Result<Vec<f64>>>,
 }
 
 /// The variables for `controls` and `tf`: the node states simulated from the start with the
@@ -267,32 +271,20 @@ fn solve_once(
     let result = solve_in_units(&mut nlp, &scaling, settings, x0, multipliers)?;
     let point = result.last_iterate();
     let x = point.x.to_vec();
-    let n = nlp.problem().dof();
     let n_int = nlp.grid().intervals();
     let (trajectory, tf) = nlp.grid().trajectory(&x);
     let problem = nlp.problem().clone();
     let phi = problem.max_deflection.clone();
     let limits = problem.motor_limits.clone();
-    let mut deflection = 0.0f64;
-    for (theta, q) in trajectory.theta.iter().zip(&trajectory.q) {
-        for ((t, q), p) in theta.iter().zip(q).zip(&phi) {
-            deflection = deflection.max((t - q).abs() / p);
-        }
-    }
-    for k in 0..n_int {
-        let xs: Vec<f64> = trajectory.theta[k].iter().chain(&trajectory.q[k]).chain(&trajectory.qd[k]).copied().collect();
-        if let Ok((_, sub)) = nlp.grid_mut().dynamics_mut().interval(&xs, &trajectory.w[k], tf, n_int, settings.substeps) {
-            for (b, d) in sub.iter().enumerate() {
-                deflection = deflection.max(d.abs() / phi[b % n]);
-            }
-        }
-    }
+    let between = resimulation::substep_deflections(nlp.grid_mut().dynamics_mut(), &trajectory, tf, settings.substeps);
+    let (_, deflection) = resimulation::largest_deflection(&trajectory, &between, &phi);
     let motor = trajectory.w.iter().flat_map(|w| w.iter().zip(&limits).map(|(v, l)| v.abs() / l)).fold(0.0, f64::max);
     let last: Vec<f64> = x[nlp.grid().state_index(n_int)..].to_vec();
     let multipliers = Multipliers {
         lambda: point.constraint_multipliers.to_vec(),
         z: point.bound_multipliers.to_vec(),
         check_points: nlp.grid().check_points().clone(),
+        between,
     };
     let solution = BrakingOcpSolution {
         status: result.status,
@@ -313,12 +305,6 @@ fn solve_once(
         variables: x,
     };
     Ok((solution, multipliers))
-}
-
-/// The solution's deflection ratios at every interior check point ([`resimulation::deflection_ratios`]).
-fn deflection_ratios(problem: &BrakingOcpProblem, settings: &OcpSettings, solution: &BrakingOcpSolution) -> Result<Vec<Vec<f64>>> {
-    let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-    resimulation::deflection_ratios(&mut dynamics, &problem.max_deflection, &solution.trajectory, solution.final_time, settings.substeps)
 }
 
 /// How far the terminal state moves with twice the sub-steps, from the braking start state, in the

@@ -164,15 +164,15 @@ impl CheckPoints {
         out
     }
 
-    /// The row of interval k's point that sits at the same instant as row `b` of a grid with
-    /// `substeps` sub-steps, if this grid has one there and imposes it: for carrying a multiplier
-    /// over from one NLP to the next.
+    /// Where interval k's point at the same instant as row `b` of a grid with `substeps` sub-steps
+    /// sits among the interval's imposed rows ([`CheckPoints::of`]), if this grid imposes a point
+    /// there: for carrying a multiplier over from one NLP to the next.
     pub fn same_instant(&self, k: usize, b: usize, substeps: usize) -> Option<usize> {
         let (j, i) = (b / self.dof, b % self.dof);
         // (j + 1) h′/2 = (j′ + 1) h/2 with h′/h = S/S′: j′ + 1 = (j + 1) S / S′.
         let scaled = (j + 1) * self.substeps;
         let row = (substeps > 0 && scaled.is_multiple_of(substeps)).then(|| (scaled / substeps - 1) * self.dof + i)?;
-        self.contains(k, row).then_some(row)
+        self.of(k).binary_search(&row).ok()
     }
 
     /// The exchange step of the constraint generation. `ratios` holds, per interval, the
@@ -271,11 +271,14 @@ mod tests {
         fine.insert(0, 2 * 5 + 1); // j = 5: instant 6/24 = 1/4
         fine.insert(0, 2 * 6 + 1); // j = 6: 7/24, no instant of S = 6
                                    // At S = 6, j = 2 is 3/12 = 1/4: it finds the fine point; j = 3 (1/3) has none imposed.
-        assert_eq!(fine.same_instant(0, 2 * 2 + 1, 6), Some(2 * 5 + 1));
+        let at = |cp: &CheckPoints, row: usize| cp.of(0).iter().position(|&r| r == row);
+        assert_eq!(fine.same_instant(0, 2 * 2 + 1, 6), at(&fine, 2 * 5 + 1));
+        assert!(at(&fine, 2 * 5 + 1).is_some());
         assert_eq!(fine.same_instant(0, 2 * 3 + 1, 6), None);
         assert_eq!(fine.same_instant(0, 2 * 2, 6), None, "another joint");
         let coarse = CheckPoints::all(1, 6, 2);
-        assert_eq!(coarse.same_instant(0, 2 * 5 + 1, 12), Some(2 * 2 + 1));
+        assert_eq!(coarse.same_instant(0, 2 * 5 + 1, 12), at(&coarse, 2 * 2 + 1));
+        assert!(at(&coarse, 2 * 2 + 1).is_some());
         assert_eq!(coarse.same_instant(0, 2 * 6 + 1, 12), None);
     }
 

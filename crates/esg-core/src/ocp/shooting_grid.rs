@@ -223,12 +223,10 @@ impl ShootingGrid {
             let head = self.head_rows(k);
             let tail = if self.has_node_deflection(k) { n } else { 0 };
             out[new..new + head].copy_from_slice(lambda.get(old..old + head)?);
-            let old_rows = from.of(k);
-            let old_sub = old_rows.len();
+            let old_sub = from.of(k).len();
             let new_sub = self.sub_rows_of(k);
             for (r, &b) in self.check_points.of(k).iter().enumerate() {
-                if let Some(was) = from.same_instant(k, b, steps) {
-                    let at = old_rows.binary_search(&was).ok()?;
+                if let Some(at) = from.same_instant(k, b, steps) {
                     out[new + head + r] = *lambda.get(old + head + at)?;
                 }
             }

@@ -106,12 +106,13 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
     if adaptive {
         current.sqp.tol_stationarity = tight.max(GENERATION_STATIONARITY);
     }
-    let mut solution = solve_once(problem.clone(), &current, points.clone(), warm)?;
+    let (mut solution, mut between) = solve_once(problem.clone(), &current, points.clone(), warm)?;
     let (mut iterations, mut evaluation, mut counts) = (solution.iterations, solution.evaluation_seconds, solution.counts);
     let (mut refinements, mut rounds) = (0, 0);
     while solution.is_converged() {
         let imposed = if adaptive && rounds < MAX_GENERATION_ROUNDS {
-            points.impose_violated(&deflection_ratios(&problem, &current, &solution)?, settings.check_point_generation)?
+            let ratios = resimulation::deflection_ratios(std::mem::take(&mut between), problem.max_deflection())?;
+            points.impose_violated(&ratios, settings.check_point_generation)?
         } else {
             0
         };
@@ -138,23 +139,17 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
                 break;
             }
         }
-        let next = solve_once(problem.clone(), &current, points.clone(), Some(&solution))?;
+        let (next, next_between) = solve_once(problem.clone(), &current, points.clone(), Some(&solution))?;
         iterations += next.iterations;
         evaluation += next.evaluation_seconds;
         counts += next.counts;
-        solution = next;
+        (solution, between) = (next, next_between);
     }
     solution.iterations = iterations;
     solution.evaluation_seconds = evaluation;
     solution.counts = counts;
     solution.seconds = start.elapsed().as_secs_f64();
     Ok(solution)
-}
-
-/// The solution's deflection ratios at every interior check point ([`resimulation::deflection_ratios`]).
-fn deflection_ratios(problem: &OcpProblem, settings: &OcpSettings, solution: &OcpSolution) -> Result<Vec<Vec<f64>>> {
-    let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
-    resimulation::deflection_ratios(&mut dynamics, problem.max_deflection(), &solution.trajectory, solution.final_time, settings.substeps)
 }
 
 /// How far the terminal state moves with twice the sub-steps, from rest at q_d, in the units of the
@@ -168,8 +163,14 @@ fn discretization_error(problem: &OcpProblem, settings: &OcpSettings, solution: 
 }
 
 /// One NLP solve (SQP or interior point, [`OcpSettings::nlp_method`]) of `problem` with `settings`
-/// and the interior `check_points` (no refinement).
-fn solve_once(problem: OcpProblem, settings: &OcpSettings, check_points: CheckPoints, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
+/// and the interior `check_points` (no refinement), with its trajectory's deflections between the
+/// nodes ([`resimulation::substep_deflections`]).
+fn solve_once(
+    problem: OcpProblem,
+    settings: &OcpSettings,
+    check_points: CheckPoints,
+    warm: Option<&OcpSolution>,
+) -> Result<(OcpSolution, Vec<Result<Vec<f64>>>)> {
     let start = Instant::now();
     let mut nlp = ShootingNlp::with_check_points(problem, settings.clone(), check_points)?;
     let dims = nlp.dims();
@@ -185,10 +186,11 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, check_points: CheckPo
     let point = result.last_iterate();
     let x = point.x.to_vec();
     let (trajectory, final_time) = nlp.grid().trajectory(&x);
-    let (max_deflection, max_deflection_ratio) = deflection(&mut nlp, &x);
+    let between = resimulation::substep_deflections(nlp.grid_mut().dynamics_mut(), &trajectory, final_time, settings.substeps);
     let problem = nlp.problem();
+    let (max_deflection, max_deflection_ratio) = resimulation::largest_deflection(&trajectory, &between, problem.max_deflection());
     let last_speed = problem.speed_along(trajectory.qd.last().map_or(&[][..], |v| v.as_slice()));
-    Ok(OcpSolution {
+    let solution = OcpSolution {
         status: result.status,
         iterations: result.iterations,
         seconds: start.elapsed().as_secs_f64(),
@@ -210,35 +212,6 @@ fn solve_once(problem: OcpProblem, settings: &OcpSettings, check_points: CheckPo
         check_points: nlp.grid().check_points().clone(),
         variables: x,
         rigid_speed: None,
-    })
-}
-
-/// The largest |θᵢ − qᵢ| and |θᵢ − qᵢ| / φmax,ᵢ over the nodes and the interior sub-steps.
-fn deflection(nlp: &mut ShootingNlp, x: &[f64]) -> (f64, f64) {
-    let problem = nlp.problem().clone();
-    let n = problem.dof();
-    let grid = nlp.grid_mut();
-    let (n_int, steps) = (grid.intervals(), grid.settings().substeps);
-    let phi = problem.max_deflection();
-    let mut worst = (0.0f64, 0.0f64);
-    let mut see = |i: usize, d: f64| {
-        worst.0 = worst.0.max(d.abs());
-        worst.1 = worst.1.max(d.abs() / phi[i]);
     };
-    for k in 0..=n_int {
-        let s = grid.state_index(k);
-        for i in 0..n {
-            see(i, x[s + i] - x[s + n + i]);
-        }
-    }
-    for k in 0..n_int {
-        let s = grid.state_index(k);
-        let (xs, w, t) = (x[s..s + 3 * n].to_vec(), x[s + 3 * n..s + 4 * n].to_vec(), x[s + 4 * n]);
-        if let Ok((_, sub)) = grid.dynamics_mut().interval(&xs, &w, t, n_int, steps) {
-            for (b, d) in sub.iter().enumerate() {
-                see(b % n, *d);
-            }
-        }
-    }
-    worst
+    Ok((solution, between))
 }
