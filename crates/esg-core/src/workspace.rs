@@ -2,6 +2,8 @@
 
 use nalgebra::{DMatrix, DVector, RealField};
 
+mod joint_tangent;
+
 use crate::dynamics::cholesky::{cholesky_into, cholesky_solve_in_place};
 use crate::dynamics::mass_matrix::crba_into;
 use crate::dynamics::rnea::rnea_into;

@@ -70,10 +70,12 @@ fn a_slow_robot_is_solved_as_the_fast_one() {
 
 /// Minimum-time braking (`solve_braking`) under the time symmetry: θ̇max and q̇₀ times s, stiffness
 /// times s², damping times s, t_min and T_max divided by s, R divided by s² (the objective
-/// t_f + ∫ ½ R wᵀw dt is then divided by s): the braking time is divided by s. Measured: equal to
-/// 8.6·10⁻⁷ in the same iterations — within the SQP's tolerances, though not to rounding as the
-/// speed problem above (this one is damped and starts moving; which operation is not exactly
-/// covariant was not traced).
+/// t_f + ∫ ½ R wᵀw dt is then divided by s): the braking time is divided by s. With the SQP's
+/// default tolerances (stationarity 10⁻⁴) the braking time is settled only to about 10⁻⁴ relative
+/// (the two solves differed by 8.6·10⁻⁷, then by 2.2·10⁻⁵ after the derivatives' rounding changed
+/// with the joint tangents), so this test solves both to 10⁻⁹: measured equal to 6·10⁻¹⁰, in 25 and
+/// 26 iterations (the last iteration's crossing of the tolerance is a matter of rounding: this problem
+/// is damped and starts moving, and is not covariant to rounding as the speed problem above).
 #[test]
 fn a_slow_robot_brakes_as_the_fast_one_in_slow_motion() {
     use esg_core::ocp::{solve_braking, BrakingOcpProblem};
@@ -90,6 +92,7 @@ fn a_slow_robot_brakes_as_the_fast_one_in_slow_motion() {
             .regularization(1e-3 / (s * s))
             .min_time(1e-3 / s)
             .max_time(2.0 / s)
+            .sqp(esg_core::optim::SqpSettings::builder().tolerance(1e-9).build().unwrap())
             .build()
             .unwrap();
         let qd: Vec<f64> = qd0.iter().map(|v| v * s).collect();
@@ -101,6 +104,6 @@ fn a_slow_robot_brakes_as_the_fast_one_in_slow_motion() {
     let (fast, fast_iterations) = brake(1.0);
     let (slow, slow_iterations) = brake(FACTOR);
     println!("fast: {fast} s, {fast_iterations} it; slow: {slow} s, {slow_iterations} it");
-    assert_close(slow, fast / FACTOR, 3e-6, 0.0, "the braking time scales inversely with time");
-    assert_eq!(slow_iterations, fast_iterations, "the scaled NLP is the same program");
+    assert_close(slow, fast / FACTOR, 1e-8, 0.0, "the braking time scales inversely with time");
+    assert!(slow_iterations.abs_diff(fast_iterations) <= 1, "the scaled NLP is the same program, up to rounding");
 }

@@ -91,6 +91,30 @@ impl<T: RealField + Copy> WorldInertia<T> {
         }
     }
 
+    /// The rate of change of this inertia when its body moves rigidly with the world twist
+    /// (ω, v) (v the velocity of the body point at the world origin): a point p of the body moves at
+    /// ṗ = ω × p + v, so ṁ = 0, ḣ = ω × h + m v and, from I_o = Σ mₚ(|p|² 1 − p pᵀ),
+    ///
+    /// ```text
+    ///   İ_o = [ω]× I_o − I_o [ω]× + 2 (h · v) 1 − v hᵀ − h vᵀ.
+    /// ```
+    ///
+    /// Linear in (m, h, I_o): applied to a rate (m = 0) it gives the rate of that rate under a second
+    /// twist, as the second derivatives of `crate::workspace`'s joint tangents need.
+    pub fn rate(&self, twist: &Motion<T>) -> Self {
+        let (omega, v) = (twist.angular, twist.linear);
+        let h = self.first_moment;
+        let spin = omega.cross_matrix();
+        let two: T = nalgebra::convert(2.0);
+        Self {
+            mass: T::zero(),
+            first_moment: omega.cross(&h) + v * self.mass,
+            inertia_origin: spin * self.inertia_origin - self.inertia_origin * spin + Matrix3::identity() * (two * h.dot(&v))
+                - v * h.transpose()
+                - h * v.transpose(),
+        }
+    }
+
     /// Momentum I·v = (I_o ω + h × v, m v + ω × h).
     pub fn apply(&self, m: &Motion<T>) -> Force<T> {
         Force {

@@ -73,7 +73,6 @@ struct StageScratch {
     cholesky: DMatrix<f64>,
     column: nalgebra::DVector<f64>,
     shifted: Vec<f64>,
-    q_dual: Vec<Dual64>,
     qd_dual: Vec<Dual64>,
     qdd_dual: Vec<Dual64>,
 }
@@ -84,7 +83,6 @@ impl StageScratch {
             cholesky: DMatrix::zeros(n, n),
             column: nalgebra::DVector::zeros(n),
             shifted: vec![0.0; n],
-            q_dual: vec![Dual64::from_re(0.0); n],
             qd_dual: vec![Dual64::from_re(0.0); n],
             qdd_dual: vec![Dual64::from_re(0.0); n],
         }
@@ -339,8 +337,10 @@ impl ElasticDynamics {
     /// The θ̇ and q̇ rows are constant. For a = q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇):
     /// - ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves;
     /// - ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k), the q_k-derivative of M a + C q̇ = τ, with the inverse
-    ///   dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed: forward-mode dual
-    ///   numbers, n passes of the kinematics and Newton–Euler (no mass matrix in dual numbers);
+    ///   dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed: n dual Newton–Euler
+    ///   passes, each on the dual kinematics that the f64 ones give by the rigid motion of the bodies
+    ///   beyond joint k (`crate::workspace`'s joint tangents: no dual trigonometry, no mass matrix
+    ///   in dual numbers);
     /// - ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so that its
     ///   central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up to
     ///   rounding: two f64 Newton–Euler passes at the kinematics already computed (s = max(1,
@@ -392,18 +392,16 @@ impl ElasticDynamics {
             }
         }
         // ∂q̈/∂q_k = M⁻¹(∂τ/∂q_k − ∂ID/∂q_k), ID(q, q̇, a) = M(q)a + c(q, q̇) at a = q̈ held fixed:
-        // the q_k-derivative of M q̈ + c = τ. One dual pass of the kinematics and Newton–Euler per
-        // q_k (no mass matrix, no Cholesky factor in dual numbers).
-        let (q_dual, qd_dual, qdd_dual) = (&mut scratch.q_dual, &mut scratch.qd_dual, &mut scratch.qdd_dual);
+        // the q_k-derivative of M q̈ + c = τ. Per q_k, the dual kinematics from the f64 ones by the
+        // rigid motion of the bodies beyond joint k (`Workspace::update_kinematics_along`) and one
+        // dual Newton–Euler pass (no mass matrix, no Cholesky factor in dual numbers).
+        let (qd_dual, qdd_dual) = (&mut scratch.qd_dual, &mut scratch.qdd_dual);
         for r in 0..n {
-            q_dual[r] = Dual64::from_re(y[n + r]);
             qd_dual[r] = Dual64::from_re(y[2 * n + r]);
             qdd_dual[r] = Dual64::from_re(f[2 * n + r]);
         }
         for k in 0..n {
-            q_dual[k] = q_dual[k].derivative();
-            self.ws_dual.update_kinematics(&self.robot, q_dual)?;
-            q_dual[k] = Dual64::from_re(y[n + k]);
+            self.ws_dual.update_kinematics_along(&self.robot, &self.ws, k)?;
             let id = self.ws_dual.inverse_dynamics(qd_dual, Some(qdd_dual))?;
             for r in 0..n {
                 e[r] = -id[r].eps;
@@ -578,14 +576,18 @@ impl ElasticDynamics {
     /// With αᵀf = α_θᵀw + α_qᵀq̇ + g, g = α_q̇ᵀq̈, q̈ = M(q)⁻¹(τ − c(q, q̇)), c(q, q̇) = C(q, q̇)q̇,
     /// τ = K(θ − q) + D(w − q̇) linear in (θ, q, q̇, w), and λ = M(q)⁻¹α_q̇ (so g = λᵀ(τ − c)), only
     /// these entries can be nonzero:
-    /// - (q, q): (t_f/N) ∂²g/∂qᵢ∂qⱼ, one hyper-dual pass of f per pair, n(n + 1)/2 passes.
+    /// - (q, q): (t_f/N) ∂²g/∂qᵢ∂qⱼ, one hyper-dual pass of q̈ per pair, n(n + 1)/2 passes (the
+    ///   mass matrix, its Cholesky factor and Newton–Euler in hyper-dual numbers, on the kinematics
+    ///   that the f64 ones give by `crate::workspace`'s joint tangents, without hyper-dual
+    ///   trigonometry).
     /// - (q̇, q̇): c is a quadratic form in q̇, c(q, v) = Γ_q(v, v) with Γ_q symmetric bilinear, so
     ///   ∂²g/∂q̇ᵢ∂q̇ⱼ = −λᵀ∂²c/∂vᵢ∂vⱼ = −Pᵢⱼ, constant in q̇, with the polarization
     ///   Pᵢⱼ = λᵀ(c(eᵢ + eⱼ) − c(eᵢ) − c(eⱼ)) (i ≠ j), Pᵢᵢ = 2λᵀc(eᵢ): n(n + 1)/2 f64 Newton–Euler
     ///   passes at the node's kinematics, exact up to rounding.
     /// - (q, q̇): ∂g/∂q̇ⱼ = −Dⱼλⱼ − λᵀ∂c/∂vⱼ(q, q̇), and ∂c/∂vⱼ = (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s
     ///   exactly (a quadratic's central difference; s = max(1, ‖q̇‖∞) as in the stage Jacobian):
-    ///   its derivative in q_k from one dual-number pass of the kinematics, M and λ per q_k and 2n
+    ///   its derivative in q_k from one dual-number pass of M and λ per q_k (the dual kinematics
+    ///   from the joint tangents as well) and 2n
     ///   dual Newton–Euler passes at that kinematics (no mass matrix), n passes for the block.
     /// - (θⱼ, q_k) and (wⱼ, q_k): ∂g/∂θⱼ = Kⱼλⱼ and ∂g/∂wⱼ = Dⱼλⱼ, so the entries are
     ///   (t_f/N) Kⱼ ∂λⱼ/∂q_k and (t_f/N) Dⱼ ∂λⱼ/∂q_k, from the same dual passes of λ.
@@ -595,7 +597,7 @@ impl ElasticDynamics {
     ///   (α_q,ⱼ − Dⱼλⱼ − Σᵢ Pᵢⱼ q̇ᵢ) / N for q̇ⱼ, Kⱼλⱼ / N for θⱼ, (α_θⱼ + Dⱼλⱼ) / N for wⱼ;
     ///   (t_f, t_f) = 0.
     ///
-    /// For n = 7: 28 hyper-dual passes of f, 7 dual passes of the kinematics and M, 98 dual and 28
+    /// For n = 7: 28 hyper-dual passes of q̈, 7 dual passes of M, 98 dual and 28
     /// f64 Newton–Euler passes, where one hyper-dual pass per pair of the m = 29 inputs would be 435
     /// (the reference of this module's tests).
     pub fn weighted_euler_hessian(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, end_weights: &[f64]) -> Result<DMatrix<f64>> {
@@ -605,34 +607,39 @@ impl ElasticDynamics {
         ensure_len("end-state weights", end_weights, 3 * n)?;
         let scale = 1.0 / intervals as f64;
         let step = tf * scale;
-        let inputs: Vec<f64> = x.iter().chain(w).copied().collect();
-        let (q, qd) = (&x[n..2 * n], &x[2 * n..3 * n]);
+        let (theta, q, qd) = (&x[..n], &x[n..2 * n], &x[2 * n..3 * n]);
         let alpha_qd = &end_weights[2 * n..];
         let mut hessian = DMatrix::zeros(m, m);
-        // (q, q) by hyper-dual passes; the t_f entries of q from their ε₁ parts.
-        let mut z: Vec<HyperDual64> = inputs.iter().map(|&v| HyperDual64::from_re(v)).collect();
-        let mut f = vec![HyperDual64::from_re(0.0); 3 * n];
-        let step_hyper = HyperDual64::from_re(tf) * scale;
-        for i in n..2 * n {
-            for j in i..2 * n {
-                z[i] = z[i].derivative1();
-                z[j] = z[j].derivative2();
-                rhs(&self.robot, &self.stiffness, &self.damping, &mut self.ws_hyper, &z[..3 * n], &z[3 * n..], &mut f)?;
-                z[i] = HyperDual64::from_re(inputs[i]);
-                z[j] = HyperDual64::from_re(inputs[j]);
-                let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (step_hyper * *fa).eps1eps2).sum();
-                hessian[(i, j)] = value;
-                hessian[(j, i)] = value;
+        // The node's kinematics and M(q) in f64, from which the dual and hyper-dual kinematics below
+        // follow by the rigid motion of the bodies beyond a joint (`crate::workspace`'s joint tangents).
+        self.ws.update_kinematics(&self.robot, q)?;
+        self.ws.compute_mass_matrix();
+        // (q, q) by hyper-dual passes of q̈ = M⁻¹(τ − c) (the θ̇ and q rows of f, w and q̇, do not
+        // depend on q), seeded along qᵢ (ε₁) and qⱼ (ε₂): τ's parts −Kᵢ and −Kⱼ; the t_f entries
+        // of q from the ε₁ parts.
+        let qd_hyper: Vec<HyperDual64> = qd.iter().map(|&v| HyperDual64::from_re(v)).collect();
+        let mut tau = vec![HyperDual64::from_re(0.0); n];
+        for i in 0..n {
+            for j in i..n {
+                self.ws_hyper.update_kinematics_along_pair(&self.robot, &self.ws, i, j)?;
+                self.ws_hyper.compute_mass_matrix();
+                for (r, t) in tau.iter_mut().enumerate() {
+                    let k = self.stiffness[r];
+                    let value = k * (theta[r] - q[r]) + self.damping[r] * (w[r] - qd[r]);
+                    *t = HyperDual64::new(value, if r == i { -k } else { 0.0 }, if r == j { -k } else { 0.0 }, 0.0);
+                }
+                let qdd = self.ws_hyper.forward_dynamics(&self.robot, &qd_hyper, &tau)?;
+                let value: f64 = step * qdd.iter().zip(alpha_qd).map(|(a, weight)| weight * a.eps1eps2).sum::<f64>();
+                hessian[(n + i, n + j)] = value;
+                hessian[(n + j, n + i)] = value;
                 if j == i {
-                    let value: f64 = f.iter().zip(end_weights).map(|(fa, a)| a * (scale * fa.eps1)).sum();
-                    hessian[(i, 4 * n)] = value;
-                    hessian[(4 * n, i)] = value;
+                    let value: f64 = scale * qdd.iter().zip(alpha_qd).map(|(a, weight)| weight * a.eps1).sum::<f64>();
+                    hessian[(n + i, 4 * n)] = value;
+                    hessian[(4 * n, n + i)] = value;
                 }
             }
         }
         // λ = M(q)⁻¹ α_q̇ at the node; the θ, w part of the t_f row.
-        self.ws.update_kinematics(&self.robot, q)?;
-        self.ws.compute_mass_matrix();
         let mut lambda = nalgebra::DVector::from_column_slice(alpha_qd);
         crate::dynamics::cholesky::cholesky_solve_in_place(self.ws.cholesky(&self.robot)?, &mut lambda);
         for j in 0..n {
@@ -673,16 +680,13 @@ impl ElasticDynamics {
             hessian[(2 * n + j, 4 * n)] = value;
             hessian[(4 * n, 2 * n + j)] = value;
         }
-        // Per q_k, one dual pass of the kinematics, M and λ: the (θ, q), (w, q) and (q, q̇) blocks.
+        // Per q_k, one dual pass of M and λ: the (θ, q), (w, q) and (q, q̇) blocks.
         let shift = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-        let mut q_dual: Vec<Dual64> = q.iter().map(|&v| Dual64::from_re(v)).collect();
         let mut qd_dual: Vec<Dual64> = qd.iter().map(|&v| Dual64::from_re(v)).collect();
         let mut lambda_dual = nalgebra::DVector::from_element(n, Dual64::from_re(0.0));
         for k in 0..n {
-            q_dual[k] = Dual64::from_re(q[k]).derivative();
-            self.ws_dual.update_kinematics(&self.robot, &q_dual)?;
+            self.ws_dual.update_kinematics_along(&self.robot, &self.ws, k)?;
             self.ws_dual.compute_mass_matrix();
-            q_dual[k] = Dual64::from_re(q[k]);
             for (l, &a) in lambda_dual.iter_mut().zip(alpha_qd) {
                 *l = Dual64::from_re(a);
             }
@@ -888,17 +892,14 @@ mod tests {
                 let mut dynamics = ElasticDynamics::new(robot.clone(), &vec![500.0; n], &damping).unwrap();
                 let fast = dynamics.weighted_euler_hessian(&x, &w, 0.7, 40, &alpha).unwrap();
                 let every = euler_hessian_every_pair(&mut dynamics, &x, &w, 0.7, 40, &alpha);
-                // The (q, q) block and its t_f entries come from the same hyper-dual passes: equal as
-                // numbers (+0 and −0 alike). The rest (λ's dual passes, the polarization of the Coriolis
-                // quadratic form, closed forms, structural zeros): equal to rounding.
+                // Equal to rounding: the (q, q) block (hyper-dual q̈ on the joint tangents' kinematics
+                // against hyper-dual forward kinematics), λ's dual passes, the polarization of the
+                // Coriolis quadratic form, the closed forms and the structural zeros.
                 let largest = every.amax();
-                let same_passes = |i: usize| (n..2 * n).contains(&i);
                 for i in 0..fast.nrows() {
                     for j in 0..fast.ncols() {
                         let (a, b) = (fast[(i, j)], every[(i, j)]);
-                        let exact = same_passes(i) && (same_passes(j) || j == 4 * n) || same_passes(j) && i == 4 * n;
-                        let ok = if exact { a == b } else { (a - b).abs() <= 1e-12 * largest };
-                        assert!(ok, "{file}, damping {}: H[{i},{j}] {a} vs every pair {b}", damping[0]);
+                        assert!((a - b).abs() <= 1e-12 * largest, "{file}, damping {}: H[{i},{j}] {a} vs every pair {b}", damping[0]);
                     }
                 }
                 assert!(fast.iter().filter(|v| **v != 0.0).count() > 3 * n * n, "the test must see nonzero curvature");
