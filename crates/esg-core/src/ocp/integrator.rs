@@ -71,6 +71,10 @@ pub struct ElasticDynamics {
 #[derive(Clone, Debug)]
 struct StageScratch {
     cholesky: DMatrix<f64>,
+    /// M⁻¹ (n × n).
+    inverse: DMatrix<f64>,
+    /// The right-hand sides of the q̈ rows' q and q̇ columns (n × 2n).
+    rhs: DMatrix<f64>,
     column: nalgebra::DVector<f64>,
     shifted: Vec<f64>,
     qd_dual: Vec<Dual64>,
@@ -81,6 +85,8 @@ impl StageScratch {
     fn new(n: usize) -> Self {
         Self {
             cholesky: DMatrix::zeros(n, n),
+            inverse: DMatrix::zeros(n, n),
+            rhs: DMatrix::zeros(n, 2 * n),
             column: nalgebra::DVector::zeros(n),
             shifted: vec![0.0; n],
             qd_dual: vec![Dual64::from_re(0.0); n],
@@ -246,9 +252,9 @@ impl ElasticDynamics {
     ///   P ← P + h/6 (dk₁ + 2dk₂ + 2dk₃ + dk₄) + (k₁ + 2k₂ + 2k₃ + k₄)/6 dh
     /// ```
     ///
-    /// J_f: θ̇ = w and the q rows are constant; for a = q̈, ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by two
-    /// Cholesky solves per joint, ∂a/∂q by forward-mode dual numbers (n passes of f per stage instead
-    /// of the 4n + 1 of [`ElasticDynamics::sensitivities_forward_mode`]), ∂a/∂q̇ by an exact
+    /// J_f: θ̇ = w and the q rows are constant; for a = q̈, ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D from M⁻¹
+    /// (n Cholesky solves), ∂a/∂q by dual Newton–Euler passes (n per stage, instead of the 4n + 1
+    /// passes of the whole f of [`ElasticDynamics::sensitivities_forward_mode`]), ∂a/∂q̇ by an exact
     /// difference of the quadratic C(q, q̇)q̇ (see `stage_jacobian`).
     pub fn sensitivities(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<IntervalSensitivities> {
         self.check(x, w, tf)?;
@@ -335,7 +341,8 @@ impl ElasticDynamics {
     /// f(y, w) and J_f = [∂f/∂x ∂f/∂w] (3n × 4n) at one stage point.
     ///
     /// The θ̇ and q̇ rows are constant. For a = q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇):
-    /// - ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D by Cholesky solves;
+    /// - ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D, with M⁻¹ from n Cholesky solves; the q and q̇ columns
+    ///   below are M⁻¹ times their right-hand sides, in one matrix product;
     /// - ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k), the q_k-derivative of M a + C q̇ = τ, with the inverse
     ///   dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed: n dual Newton–Euler
     ///   passes, each on the dual kinematics that the f64 ones give by the rigid motion of the bodies
@@ -360,17 +367,21 @@ impl ElasticDynamics {
             Some(l) => scratch.cholesky.copy_from(l),
             None => return Err(crate::Error::Internal { what: "the stage's mass matrix was not factorized".to_owned() }),
         }
-        // M⁻¹ K e_i and M⁻¹ D e_i from the Cholesky factor of the f64 evaluation.
+        // M⁻¹ from the Cholesky factor of the f64 evaluation, a column per solve; M⁻¹K and M⁻¹D are
+        // its columns scaled. The q and q̇ columns below are M⁻¹ times right-hand sides gathered in
+        // `scratch.rhs`: one product at the end instead of 2n more triangular solves.
         let e = &mut scratch.column;
         for i in 0..n {
             e.fill(0.0);
             e[i] = 1.0;
             crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
+            scratch.inverse.set_column(i, e);
             for r in 0..n {
                 jf[(2 * n + r, i)] = self.stiffness[i] * e[r];
                 jf[(2 * n + r, 3 * n + i)] = self.damping[i] * e[r];
             }
         }
+        let rhs = &mut scratch.rhs;
         // ∂q̈/∂q̇: the exact central difference of the quadratic C(q, q̇)q̇ (kinematics of the pass above).
         let qd = &y[2 * n..];
         let step = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
@@ -382,14 +393,10 @@ impl ElasticDynamics {
             shifted[j] = qd[j] - step;
             let minus = self.ws.coriolis(shifted)?;
             for r in 0..n {
-                e[r] = -(e[r] - minus[r]) / (2.0 * step);
+                rhs[(r, n + j)] = -(e[r] - minus[r]) / (2.0 * step);
             }
-            e[j] -= self.damping[j];
+            rhs[(j, n + j)] -= self.damping[j];
             shifted[j] = qd[j];
-            crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
-            for r in 0..n {
-                jf[(2 * n + r, 2 * n + j)] = e[r];
-            }
         }
         // ∂q̈/∂q_k = M⁻¹(∂τ/∂q_k − ∂ID/∂q_k), ID(q, q̇, a) = M(q)a + c(q, q̇) at a = q̈ held fixed:
         // the q_k-derivative of M q̈ + c = τ. Per q_k, the dual kinematics from the f64 ones by the
@@ -404,14 +411,12 @@ impl ElasticDynamics {
             self.ws_dual.update_kinematics_along(&self.robot, &self.ws, k)?;
             let id = self.ws_dual.inverse_dynamics(qd_dual, Some(qdd_dual))?;
             for r in 0..n {
-                e[r] = -id[r].eps;
+                rhs[(r, k)] = -id[r].eps;
             }
-            e[k] -= self.stiffness[k];
-            crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
-            for r in 0..n {
-                jf[(2 * n + r, n + k)] = e[r];
-            }
+            rhs[(k, k)] -= self.stiffness[k];
         }
+        // The q̈ rows' q and q̇ columns (adjacent in J_f): M⁻¹ [R_q R_q̇].
+        jf.view_mut((2 * n, n), (n, 2 * n)).gemm(1.0, &scratch.inverse, rhs, 0.0);
         Ok(())
     }
 
