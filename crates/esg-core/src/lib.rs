@@ -45,6 +45,8 @@ pub mod robot;
 pub mod safety;
 pub mod sets;
 pub mod supported_range;
+#[cfg(test)]
+mod test_chains;
 pub mod workspace;
 
 pub use dynamics::derivatives::{forward_dynamics_derivatives, jacobian_derivatives, mass_matrix_derivatives, ForwardDynamicsDerivatives};

@@ -7,6 +7,7 @@ mod joint_tangent;
 use crate::dynamics::cholesky::{cholesky_into, cholesky_solve_in_place};
 use crate::dynamics::mass_matrix::crba_into;
 use crate::dynamics::rnea::rnea_into;
+use crate::dynamics::rnea_derivatives::RneaDerivatives;
 use crate::dynamics::spatial::{body_inertias_into, joint_axes_into, Force, Motion, WorldInertia};
 use crate::error::{Error, Result};
 use crate::kinematics::forward::joint_frames_into;
@@ -46,6 +47,31 @@ pub struct Workspace<T: RealField + Copy = f64> {
     /// Whether `cholesky` factors the current `mass_matrix`.
     factored: bool,
     result: DVector<T>,
+}
+
+impl Workspace<f64> {
+    /// ∂τ/∂q into `d_q` and ∂τ/∂q̇ into `d_qd` (n × n each) of τ = ID(q, q̇, q̈) = M(q)q̈ + C(q, q̇)q̇ at
+    /// the configuration of the last update, by the tangent passes of recursive Newton–Euler
+    /// ([`crate::dynamics::rnea_derivatives`]; `derivatives` is their storage).
+    pub(crate) fn inverse_dynamics_derivatives(
+        &self,
+        derivatives: &mut RneaDerivatives,
+        qd: &[f64],
+        qdd: &[f64],
+        d_q: &mut DMatrix<f64>,
+        d_qd: &mut DMatrix<f64>,
+    ) -> Result<()> {
+        let n = self.dof();
+        crate::error::ensure_count("joints of the Newton–Euler derivative storage", derivatives.dof(), n)?;
+        crate::error::ensure_count("joint velocities q̇", qd.len(), n)?;
+        crate::error::ensure_count("joint accelerations q̈", qdd.len(), n)?;
+        for (what, matrix) in [("rows of ∂τ/∂q", &*d_q), ("rows of ∂τ/∂q̇", &*d_qd)] {
+            crate::error::ensure_count(what, matrix.nrows(), n)?;
+            crate::error::ensure_count(what, matrix.ncols(), n)?;
+        }
+        derivatives.compute(&self.axes, &self.inertias, qd, qdd, d_q, d_qd);
+        Ok(())
+    }
 }
 
 impl<T: RealField + Copy> Workspace<T> {

@@ -6,4 +6,5 @@ pub mod derivatives;
 mod forward;
 pub(crate) mod mass_matrix;
 pub(crate) mod rnea;
+pub(crate) mod rnea_derivatives;
 pub(crate) mod spatial;

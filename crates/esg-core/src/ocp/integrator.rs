@@ -35,14 +35,19 @@
 //! # Sensitivities
 //!
 //! The derivatives are those of the discrete map F (not of the exact flow), which is what the
-//! Newton-type SQP needs ("internal numerical differentiation", Bock 1981): forward-mode
-//! automatic differentiation through the whole interval — the same arithmetic run on dual numbers
-//! of [`num_dual`], one pass per input direction (m = 4n + 1 inputs: x, w, t_f), exact to
-//! rounding. Second derivatives contracted with weights (the multipliers) use hyper-dual numbers
-//! (Fike & Alonso, *The development of hyper-dual numbers for exact second-derivative
-//! calculations*, AIAA 2011-886): one pass per pair i ≤ j, m(m+1)/2 passes. This is the
-//! simplest exact scheme; the analytic variational equations would be cheaper per direction but
-//! need the second derivatives of M⁻¹(…) by hand.
+//! Newton-type SQP needs ("internal numerical differentiation", Bock 1981), all exact to rounding:
+//! - [`ElasticDynamics::sensitivities`], the SQP's: the chain rule through the RK4 stages (the
+//!   discrete variational equations), with each stage's Jacobian of f from one value pass and f64
+//!   tangent passes of Newton–Euler (`dynamics/rnea_derivatives.rs`);
+//! - [`ElasticDynamics::sensitivities_forward_mode`], its reference: forward-mode automatic
+//!   differentiation through the whole interval, the same arithmetic run on the dual numbers of
+//!   [`num_dual`], one pass per input direction (m = 4n + 1 inputs: x, w, t_f);
+//! - second derivatives contracted with weights (the multipliers): hyper-dual numbers (Fike &
+//!   Alonso, *The development of hyper-dual numbers for exact second-derivative calculations*, AIAA
+//!   2011-886), one pass per pair i ≤ j in [`ElasticDynamics::weighted_hessian`] (the reference),
+//!   and only where a block can be nonzero, on kinematics from `crate::workspace`'s joint tangents,
+//!   in [`ElasticDynamics::weighted_euler_hessian`] (the SQP's default model) and
+//!   [`ElasticDynamics::weighted_rk4_hessian`].
 
 use std::sync::Arc;
 
@@ -71,26 +76,28 @@ pub struct ElasticDynamics {
 #[derive(Clone, Debug)]
 struct StageScratch {
     cholesky: DMatrix<f64>,
+    /// The value pass of Newton–Euler and its tangents.
+    newton_euler: crate::dynamics::rnea_derivatives::RneaDerivatives,
+    /// ∂ID/∂q and ∂ID/∂q̇ (n × n each).
+    d_q: DMatrix<f64>,
+    d_qd: DMatrix<f64>,
     /// M⁻¹ (n × n).
     inverse: DMatrix<f64>,
     /// The right-hand sides of the q̈ rows' q and q̇ columns (n × 2n).
     rhs: DMatrix<f64>,
     column: nalgebra::DVector<f64>,
-    shifted: Vec<f64>,
-    qd_dual: Vec<Dual64>,
-    qdd_dual: Vec<Dual64>,
 }
 
 impl StageScratch {
     fn new(n: usize) -> Self {
         Self {
             cholesky: DMatrix::zeros(n, n),
+            newton_euler: crate::dynamics::rnea_derivatives::RneaDerivatives::new(n),
+            d_q: DMatrix::zeros(n, n),
+            d_qd: DMatrix::zeros(n, n),
             inverse: DMatrix::zeros(n, n),
             rhs: DMatrix::zeros(n, 2 * n),
             column: nalgebra::DVector::zeros(n),
-            shifted: vec![0.0; n],
-            qd_dual: vec![Dual64::from_re(0.0); n],
-            qdd_dual: vec![Dual64::from_re(0.0); n],
         }
     }
 }
@@ -343,15 +350,11 @@ impl ElasticDynamics {
     /// The θ̇ and q̇ rows are constant. For a = q̈ = M(q)⁻¹(τ − C(q, q̇)q̇), τ = K(θ − q) + D(w − q̇):
     /// - ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D, with M⁻¹ from n Cholesky solves; the q and q̇ columns
     ///   below are M⁻¹ times their right-hand sides, in one matrix product;
-    /// - ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k), the q_k-derivative of M a + C q̇ = τ, with the inverse
-    ///   dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇ differentiated at a held fixed: n dual Newton–Euler
-    ///   passes, each on the dual kinematics that the f64 ones give by the rigid motion of the bodies
-    ///   beyond joint k (`crate::workspace`'s joint tangents: no dual trigonometry, no mass matrix
-    ///   in dual numbers);
-    /// - ∂a/∂q̇ⱼ = −M⁻¹(Dⱼeⱼ + ∂(Cq̇)/∂q̇ⱼ), where C(q, q̇)q̇ is a quadratic form in q̇, so that its
-    ///   central difference (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s is its derivative exactly, up to
-    ///   rounding: two f64 Newton–Euler passes at the kinematics already computed (s = max(1,
-    ///   ‖q̇‖∞) rad/s keeps the rounding at a few ε relative).
+    /// - ∂a/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k), the q_k-derivative of M a + C q̇ = τ, and
+    ///   ∂a/∂q̇ⱼ = M⁻¹(−Dⱼeⱼ − ∂ID/∂q̇ⱼ), with the inverse dynamics ID(q, q̇, a) = M(q)a + C(q, q̇)q̇
+    ///   differentiated at a held fixed: one value pass of Newton–Euler and one f64 tangent pass
+    ///   per column ([`crate::dynamics::rnea_derivatives`]: along q_k the bodies beyond joint k move
+    ///   rigidly with its twist), no dual numbers.
     ///
     /// Writes f into `f`; the temporaries are the dynamics' own scratch (no allocation here).
     fn stage_jacobian(&mut self, y: &[f64], w: &[f64], jf: &mut DMatrix<f64>, f: &mut [f64]) -> Result<()> {
@@ -381,39 +384,19 @@ impl ElasticDynamics {
                 jf[(2 * n + r, 3 * n + i)] = self.damping[i] * e[r];
             }
         }
+        // ∂ID/∂q and ∂ID/∂q̇ at q̈ held fixed, ID(q, q̇, a) = M(q)a + c(q, q̇): the tangent passes of
+        // Newton–Euler at the kinematics of the evaluation above (`dynamics::rnea_derivatives`).
+        // The q_k-derivative of M q̈ + c = τ gives ∂q̈/∂q_k = M⁻¹(−K_k e_k − ∂ID/∂q_k), the
+        // q̇ⱼ-derivative ∂q̈/∂q̇ⱼ = M⁻¹(−Dⱼeⱼ − ∂ID/∂q̇ⱼ) (∂(Mq̈)/∂q̇ = 0).
+        self.ws.inverse_dynamics_derivatives(&mut scratch.newton_euler, &y[2 * n..], &f[2 * n..], &mut scratch.d_q, &mut scratch.d_qd)?;
         let rhs = &mut scratch.rhs;
-        // ∂q̈/∂q̇: the exact central difference of the quadratic C(q, q̇)q̇ (kinematics of the pass above).
-        let qd = &y[2 * n..];
-        let step = qd.iter().fold(1.0f64, |a, v| a.max(v.abs()));
-        let shifted = &mut scratch.shifted;
-        shifted.copy_from_slice(qd);
-        for j in 0..n {
-            shifted[j] = qd[j] + step;
-            e.copy_from(self.ws.coriolis(shifted)?);
-            shifted[j] = qd[j] - step;
-            let minus = self.ws.coriolis(shifted)?;
+        for c in 0..n {
             for r in 0..n {
-                rhs[(r, n + j)] = -(e[r] - minus[r]) / (2.0 * step);
+                rhs[(r, c)] = -scratch.d_q[(r, c)];
+                rhs[(r, n + c)] = -scratch.d_qd[(r, c)];
             }
-            rhs[(j, n + j)] -= self.damping[j];
-            shifted[j] = qd[j];
-        }
-        // ∂q̈/∂q_k = M⁻¹(∂τ/∂q_k − ∂ID/∂q_k), ID(q, q̇, a) = M(q)a + c(q, q̇) at a = q̈ held fixed:
-        // the q_k-derivative of M q̈ + c = τ. Per q_k, the dual kinematics from the f64 ones by the
-        // rigid motion of the bodies beyond joint k (`Workspace::update_kinematics_along`) and one
-        // dual Newton–Euler pass (no mass matrix, no Cholesky factor in dual numbers).
-        let (qd_dual, qdd_dual) = (&mut scratch.qd_dual, &mut scratch.qdd_dual);
-        for r in 0..n {
-            qd_dual[r] = Dual64::from_re(y[2 * n + r]);
-            qdd_dual[r] = Dual64::from_re(f[2 * n + r]);
-        }
-        for k in 0..n {
-            self.ws_dual.update_kinematics_along(&self.robot, &self.ws, k)?;
-            let id = self.ws_dual.inverse_dynamics(qd_dual, Some(qdd_dual))?;
-            for r in 0..n {
-                rhs[(r, k)] = -id[r].eps;
-            }
-            rhs[(k, k)] -= self.stiffness[k];
+            rhs[(c, c)] -= self.stiffness[c];
+            rhs[(c, n + c)] -= self.damping[c];
         }
         // The q̈ rows' q and q̇ columns (adjacent in J_f): M⁻¹ [R_q R_q̇].
         jf.view_mut((2 * n, n), (n, 2 * n)).gemm(1.0, &scratch.inverse, rhs, 0.0);
