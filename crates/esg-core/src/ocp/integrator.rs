@@ -190,7 +190,8 @@ impl ElasticDynamics {
 
     /// [`ElasticDynamics::interval`] with its first derivatives by forward-mode dual numbers
     /// through the whole interval (4n + 1 passes): the reference for
-    /// [`ElasticDynamics::sensitivities`], which gives the same numbers about twice as fast.
+    /// [`ElasticDynamics::sensitivities`], which gives the same numbers about 6× as fast on the 3R
+    /// (`tests/ocp_integrator.rs::timing_per_interval`, release: 39 against 250 µs for 4 RK4 steps).
     pub fn sensitivities_forward_mode(
         &mut self,
         x: &[f64],
@@ -260,9 +261,9 @@ impl ElasticDynamics {
     /// ```
     ///
     /// J_f: θ̇ = w and the q rows are constant; for a = q̈, ∂a/∂θ = M⁻¹K and ∂a/∂w = M⁻¹D from M⁻¹
-    /// (n Cholesky solves), ∂a/∂q by dual Newton–Euler passes (n per stage, instead of the 4n + 1
-    /// passes of the whole f of [`ElasticDynamics::sensitivities_forward_mode`]), ∂a/∂q̇ by an exact
-    /// difference of the quadratic C(q, q̇)q̇ (see `stage_jacobian`).
+    /// (n Cholesky solves), ∂a/∂q and ∂a/∂q̇ from one value pass and 2n f64 tangent passes of
+    /// Newton–Euler (see `stage_jacobian`), where [`ElasticDynamics::sensitivities_forward_mode`]
+    /// runs the whole interval 4n + 1 times on dual numbers.
     pub fn sensitivities(&mut self, x: &[f64], w: &[f64], tf: f64, intervals: usize, substeps: usize) -> Result<IntervalSensitivities> {
         self.check(x, w, tf)?;
         let n = self.dof();
