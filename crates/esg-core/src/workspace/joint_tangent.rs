@@ -6,9 +6,11 @@
 //! `Workspace::<Dual64>::update_kinematics` at q + ε e_k gives the derivative along q_k of every
 //! frame, motion axis, body inertia and the TCP pose, but it pays for it with the whole forward
 //! kinematics in dual arithmetic: the dual sine and cosine of every joint, two 3 × 3 products per
-//! joint for the frames and two more per body for R I Rᵀ. The stage Jacobians and the Euler-model
-//! Hessians of `esg verify` take n such passes per evaluation. The same derivatives follow from the
-//! f64 kinematics at q alone, by the rule below, with cross products and one commutator per body.
+//! joint for the frames and two more per body for R I Rᵀ. The Euler-model Hessians of `esg verify`
+//! take n dual and n(n + 1)/2 hyper-dual such passes per evaluation. The same derivatives follow
+//! from the f64 kinematics at q alone, by the rule below, with cross products and one commutator
+//! per body. (The stage Jacobians need only first derivatives of the inverse dynamics, which
+//! `dynamics/rnea_derivatives.rs` takes from the same rule without dual numbers at all.)
 //!
 //! # The rule
 //!
