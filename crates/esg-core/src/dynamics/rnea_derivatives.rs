@@ -7,7 +7,8 @@
 //!
 //! # The recursions
 //!
-//! The value pass (Featherstone 2008 §5.3, world coordinates, as `rnea_into`): with the joint
+//! The value pass (Featherstone 2008 §5.3, world coordinates: `rnea.rs`'s `forward_recursion`,
+//! shared with `rnea_into`): with the joint
 //! velocity v_k = S_k q̇_k,
 //!
 //! ```text
@@ -32,6 +33,7 @@
 
 use nalgebra::DMatrix;
 
+use super::rnea::forward_recursion;
 use super::spatial::{Force, Motion, WorldInertia};
 
 /// The value pass of the recursive Newton–Euler algorithm, kept for its tangent passes (storage
@@ -85,17 +87,10 @@ impl RneaDerivatives {
         d_qd: &mut DMatrix<f64>,
     ) {
         let n = axes.len();
-        let mut velocity = Motion::zero();
-        let mut acceleration = Motion::zero();
-        for k in 0..n {
-            let joint_velocity = axes[k].scaled(qd[k]);
-            velocity = velocity.add(&joint_velocity);
-            acceleration = acceleration.add(&velocity.cross_motion(&joint_velocity)).add(&axes[k].scaled(qdd[k]));
-            let momentum = inertias[k].apply(&velocity);
-            self.d_force[k] = inertias[k].apply(&acceleration).add(&velocity.cross_force(&momentum));
-            (self.velocity[k], self.joint_velocity[k], self.acceleration[k], self.momentum[k]) =
-                (velocity, joint_velocity, acceleration, momentum);
-        }
+        forward_recursion(axes, inertias, qd, Some(qdd), |k, body| {
+            (self.velocity[k], self.joint_velocity[k], self.acceleration[k], self.momentum[k], self.d_force[k]) =
+                (body.velocity, body.joint_velocity, body.acceleration, body.momentum, body.force);
+        });
         let mut composite = Force::zero();
         for k in (0..n).rev() {
             composite = composite.add(&self.d_force[k]);

@@ -75,7 +75,6 @@ pub struct ElasticDynamics {
 /// The temporaries of one stage Jacobian (`stage_jacobian`), kept between calls.
 #[derive(Clone, Debug)]
 struct StageScratch {
-    cholesky: DMatrix<f64>,
     /// The value pass of Newton–Euler and its tangents.
     newton_euler: crate::dynamics::rnea_derivatives::RneaDerivatives,
     /// ∂ID/∂q and ∂ID/∂q̇ (n × n each).
@@ -91,7 +90,6 @@ struct StageScratch {
 impl StageScratch {
     fn new(n: usize) -> Self {
         Self {
-            cholesky: DMatrix::zeros(n, n),
             newton_euler: crate::dynamics::rnea_derivatives::RneaDerivatives::new(n),
             d_q: DMatrix::zeros(n, n),
             d_qd: DMatrix::zeros(n, n),
@@ -367,10 +365,9 @@ impl ElasticDynamics {
             jf[(n + i, 2 * n + i)] = 1.0;
         }
         let scratch = &mut self.scratch;
-        match self.ws.cholesky_factor() {
-            Some(l) => scratch.cholesky.copy_from(l),
-            None => return Err(crate::Error::Internal { what: "the stage's mass matrix was not factorized".to_owned() }),
-        }
+        let Some(cholesky) = self.ws.cholesky_factor() else {
+            return Err(crate::Error::Internal { what: "the stage's mass matrix was not factorized".to_owned() });
+        };
         // M⁻¹ from the Cholesky factor of the f64 evaluation, a column per solve; M⁻¹K and M⁻¹D are
         // its columns scaled. The q and q̇ columns below are M⁻¹ times right-hand sides gathered in
         // `scratch.rhs`: one product at the end instead of 2n more triangular solves.
@@ -378,7 +375,7 @@ impl ElasticDynamics {
         for i in 0..n {
             e.fill(0.0);
             e[i] = 1.0;
-            crate::dynamics::cholesky::cholesky_solve_in_place(&scratch.cholesky, e);
+            crate::dynamics::cholesky::cholesky_solve_in_place(cholesky, e);
             scratch.inverse.set_column(i, e);
             for r in 0..n {
                 jf[(2 * n + r, i)] = self.stiffness[i] * e[r];
@@ -574,7 +571,7 @@ impl ElasticDynamics {
     ///   Pᵢⱼ = λᵀ(c(eᵢ + eⱼ) − c(eᵢ) − c(eⱼ)) (i ≠ j), Pᵢᵢ = 2λᵀc(eᵢ): n(n + 1)/2 f64 Newton–Euler
     ///   passes at the node's kinematics, exact up to rounding.
     /// - (q, q̇): ∂g/∂q̇ⱼ = −Dⱼλⱼ − λᵀ∂c/∂vⱼ(q, q̇), and ∂c/∂vⱼ = (c(q̇ + s eⱼ) − c(q̇ − s eⱼ)) / 2s
-    ///   exactly (a quadratic's central difference; s = max(1, ‖q̇‖∞) as in the stage Jacobian):
+    ///   exactly (a quadratic's central difference; s = max(1, ‖q̇‖∞) keeps the rounding at a few ε):
     ///   its derivative in q_k from one dual-number pass of M and λ per q_k (the dual kinematics
     ///   from the joint tangents as well) and 2n
     ///   dual Newton–Euler passes at that kinematics (no mass matrix), n passes for the block.
@@ -607,6 +604,7 @@ impl ElasticDynamics {
         // depend on q), seeded along qᵢ (ε₁) and qⱼ (ε₂): τ's parts −Kᵢ and −Kⱼ; the t_f entries
         // of q from the ε₁ parts.
         let qd_hyper: Vec<HyperDual64> = qd.iter().map(|&v| HyperDual64::from_re(v)).collect();
+        let tau_value: Vec<f64> = (0..n).map(|r| self.stiffness[r] * (theta[r] - q[r]) + self.damping[r] * (w[r] - qd[r])).collect();
         let mut tau = vec![HyperDual64::from_re(0.0); n];
         for i in 0..n {
             for j in i..n {
@@ -614,8 +612,7 @@ impl ElasticDynamics {
                 self.ws_hyper.compute_mass_matrix();
                 for (r, t) in tau.iter_mut().enumerate() {
                     let k = self.stiffness[r];
-                    let value = k * (theta[r] - q[r]) + self.damping[r] * (w[r] - qd[r]);
-                    *t = HyperDual64::new(value, if r == i { -k } else { 0.0 }, if r == j { -k } else { 0.0 }, 0.0);
+                    *t = HyperDual64::new(tau_value[r], if r == i { -k } else { 0.0 }, if r == j { -k } else { 0.0 }, 0.0);
                 }
                 let qdd = self.ws_hyper.forward_dynamics(&self.robot, &qd_hyper, &tau)?;
                 let value: f64 = step * qdd.iter().zip(alpha_qd).map(|(a, weight)| weight * a.eps1eps2).sum::<f64>();

@@ -163,7 +163,11 @@ fn lift_kinematics<T: TangentScalar>(
     let zero = BodyRate::zero();
     for j in 0..n {
         let along_first = if j >= first { BodyRate::of_body(at, j, &twist_first) } else { zero };
-        let along_second = if second_order && j >= second { BodyRate::of_body(at, j, &twist_second) } else { zero };
+        let along_second = match (second_order, j >= second) {
+            (true, true) if second == first => along_first,
+            (true, true) => BodyRate::of_body(at, j, &twist_second),
+            _ => zero,
+        };
         let mixed = if second_order && j >= last_moved { BodyRate::of_body(at, j, &downstream).under(&upstream) } else { zero };
         ws.frames[j] = lift_pose(&at.frames[j], [&along_first.frame, &along_second.frame, &mixed.frame]);
         ws.axes[j] = lift_motion(&at.axes[j], [&along_first.axis, &along_second.axis, &mixed.axis]);
