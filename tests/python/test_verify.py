@@ -96,8 +96,10 @@ def test_layout_shapes_and_settings(weak):
     for k, solve in enumerate(weak["solves"]["weak"]):
         assert solve["direction"] == k
         assert isinstance(solve["iterations"], int) and solve["iterations"] > 0
-        # every SQP iteration solves at least one QP, every QP takes at least one Clarabel iteration
+        # every SQP iteration solves at least one QP, every QP takes at least one KKT factorization
+        # (a Clarabel iteration or a try on the predicted active set); some QPs are answered so
         assert solve["qp_iterations"] >= solve["qp_solves"] >= solve["iterations"]
+        assert 0 <= solve["qp_active_set_solves"] <= solve["qp_solves"]
         assert solve["seconds"] > 0.0 and solve["substeps"] >= 6
         assert 0.0 <= solve["discretization_error"] <= 2e-4
         traj = solve["trajectory"]

@@ -252,9 +252,11 @@ fn json_report_carries_solves_speeds_and_their_mape() {
             {
                 assert!(s[key].is_number(), "{sense} {k}: {key} in {s}");
             }
-            // Every SQP iteration solves at least one QP, every QP takes at least one Clarabel iteration.
+            // Every SQP iteration solves at least one QP, every QP takes at least one KKT factorization
+            // (a Clarabel iteration or a try on the predicted active set).
             let count = |key: &str| s[key].as_u64().unwrap();
             assert!(count("qp_iterations") >= count("qp_solves") && count("qp_solves") >= count("iterations"), "{sense} {k}: {s}");
+            assert!(count("qp_active_set_solves") <= count("qp_solves"), "{sense} {k}: {s}");
         }
         // Directions 0° (x, joint x carries 2 kg) and 90° (y, 1 kg): θ̇max + √(2U/m).
         for (k, mass) in [(0, 2.0), (1, 1.0)] {

@@ -236,6 +236,7 @@ fn solve_json(k: usize, s: &OcpSolution) -> Value {
         "iterations": s.iterations,
         "qp_solves": s.counts.qp_solves,
         "qp_iterations": s.counts.qp_iterations,
+        "qp_active_set_solves": s.counts.qp_active_set_solves,
         "seconds": s.seconds,
         "final_time": converged(s.final_time),
         "substeps": s.trajectory.substeps,

@@ -52,6 +52,10 @@ pub(crate) struct KktSystem {
     values: Vec<f64>,
     all: Vec<usize>,
     ldl: Option<QDLDLFactorisation<f64>>,
+    /// The stored nonzeros on the diagonal, and whether each belongs to a variable (x) row.
+    diagonal: Vec<(usize, bool)>,
+    /// δ added to the factored matrix only (+δ on the x diagonal, −δ on the rows'), 0 by default.
+    static_regularization: f64,
     /// The symmetric equilibration S of the factored S K S, and its values.
     scale: Vec<f64>,
     scaled: Vec<f64>,
@@ -71,6 +75,7 @@ impl KktSystem {
         entries.extend((0..m).map(|r| (n + r, n + r)));
         let matrix = SparseMatrix::from_entries("KKT matrix", n + m, n + m, &entries)?;
         let nnz = matrix.nnz();
+        let diagonal = matrix.iter_nonzeros().filter(|&(i, j, _)| i == j).map(|(i, _, k)| (k, i < n)).collect();
         Ok(Self {
             n,
             hessian: hessian.to_vec(),
@@ -79,6 +84,8 @@ impl KktSystem {
             all: (0..nnz).collect(),
             matrix,
             ldl: None,
+            diagonal,
+            static_regularization: 0.0,
             scale: vec![1.0; n + m],
             scaled: vec![0.0; nnz],
             norm: 0.0,
@@ -86,6 +93,13 @@ impl KktSystem {
             correction: vec![0.0; n + m],
             rhs: vec![0.0; n + m],
         })
+    }
+
+    /// Factors K + δ diag(I, −I) instead of K from now on, while every solve is still refined
+    /// against K itself (Clarabel's static regularization with iterative refinement): K may then be
+    /// singular on dependent rows of a consistent system. δ applies to the equilibrated matrix.
+    pub(crate) fn set_static_regularization(&mut self, delta: f64) {
+        self.static_regularization = delta;
     }
 
     /// Writes K from the Hessian values `hessian` (in the order of the pattern), the x diagonal
@@ -142,6 +156,11 @@ impl KktSystem {
             self.ldl = Some(QDLDLFactorisation::new(self.matrix.csc(), settings).ok()?);
         }
         self.equilibrate();
+        if self.static_regularization > 0.0 {
+            for &(k, is_x) in &self.diagonal {
+                self.scaled[k] += if is_x { self.static_regularization } else { -self.static_regularization };
+            }
+        }
         let ldl = self.ldl.as_mut()?;
         ldl.update_values(&self.all, &self.scaled);
         ldl.refactor().ok()?;

@@ -34,6 +34,7 @@
 //! # Ok::<(), esg_core::Error>(())
 //! ```
 
+pub(crate) mod active_set_guess;
 pub mod eqp;
 pub mod filter;
 pub mod hessian;
@@ -53,7 +54,7 @@ pub mod status;
 pub use interior_point::InteriorPointSolver;
 pub use interior_point_settings::{InteriorPointSettings, InteriorPointSettingsBuilder};
 pub use problem::{Nlp, NlpDims};
-pub use qp::{BoundKind, QpSettings, QpStatus, QpSubproblem};
+pub use qp::{BoundKind, QpSettings, QpStatus, QpSubproblem, QpWork};
 pub use scaling::{NlpScaling, ScaledNlp};
 pub use settings::{Globalization, HessianMode, SqpSettings, SqpSettingsBuilder};
 pub use solution::{KktResiduals, Point, SqpCounts, SqpSolution};

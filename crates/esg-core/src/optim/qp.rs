@@ -38,6 +38,7 @@
 
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as Clarabel, SupportedConeT};
 
+use super::active_set_guess::ActiveSetGuess;
 use super::sparse::SparseMatrix;
 use crate::error::{Error, Result, SolverStatus};
 
@@ -172,12 +173,19 @@ pub struct QpSettings {
     /// (10⁻⁸ on the KKT diagonal): enough for the optimal-control verifier's SQP tolerances
     /// (10⁻⁶, 10⁻⁴), which turn it off ([`crate::ocp::OcpSettings`]), not for tolerances near 10⁻¹⁰.
     pub iterative_refinement: bool,
+    /// Factorizations at most on the predicted active set before Clarabel is called (0: never try;
+    /// the regular form only). Each QP is first solved on the previous QP's active set and the
+    /// answer is kept only if it meets the QP's optimality conditions at [`QpSettings::tolerance`]
+    /// (module `optim::active_set_guess`); the tries after the first repair the active set.
+    /// For QPs whose Hessian is positive semidefinite, as the SQP's model makes it.
+    pub active_set_tries: u32,
 }
 
 impl Default for QpSettings {
-    /// Tolerance 10⁻⁹, 200 iterations, one reused solver, iterative refinement on.
+    /// Tolerance 10⁻⁹, 200 iterations, one reused solver, iterative refinement on, no active-set
+    /// tries.
     fn default() -> Self {
-        Self { tolerance: 1e-9, max_iterations: 200, reuse_solver: true, iterative_refinement: true }
+        Self { tolerance: 1e-9, max_iterations: 200, reuse_solver: true, iterative_refinement: true, active_set_tries: 0 }
     }
 }
 
@@ -221,10 +229,8 @@ pub struct QpSubproblem {
     cones: Vec<SupportedConeT<f64>>,
     settings: QpSettings,
     solver: Option<DefaultSolver<f64>>,
-    step: Vec<f64>,
-    violations: Vec<f64>,
-    row_multipliers: Vec<f64>,
-    bound_multipliers: Vec<f64>,
+    guess: Option<ActiveSetGuess>,
+    answer: QpAnswer,
     iterations: u64,
     solves: u64,
 }
@@ -353,6 +359,7 @@ impl QpSubproblem {
         if rows > zero_rows {
             cones.push(SupportedConeT::NonnegativeConeT(rows - zero_rows));
         }
+        let guess = if settings.active_set_tries > 0 && !elastic { Some(ActiveSetGuess::new(&p, &a, zero_rows)?) } else { None };
         Ok(Self {
             n,
             m,
@@ -370,10 +377,13 @@ impl QpSubproblem {
             cones,
             settings,
             solver: None,
-            step: vec![0.0; n],
-            violations: vec![0.0; if elastic { m } else { 0 }],
-            row_multipliers: vec![0.0; m],
-            bound_multipliers: vec![0.0; n],
+            guess,
+            answer: QpAnswer {
+                step: vec![0.0; n],
+                violations: vec![0.0; if elastic { m } else { 0 }],
+                row_multipliers: vec![0.0; m],
+                bound_multipliers: vec![0.0; n],
+            },
             iterations: 0,
             solves: 0,
         })
@@ -463,23 +473,21 @@ impl QpSubproblem {
             return Err(Error::NotFinite { what: "a QP bound declared finite".to_owned(), value });
         }
 
+        if let Some(guess) = self.guess.as_mut() {
+            if let Some((x, z)) =
+                guess.solve(&self.p, &self.q, &self.a, &self.b, self.settings.tolerance, self.settings.active_set_tries)?
+            {
+                self.answer.store(&self.row_rows, &self.var_rows, x, z, scale);
+                self.solves += 1;
+                return Ok(QpStatus::Solved);
+            }
+        }
         let status = self.run_clarabel()?;
         if status.is_usable() {
             if let Some(solver) = &self.solver {
-                let x = &solver.solution.x;
-                let z = &solver.solution.z;
-                self.step.copy_from_slice(&x[..n]);
-                if self.elastic {
-                    self.violations.copy_from_slice(&x[n..n + m]);
-                }
-                let multiplier = |rows: &Rows| {
-                    (rows.equal.map_or(0.0, |r| z[r]) + rows.upper.map_or(0.0, |r| z[r]) - rows.lower.map_or(0.0, |r| z[r])) / scale
-                };
-                for (lambda, rows) in self.row_multipliers.iter_mut().zip(&self.row_rows) {
-                    *lambda = multiplier(rows);
-                }
-                for (zb, rows) in self.bound_multipliers.iter_mut().zip(&self.var_rows) {
-                    *zb = multiplier(rows);
+                self.answer.store(&self.row_rows, &self.var_rows, &solver.solution.x, &solver.solution.z, scale);
+                if let Some(guess) = self.guess.as_mut() {
+                    guess.predict(&solver.solution.z, &solver.solution.s);
                 }
             }
         }
@@ -526,22 +534,22 @@ impl QpSubproblem {
 
     /// The step p of the last usable solve.
     pub fn step(&self) -> &[f64] {
-        &self.step
+        &self.answer.step
     }
 
     /// The violations t of the last usable elastic solve (empty for the regular form).
     pub fn violations(&self) -> &[f64] {
-        &self.violations
+        &self.answer.violations
     }
 
     /// The constraint multipliers λ of the last usable solve (signs as in [`crate::optim::Nlp`]).
     pub fn row_multipliers(&self) -> &[f64] {
-        &self.row_multipliers
+        &self.answer.row_multipliers
     }
 
     /// The bound multipliers z of the last usable solve.
     pub fn bound_multipliers(&self) -> &[f64] {
-        &self.bound_multipliers
+        &self.answer.bound_multipliers
     }
 
     /// Clarabel iterations summed over all solves.
@@ -549,8 +557,91 @@ impl QpSubproblem {
         self.iterations
     }
 
-    /// Solves so far.
+    /// KKT factorizations on predicted active sets, summed over all solves ([`QpSettings::active_set_tries`]).
+    pub fn active_set_factorizations(&self) -> u64 {
+        self.guess.as_ref().map_or(0, ActiveSetGuess::factorizations)
+    }
+
+    /// Solves answered on a predicted active set, without Clarabel.
+    pub fn active_set_solves(&self) -> u64 {
+        self.guess.as_ref().map_or(0, ActiveSetGuess::accepted)
+    }
+
+    /// Solves so far (by Clarabel or on a predicted active set).
     pub fn solves(&self) -> u64 {
         self.solves
+    }
+
+    /// The work of all solves so far.
+    pub fn work(&self) -> QpWork {
+        QpWork {
+            solves: self.solves,
+            factorizations: self.iterations + self.active_set_factorizations(),
+            active_set_solves: self.active_set_solves(),
+        }
+    }
+}
+
+/// The work of a [`QpSubproblem`]'s solves, summed; differences of two give the work between them.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct QpWork {
+    /// Solves (by Clarabel or on a predicted active set).
+    pub solves: u64,
+    /// KKT factorizations: one per Clarabel iteration and one per try on a predicted active set.
+    pub factorizations: u64,
+    /// Solves answered on a predicted active set.
+    pub active_set_solves: u64,
+}
+
+impl std::ops::Sub for QpWork {
+    type Output = Self;
+
+    fn sub(self, before: Self) -> Self {
+        Self {
+            solves: self.solves - before.solves,
+            factorizations: self.factorizations - before.factorizations,
+            active_set_solves: self.active_set_solves - before.active_set_solves,
+        }
+    }
+}
+
+impl std::ops::Add for QpWork {
+    type Output = Self;
+
+    fn add(self, other: Self) -> Self {
+        Self {
+            solves: self.solves + other.solves,
+            factorizations: self.factorizations + other.factorizations,
+            active_set_solves: self.active_set_solves + other.active_set_solves,
+        }
+    }
+}
+
+/// The step and multipliers of the last usable solve, in the [`crate::optim::Nlp`]'s terms.
+#[derive(Debug)]
+struct QpAnswer {
+    step: Vec<f64>,
+    violations: Vec<f64>,
+    row_multipliers: Vec<f64>,
+    bound_multipliers: Vec<f64>,
+}
+
+impl QpAnswer {
+    /// Reads Clarabel's primal `x` and dual `z` (of the problem scaled by `scale`) back through the
+    /// rows of the constraints (`row_rows`) and variables (`var_rows`).
+    fn store(&mut self, row_rows: &[Rows], var_rows: &[Rows], x: &[f64], z: &[f64], scale: f64) {
+        let (n, m) = (self.step.len(), self.row_multipliers.len());
+        self.step.copy_from_slice(&x[..n]);
+        if !self.violations.is_empty() {
+            self.violations.copy_from_slice(&x[n..n + m]);
+        }
+        let multiplier =
+            |rows: &Rows| (rows.equal.map_or(0.0, |r| z[r]) + rows.upper.map_or(0.0, |r| z[r]) - rows.lower.map_or(0.0, |r| z[r])) / scale;
+        for (lambda, rows) in self.row_multipliers.iter_mut().zip(row_rows) {
+            *lambda = multiplier(rows);
+        }
+        for (zb, rows) in self.bound_multipliers.iter_mut().zip(var_rows) {
+            *zb = multiplier(rows);
+        }
     }
 }

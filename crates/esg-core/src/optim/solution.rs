@@ -33,8 +33,12 @@ pub struct KktResiduals {
 pub struct SqpCounts {
     /// QP subproblems solved (all kinds: regular, regularized retries, elastic, corrections).
     pub qp_solves: u64,
-    /// Clarabel interior-point iterations over all QP solves.
+    /// KKT factorizations over all QP solves: one per Clarabel interior-point iteration and one per
+    /// try on a predicted active set ([`crate::optim::QpSettings::active_set_tries`]).
     pub qp_iterations: u64,
+    /// QP solves answered on a predicted active set, without Clarabel (counted in `qp_solves` too).
+    #[serde(default)]
+    pub qp_active_set_solves: u64,
     /// Objective evaluations (constraints are evaluated as often).
     pub function_evaluations: u64,
     /// Gradient evaluations (Jacobians and Hessians as often).
@@ -59,6 +63,7 @@ impl std::ops::AddAssign for SqpCounts {
         let Self {
             qp_solves,
             qp_iterations,
+            qp_active_set_solves,
             function_evaluations,
             derivative_evaluations,
             elastic_iterations,
@@ -69,6 +74,7 @@ impl std::ops::AddAssign for SqpCounts {
         } = other;
         self.qp_solves += qp_solves;
         self.qp_iterations += qp_iterations;
+        self.qp_active_set_solves += qp_active_set_solves;
         self.function_evaluations += function_evaluations;
         self.derivative_evaluations += derivative_evaluations;
         self.elastic_iterations += elastic_iterations;

@@ -88,7 +88,7 @@ use super::eqp::{CondensedEqp, EqpData, EqpOutcome, Side};
 use super::filter::{self, Filter};
 use super::hessian::HessianModel;
 use super::problem::{Nlp, NlpDims, StartingData};
-use super::qp::{BoundKind, QpStatus, QpSubproblem};
+use super::qp::{BoundKind, QpStatus, QpSubproblem, QpWork};
 use super::settings::{Globalization, HessianMode, SqpSettings};
 use super::solution::{KktResiduals, SqpCounts, SqpSolution};
 use super::sparse::SparseMatrix;
@@ -373,8 +373,8 @@ fn all_finite(v: &[f64]) -> bool {
 /// The SQP iteration (see the module documentation).
 fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut P, start: Instant) -> Result<SqpSolution> {
     let mut counts = SqpCounts::default();
-    let qp_before = (w.qp.solves(), w.qp.clarabel_iterations());
-    let elastic_before = w.elastic.as_ref().map_or((0, 0), |e| (e.solves(), e.clarabel_iterations()));
+    let qp_before = w.qp.work();
+    let elastic_before = w.elastic.as_ref().map_or(QpWork::default(), QpSubproblem::work);
     let line_search = settings.globalization != Globalization::FullStep;
 
     // Values at x₀.
@@ -878,12 +878,14 @@ fn finish(
     penalty: f64,
     mut counts: SqpCounts,
     start: Instant,
-    qp_before: (u64, u64),
-    elastic_before: (u64, u64),
+    qp_before: QpWork,
+    elastic_before: QpWork,
 ) -> Result<SqpSolution> {
-    let elastic = w.elastic.as_ref().map_or((0, 0), |e| (e.solves(), e.clarabel_iterations()));
-    counts.qp_solves = w.qp.solves() - qp_before.0 + elastic.0 - elastic_before.0;
-    counts.qp_iterations = w.qp.clarabel_iterations() - qp_before.1 + elastic.1 - elastic_before.1;
+    let elastic = w.elastic.as_ref().map_or(QpWork::default(), QpSubproblem::work);
+    let work = (w.qp.work() - qp_before) + (elastic - elastic_before);
+    counts.qp_solves = work.solves;
+    counts.qp_iterations = work.factorizations;
+    counts.qp_active_set_solves = work.active_set_solves;
     if settings.verbose {
         eprintln!("SQP: {status} after {iterations} iterations, objective {objective:.9e}");
     }
