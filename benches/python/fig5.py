@@ -10,8 +10,9 @@ and SVG plot to DIR, and prints a markdown table: per sense and hypothesis the M
 converged OC speeds, cumulative over the three configurations (as the paper's bar graph), the MAPE
 per configuration, and how often the hypothesis is above the OC speed (a hypothesis that is always
 above is conservative for safety: the paper says H1b is the only one). Then the solver statistics:
-converged solves, median seconds and SQP iterations of the kept solves, Clarabel's interior-point
-iterations per QP subproblem, and the wall-clock time.
+converged solves, median seconds and SQP iterations of the kept solves, KKT factorizations per QP
+subproblem (Clarabel's interior-point iterations and the tries on a predicted active set), the share
+of QPs answered on the predicted active set, and the wall-clock time.
 
 Each run journals its solves to DIR (``esg verify --journal``): if the script is stopped, running it
 again with the same DIR resumes every configuration where it stopped, with the same result; the
@@ -90,21 +91,24 @@ def table(reports: dict[tuple[int, ...], dict]) -> str:
     lines.append("")
     lines.append(
         "| configuration | sense | converged | median s per kept solve | median SQP iterations "
-        "| Clarabel iterations per QP | wall clock (s) |"
+        "| factorizations per QP | QPs on the predicted active set | wall clock (s) |"
     )
-    lines.append("|---|---|---|---|---|---|---|")
+    lines.append("|---|---|---|---|---|---|---|---|")
     for q, report in reports.items():
         for sense in senses:
             solves = report["solves"][sense]
             ok = [s for s in solves if s["speed"] is not None]
             sec = statistics.median(s["seconds"] for s in solves)
             its = statistics.median(s["iterations"] for s in solves)
-            # Clarabel's interior-point iterations per QP over all kept solves (older JSON has no counts).
+            # KKT factorizations per QP over all kept solves (older JSON has no counts, or no
+            # active-set answers: there qp_iterations are Clarabel's alone).
             qps = sum(s.get("qp_solves", 0) for s in solves)
             per_qp = f"{sum(s['qp_iterations'] for s in solves) / qps:.1f}" if qps else "—"
+            answered = sum(s.get("qp_active_set_solves", 0) for s in solves)
+            share = f"{100 * answered / qps:.0f} %" if qps else "—"
             wall = report.get("wall_seconds")
             lines.append(
-                f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | {per_qp} | "
+                f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | {per_qp} | {share} | "
                 + (f"{wall:.0f} (both senses{'; resumed, this run only' if report.get('resumed') else ''})" if wall is not None else "—")
                 + " |"
             )

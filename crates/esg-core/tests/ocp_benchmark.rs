@@ -56,13 +56,14 @@ fn planar3r_directions() {
                 }
             }
             println!(
-                "  {:6.1}°: {:?} {:3} it {:.3} s ({:.3} s evaluations, {} QPs, {} QP iterations) t_f {:.3} OC {} | {}",
+                "  {:6.1}°: {:?} {:3} it {:.3} s ({:.3} s evaluations, {} QPs, {} on the predicted active set, {} KKT factorizations) t_f {:.3} OC {} | {}",
                 u[1].atan2(u[0]).to_degrees(),
                 s.status,
                 s.iterations,
                 s.seconds,
                 s.evaluation_seconds,
                 s.counts.qp_solves,
+                s.counts.qp_active_set_solves,
                 s.counts.qp_iterations,
                 s.final_time,
                 oc.map_or("  --  ".into(), |v| format!("{v:.4}")),

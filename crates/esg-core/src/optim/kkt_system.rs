@@ -52,6 +52,9 @@ pub(crate) struct KktSystem {
     values: Vec<f64>,
     all: Vec<usize>,
     ldl: Option<QDLDLFactorisation<f64>>,
+    /// The (row, column) of every stored nonzero, in the order of the matrix's values (read by the
+    /// equilibration and the residuals, which run over them several times per factorization).
+    nonzeros: Vec<(usize, usize)>,
     /// The stored nonzeros on the diagonal, and whether each belongs to a variable (x) row.
     diagonal: Vec<(usize, bool)>,
     /// δ added to the factored matrix only (+δ on the x diagonal, −δ on the rows'), 0 by default.
@@ -76,6 +79,7 @@ impl KktSystem {
         let matrix = SparseMatrix::from_entries("KKT matrix", n + m, n + m, &entries)?;
         let nnz = matrix.nnz();
         let diagonal = matrix.iter_nonzeros().filter(|&(i, j, _)| i == j).map(|(i, _, k)| (k, i < n)).collect();
+        let nonzeros = matrix.iter_nonzeros().map(|(i, j, _)| (i, j)).collect();
         Ok(Self {
             n,
             hessian: hessian.to_vec(),
@@ -84,6 +88,7 @@ impl KktSystem {
             all: (0..nnz).collect(),
             matrix,
             ldl: None,
+            nonzeros,
             diagonal,
             static_regularization: 0.0,
             scale: vec![1.0; n + m],
@@ -135,8 +140,8 @@ impl KktSystem {
     fn row_sum_norm(&mut self) -> f64 {
         let sums = &mut self.residual;
         sums.fill(0.0);
-        for (i, j, k) in self.matrix.iter_nonzeros() {
-            let v = self.matrix.values()[k].abs();
+        for (&(i, j), v) in self.nonzeros.iter().zip(self.matrix.values()) {
+            let v = v.abs();
             sums[i] += v;
             if i != j {
                 sums[j] += v;
@@ -178,8 +183,8 @@ impl KktSystem {
         let values = self.matrix.values();
         for _ in 0..EQUILIBRATION_PASSES {
             self.residual.fill(0.0);
-            for (i, j, k) in self.matrix.iter_nonzeros() {
-                let v = (self.scale[i] * values[k] * self.scale[j]).abs();
+            for (&(i, j), value) in self.nonzeros.iter().zip(values) {
+                let v = (self.scale[i] * value * self.scale[j]).abs();
                 self.residual[i] = self.residual[i].max(v);
                 self.residual[j] = self.residual[j].max(v);
             }
@@ -189,8 +194,8 @@ impl KktSystem {
                 }
             }
         }
-        for (i, j, k) in self.matrix.iter_nonzeros() {
-            self.scaled[k] = self.scale[i] * values[k] * self.scale[j];
+        for ((&(i, j), value), scaled) in self.nonzeros.iter().zip(values).zip(&mut self.scaled) {
+            *scaled = self.scale[i] * value * self.scale[j];
         }
     }
 
@@ -215,8 +220,7 @@ impl KktSystem {
         for step in 0..=REFINEMENT_STEPS {
             // r = rhs − K d
             self.residual.copy_from_slice(&self.rhs);
-            for (i, j, k) in self.matrix.iter_nonzeros() {
-                let v = self.matrix.values()[k];
+            for (&(i, j), &v) in self.nonzeros.iter().zip(self.matrix.values()) {
                 self.residual[i] -= v * rhs[j];
                 if i != j {
                     self.residual[j] -= v * rhs[i];

@@ -35,6 +35,11 @@
 //!
 //! Clarabel's duals z satisfy Px + q + Aᵀz = 0; they are mapped back to the signed multipliers of
 //! [`crate::optim::Nlp`] (λᵢ = z(upper row) − z(lower row)), so that Hp + g + Jᵀλ + z_b = 0.
+//!
+//! With [`QpSettings::active_set_tries`] > 0 (the regular form only), a solve first tries the same
+//! data, in the same form, as an equality-constrained QP on the active set of the previous solve
+//! (module `optim::active_set_guess`), and calls Clarabel only if no try meets the QP's optimality
+//! conditions at [`QpSettings::tolerance`].
 
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as Clarabel, SupportedConeT};
 
