@@ -438,7 +438,7 @@ def verify(
     "discretization_error" are None unless "status" is "converged"; the trajectory is then the last
     iterate's (a diagnostic). "percent" averages over the directions whose solve converged to a non-zero
     speed (None if there are none; "zero_speed" counts the converged ones left out because their OC
-    speed is zero, at most 1e-9 of the largest); "overestimates" counts those where the hypothesis is above the OC speed. A zero or
+    speed is zero, at most 1e-9 of the largest OC speed or of the problem's speed unit sum_j |J_v e_j| motor_velocity_j); "overestimates" counts those where the hypothesis is above the OC speed. A zero or
     non-finite direction, invalid springs or limits, or a setting out of range raise ``EsgError``; a
     direction with the wrong number of components or a negative count ``ValueError``."""
 

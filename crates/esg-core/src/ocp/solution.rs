@@ -93,6 +93,11 @@ pub struct OcpSolution {
     /// uᵀ J_v(q_d) q̇(t_f) at the last iterate, converged or not.
     #[serde(rename = "speed_at_last_iterate", with = "crate::lossless_json::scalar")]
     pub(crate) last_speed: f64,
+    /// The problem's speed unit Σ_j |J_v(q_d) e_j| θ̇max,j (m/s, [`crate::ocp::OcpProblem::speed_scale`]),
+    /// against which an OC speed is zero up to the solve's accuracy (0 in journals written before
+    /// it was kept).
+    #[serde(default, with = "crate::lossless_json::scalar")]
+    pub(crate) speed_unit: f64,
     #[serde(with = "crate::lossless_json::vector")]
     pub(crate) variables: Vec<f64>,
     #[serde(with = "crate::lossless_json::vector")]

@@ -206,6 +206,7 @@ fn solve_once(
         direction: problem.direction().to_vec(),
         sense: problem.sense(),
         last_speed,
+        speed_unit: problem.speed_scale(),
         method: result.method,
         constraint_multipliers: point.constraint_multipliers.to_vec(),
         bound_multipliers: point.bound_multipliers.to_vec(),

@@ -41,8 +41,10 @@ pub struct Mape {
     /// The number D of directions it averages over.
     pub directions: usize,
     /// Converged directions left out because their OC speed is zero (at most 10⁻⁹ of the largest
-    /// OC speed of the sweep, e.g. a TCP that cannot move along u in the strong sense): a
-    /// percentage of zero is undefined.
+    /// OC speed of the sweep or of the problem's speed unit Σ_j |J_v e_j| θ̇max,j, whichever is
+    /// larger — the unit for a sweep whose every speed is zero, e.g. a TCP that cannot move along
+    /// any u in the strong sense, whose speeds are rounding of either sign): a percentage of zero
+    /// is undefined.
     pub zero_speed: usize,
     /// How many of them the hypothesis overestimates (ρ_h > v_OC): a hypothesis is conservative
     /// for safety when it never underestimates (`overestimates == directions`).
@@ -92,7 +94,9 @@ impl Verification {
 pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) -> Mape {
     let converged: Vec<(f64, f64)> = solves.iter().zip(speeds).filter_map(|(s, &h)| s.speed().ok().map(|oc| (h, oc))).collect();
     let largest = converged.iter().fold(0.0f64, |a, (_, oc)| a.max(oc.abs()));
-    let pairs: Vec<(f64, f64)> = converged.iter().copied().filter(|(_, oc)| *oc > 1e-9 * largest && *oc > 0.0).collect();
+    let unit = solves.iter().filter(|s| s.speed().is_ok()).fold(0.0f64, |a, s| a.max(s.speed_unit));
+    let floor = 1e-9 * largest.max(unit);
+    let pairs: Vec<(f64, f64)> = converged.iter().copied().filter(|(_, oc)| *oc > floor && *oc > 0.0).collect();
     let percent = (!pairs.is_empty()).then(|| 100.0 * pairs.iter().map(|(h, oc)| (h - oc).abs() / oc).sum::<f64>() / pairs.len() as f64);
     Mape {
         percent,
