@@ -238,8 +238,9 @@ impl OcpSettingsBuilder {
         // (20.2 → 15.4 s, one run each; see QpSettings::iterative_refinement).
         // Each QP first tried on the previous one's active set, up to six factorizations: on the
         // same sweep the same SQP iterations and speeds, 321 of the 450 QPs answered without
-        // Clarabel, 7877 → 3087 factorizations, the kept solves' seconds 0.57× (README, "QPs on
-        // the predicted active set"; three tries: 296 QPs, 3437 factorizations, ten: 322, 3122).
+        // Clarabel, 7877 → 3087 factorizations, the kept solves' seconds 0.54× (median of three
+        // pairs; README, "QPs on the predicted active set"; three tries: 296 QPs, 3437
+        // factorizations, ten: 322, 3122).
         let qp = QpSettings { iterative_refinement: false, active_set_tries: 6, ..QpSettings::default() };
         let sqp = SqpSettings::builder()
             .hessian(HessianMode::Exact)

@@ -92,11 +92,11 @@ impl Verification {
 
 /// The [`Mape`] of the estimates `speeds` (one per solve) against the solves that converged.
 pub fn mean_absolute_percentage_error(solves: &[OcpSolution], speeds: &[f64]) -> Mape {
-    let converged: Vec<(f64, f64)> = solves.iter().zip(speeds).filter_map(|(s, &h)| s.speed().ok().map(|oc| (h, oc))).collect();
-    let largest = converged.iter().fold(0.0f64, |a, (_, oc)| a.max(oc.abs()));
-    let unit = solves.iter().filter(|s| s.speed().is_ok()).fold(0.0f64, |a, s| a.max(s.speed_unit));
-    let floor = 1e-9 * largest.max(unit);
-    let pairs: Vec<(f64, f64)> = converged.iter().copied().filter(|(_, oc)| *oc > floor && *oc > 0.0).collect();
+    let converged: Vec<(f64, f64, f64)> =
+        solves.iter().zip(speeds).filter_map(|(s, &h)| s.speed().ok().map(|oc| (h, oc, s.speed_unit))).collect();
+    // The largest OC speed or speed unit of the sweep: speeds at most 10⁻⁹ of it are zero.
+    let scale = converged.iter().fold(0.0f64, |a, &(_, oc, unit)| a.max(oc.abs()).max(unit));
+    let pairs: Vec<(f64, f64)> = converged.iter().filter(|&&(_, oc, _)| oc > 1e-9 * scale && oc > 0.0).map(|&(h, oc, _)| (h, oc)).collect();
     let percent = (!pairs.is_empty()).then(|| 100.0 * pairs.iter().map(|(h, oc)| (h - oc).abs() / oc).sum::<f64>() / pairs.len() as f64);
     Mape {
         percent,

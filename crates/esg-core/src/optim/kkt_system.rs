@@ -78,8 +78,8 @@ impl KktSystem {
         entries.extend((0..m).map(|r| (n + r, n + r)));
         let matrix = SparseMatrix::from_entries("KKT matrix", n + m, n + m, &entries)?;
         let nnz = matrix.nnz();
-        let diagonal = matrix.iter_nonzeros().filter(|&(i, j, _)| i == j).map(|(i, _, k)| (k, i < n)).collect();
-        let nonzeros = matrix.iter_nonzeros().map(|(i, j, _)| (i, j)).collect();
+        let nonzeros: Vec<(usize, usize)> = matrix.iter_nonzeros().map(|(i, j, _)| (i, j)).collect();
+        let diagonal = nonzeros.iter().enumerate().filter(|(_, (i, j))| i == j).map(|(k, &(i, _))| (k, i < n)).collect();
         Ok(Self {
             n,
             hessian: hessian.to_vec(),

@@ -562,28 +562,15 @@ impl QpSubproblem {
         self.iterations
     }
 
-    /// KKT factorizations on predicted active sets, summed over all solves ([`QpSettings::active_set_tries`]).
-    pub fn active_set_factorizations(&self) -> u64 {
-        self.guess.as_ref().map_or(0, ActiveSetGuess::factorizations)
-    }
-
-    /// Solves answered on a predicted active set, without Clarabel.
-    pub fn active_set_solves(&self) -> u64 {
-        self.guess.as_ref().map_or(0, ActiveSetGuess::accepted)
-    }
-
     /// Solves so far (by Clarabel or on a predicted active set).
     pub fn solves(&self) -> u64 {
         self.solves
     }
 
-    /// The work of all solves so far.
+    /// The work of all solves so far ([`QpSettings::active_set_tries`] for the active-set part).
     pub fn work(&self) -> QpWork {
-        QpWork {
-            solves: self.solves,
-            factorizations: self.iterations + self.active_set_factorizations(),
-            active_set_solves: self.active_set_solves(),
-        }
+        let (tries, answered) = self.guess.as_ref().map_or((0, 0), |g| (g.factorizations(), g.accepted()));
+        QpWork { solves: self.solves, factorizations: self.iterations + tries, active_set_solves: answered }
     }
 }
 
