@@ -42,6 +42,13 @@ use crate::error::Result;
 /// The static regularization δ of the factored matrix (Clarabel's default `static_regularization_constant`).
 const STATIC_REGULARIZATION: f64 = 1e-8;
 
+/// Passes of Ruiz's equilibration per factorization after the first, started from the last one's
+/// scaling: the tries of one QP differ only in W, consecutive QPs by one SQP step. On the 3R sweep
+/// of the README (4 directions × 2 senses) two passes instead of five from I gave the same SQP
+/// iterations and speeds, and `KktSystem::factor` (mostly the equilibration) fell from 7.7 % to
+/// 4.1 % of a profile (perf, one thread).
+const WARM_EQUILIBRATION_PASSES: usize = 2;
+
 /// The equality-constrained QP on a predicted active set, with its pattern fixed at construction.
 #[derive(Debug)]
 pub(crate) struct ActiveSetGuess {
@@ -75,6 +82,7 @@ impl ActiveSetGuess {
             kkt: {
                 let mut kkt = KktSystem::new(nvar, rows, &hessian, &jacobian)?;
                 kkt.set_static_regularization(STATIC_REGULARIZATION);
+                kkt.set_warm_equilibration(WARM_EQUILIBRATION_PASSES);
                 kkt
             },
             active: (0..rows).map(|r| r < zero_rows).collect(),

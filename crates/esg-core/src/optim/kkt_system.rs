@@ -61,6 +61,11 @@ pub(crate) struct KktSystem {
     static_regularization: f64,
     /// The symmetric equilibration S of the factored S K S, and its values.
     scale: Vec<f64>,
+    /// Passes of the equilibration that start from the last factorization's S instead of I
+    /// (0: every factorization equilibrates from I).
+    warm_passes: usize,
+    /// Whether `scale` holds an equilibration yet.
+    equilibrated: bool,
     scaled: Vec<f64>,
     norm: f64,
     residual: Vec<f64>,
@@ -92,6 +97,8 @@ impl KktSystem {
             diagonal,
             static_regularization: 0.0,
             scale: vec![1.0; n + m],
+            warm_passes: 0,
+            equilibrated: false,
             scaled: vec![0.0; nnz],
             norm: 0.0,
             residual: vec![0.0; n + m],
@@ -105,6 +112,16 @@ impl KktSystem {
     /// singular on dependent rows of a consistent system. δ applies to the equilibrated matrix.
     pub(crate) fn set_static_regularization(&mut self, delta: f64) {
         self.static_regularization = delta;
+    }
+
+    /// Equilibrates every factorization after the first with `passes` passes of Ruiz's iteration
+    /// started from the previous factorization's S, instead of [`EQUILIBRATION_PASSES`] from I
+    /// (0, the default, restores the latter). For a sequence of matrices of one pattern whose
+    /// values change little between factorizations, as a QP's tries and an SQP's consecutive QPs:
+    /// S is only a scaling of the factored matrix — any positive S keeps the inertia, and every
+    /// solve is refined against K — so a nearly equilibrated start needs fewer passes.
+    pub(crate) fn set_warm_equilibration(&mut self, passes: usize) {
+        self.warm_passes = passes;
     }
 
     /// Writes K from the Hessian values `hessian` (in the order of the pattern), the x diagonal
@@ -177,11 +194,18 @@ impl KktSystem {
     /// S = diag(s) with every row of S K S of largest entry about 1, by EQUILIBRATION_PASSES passes
     /// of sᵢ ← sᵢ / √(maxⱼ |sᵢ Kᵢⱼ sⱼ|). The barrier's diagonal spans 10⁻⁸ … 10⁸ near a solution;
     /// without it the pivots of the unpivoted LDLᵀ lose the accuracy the Newton step needs.
-    /// S is positive, so S K S has the inertia of K.
+    /// S is positive, so S K S has the inertia of K. With a warm equilibration
+    /// ([`KktSystem::set_warm_equilibration`]) the passes start from the last S.
     fn equilibrate(&mut self) {
-        self.scale.fill(1.0);
+        let passes = if self.warm_passes > 0 && self.equilibrated {
+            self.warm_passes
+        } else {
+            self.scale.fill(1.0);
+            EQUILIBRATION_PASSES
+        };
+        self.equilibrated = true;
         let values = self.matrix.values();
-        for _ in 0..EQUILIBRATION_PASSES {
+        for _ in 0..passes {
             self.residual.fill(0.0);
             for (&(i, j), value) in self.nonzeros.iter().zip(values) {
                 let v = (self.scale[i] * value * self.scale[j]).abs();
@@ -328,5 +352,62 @@ mod tests {
             }
         }
         assert!(wrong_inertia_seen >= 5, "only {wrong_inertia_seen} systems of wrong inertia: the test does not exercise the correction");
+    }
+
+    /// A warm equilibration (two passes from the last S) against the default (five from I), on a
+    /// sequence of one pattern whose values drift and whose rows are switched off and on (as a QP's
+    /// tries do) over row scales of 10⁻³ … 10³: the inertia (n, m, 0) of the positive definite H,
+    /// and both solves of K d = r backward stable against the dense K (‖K d − r‖∞ ≤ 10⁻¹¹ (1 +
+    /// ‖K‖∞ ‖d‖∞); K's condition number reaches about 10¹², so the forward errors are not compared).
+    #[test]
+    fn a_warm_equilibration_factors_and_solves_as_a_cold_one() {
+        let mut rng = ChaCha8Rng::seed_from_u64(11);
+        let (n, m) = (8, 5);
+        let hessian: Vec<(usize, usize)> = (0..n).map(|i| (i, i)).chain((0..n - 1).map(|i| (i, i + 1))).collect();
+        let jacobian: Vec<(usize, usize)> = (0..m).flat_map(|r| [(r, r), (r, r + 1), (r, n - 1 - r)]).collect();
+        let row_scale: Vec<f64> = (0..m).map(|r| 10f64.powi(r as i32 * 3 / 2 - 3)).collect();
+        let mut h_values: Vec<f64> =
+            hessian.iter().map(|(i, j)| if i == j { uniform(&mut rng, 2.0, 4.0) } else { uniform(&mut rng, -0.5, 0.5) }).collect();
+        let mut j_values: Vec<f64> = jacobian.iter().map(|&(r, _)| row_scale[r] * uniform(&mut rng, -1.5, 1.5)).collect();
+        let (mut warm, mut cold) = (KktSystem::new(n, m, &hessian, &jacobian).unwrap(), KktSystem::new(n, m, &hessian, &jacobian).unwrap());
+        warm.set_warm_equilibration(2);
+        for system in [&mut warm, &mut cold] {
+            system.set_static_regularization(1e-8);
+        }
+        let free = vec![true; n];
+        for step in 0..12 {
+            for v in h_values.iter_mut().chain(j_values.iter_mut()) {
+                *v *= 1.0 + uniform(&mut rng, -0.2, 0.2);
+            }
+            let used: Vec<bool> = (0..m).map(|r| (r + step) % 3 != 0).collect();
+            let diag_c: Vec<f64> = used.iter().map(|&u| if u { 0.0 } else { 1.0 }).collect();
+            let mut k: DMatrix<f64> = DMatrix::zeros(n + m, n + m);
+            for (&(i, j), v) in hessian.iter().zip(&h_values) {
+                k[(i, j)] += v;
+                if i != j {
+                    k[(j, i)] += v;
+                }
+            }
+            for (&(r, c), v) in jacobian.iter().zip(&j_values) {
+                if used[r] {
+                    k[(n + r, c)] += v;
+                    k[(c, n + r)] += v;
+                }
+            }
+            for r in 0..m {
+                k[(n + r, n + r)] = -diag_c[r];
+            }
+            let rhs: Vec<f64> = (0..n + m).map(|_| uniform(&mut rng, -1.0, 1.0)).collect();
+            let k_norm = k.row_iter().map(|row| row.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
+            for (name, system) in [("warm", &mut warm), ("cold", &mut cold)] {
+                system.write(&h_values, &vec![0.0; n], &j_values, &diag_c, &free, &used).unwrap();
+                assert_eq!(system.factor(), Some(n), "step {step}, {name}: H is positive definite, the inertia is (n, m, 0)");
+                let mut d = rhs.clone();
+                assert!(system.solve(&mut d), "step {step}, {name}: the refined solve failed");
+                let d = DVector::from_vec(d);
+                let residual = (&k * &d - DVector::from_vec(rhs.clone())).amax() / (1.0 + k_norm * d.amax());
+                assert!(residual < 1e-11, "step {step}, {name}: backward error ‖K d − r‖∞ / (1 + ‖K‖∞ ‖d‖∞) = {residual:e}");
+            }
+        }
     }
 }
