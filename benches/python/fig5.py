@@ -1,6 +1,6 @@
 """Paper 000 Fig. 5 reproduced: the optimal-control speed of the planar 3R against every hypothesis.
 
-    python benches/python/fig5.py [--directions 100] [--out DIR] [--esg target/release/esg]
+    python benches/python/fig5.py [--directions 100] [--out DIR] [--esg target/release/esg] [--sequential]
 
 Runs ``esg verify`` (the release binary; build it with ``cargo build --release -p esg-cli``) on
 data/planar3r.urdf with the paper's setup — K = 500 Nm/rad, φmax = 8° (4.87 J per joint),
@@ -12,7 +12,13 @@ per configuration, and how often the hypothesis is above the OC speed (a hypothe
 above is conservative for safety: the paper says H1b is the only one). Then the solver statistics:
 converged solves, median seconds and SQP iterations of the kept solves, KKT factorizations per QP
 subproblem (Clarabel's interior-point iterations and the tries on a predicted active set), the share
-of QPs answered on the predicted active set, and the wall-clock time.
+of QPs answered on the predicted active set, the wall clock and the CPU seconds of each configuration,
+and the wall clock of the whole comparison.
+
+The three configurations run at once by default, each ``esg verify`` with its own rayon pool: one
+configuration's passes are four warm-start chains (two senses, two orders) of unequal length, so one
+after the other the second core idles while the longest chain of each finishes. ``--sequential`` runs
+them one after the other, for each configuration's own wall clock.
 
 Each run journals its solves to DIR (``esg verify --journal``): if the script is stopped, running it
 again with the same DIR resumes every configuration where it stopped, with the same result; the
@@ -28,6 +34,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import time
@@ -37,26 +44,51 @@ CONFIGS = [(140, -100, -100), (110, -70, -70), (70, 30, 30)]
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def run(esg: str, directions: int, out: Path) -> dict[tuple[int, ...], dict]:
-    reports = {}
+def run(esg: str, directions: int, out: Path, concurrent: bool) -> dict[tuple[int, ...], dict]:
+    """Runs ``esg verify`` per configuration, one after the other or (``concurrent``) all three at
+    once, each with its own rayon pool, so that the two cores stay busy while one configuration's
+    longest warm-start chain finishes. Each report gets its wall clock (from the common start when
+    concurrent) and the CPU seconds of its process."""
+    jobs = []
     for q in CONFIGS:
         name = "_".join(str(v) for v in q)
+        journal = out / f"fig5_{name}.jsonl"
         cmd = [
             esg, "verify", str(ROOT / "data/planar3r.urdf"), f"--q={','.join(str(v) for v in q)}", "--deg",
             "--stiffness", "500", "--phi-max", "8", "--axes", "xy", "--directions", str(directions),
-            "--format", "json", "--plot", str(out / f"fig5_{name}.svg"), "--journal", str(out / f"fig5_{name}.jsonl"),
+            "--format", "json", "--plot", str(out / f"fig5_{name}.svg"), "--journal", str(journal),
         ]
-        journal = out / f"fig5_{name}.jsonl"
         resumed = journal.exists() and len(journal.read_text().splitlines()) > 1
+        jobs.append((q, name, cmd, resumed))
+
+    def launch(name: str, cmd: list[str]) -> subprocess.Popen:
+        with open(out / f"fig5_{name}.json", "w") as stdout, open(out / f"fig5_{name}.stderr", "w") as stderr:
+            return subprocess.Popen(cmd, stdout=stdout, stderr=stderr)
+
+    def finish(process: subprocess.Popen, start: float) -> tuple[float, float]:
+        _, status, usage = os.wait4(process.pid, 0)
+        process.returncode = os.waitstatus_to_exitcode(status)
+        return time.perf_counter() - start, usage.ru_utime + usage.ru_stime
+
+    timings = {}
+    if concurrent:
         start = time.perf_counter()
-        done = subprocess.run(cmd, capture_output=True, text=True)
-        seconds = time.perf_counter() - start
-        if not done.stdout:
-            raise SystemExit(f"esg verify failed for {q}: {done.stderr}")
-        (out / f"fig5_{name}.json").write_text(done.stdout)
-        report = json.loads(done.stdout)
-        report["wall_seconds"] = seconds
+        running = [(q, launch(name, cmd)) for q, name, cmd, _ in jobs]
+        for q, process in running:
+            timings[q] = finish(process, start)
+    else:
+        for q, name, cmd, _ in jobs:
+            start = time.perf_counter()
+            timings[q] = finish(launch(name, cmd), start)
+    reports = {}
+    for q, name, _, resumed in jobs:
+        text = (out / f"fig5_{name}.json").read_text()
+        if not text:
+            raise SystemExit(f"esg verify failed for {q}: {(out / f'fig5_{name}.stderr').read_text()}")
+        report = json.loads(text)
+        report["wall_seconds"], report["cpu_seconds"] = timings[q]
         report["resumed"] = resumed
+        report["concurrent"] = concurrent
         reports[q] = report
     return reports
 
@@ -89,11 +121,13 @@ def table(reports: dict[tuple[int, ...], dict]) -> str:
             total = f"{100 * statistics.fmean(errors):.1f} %" if errors else "—"
             lines.append(f"| {sense} | {h} | {total} | " + " | ".join(per_config) + f" | {above}/{len(errors)} |")
     lines.append("")
+    # Concurrent configurations share the two cores, so each solve's own seconds are longer than alone.
+    shared = " (cores shared by the three)" if any(r.get("concurrent") for r in reports.values()) else ""
     lines.append(
-        "| configuration | sense | converged | median s per kept solve | median SQP iterations "
-        "| factorizations per QP | QPs on the predicted active set | wall clock (s) |"
+        f"| configuration | sense | converged | median s per kept solve{shared} | median SQP iterations "
+        "| factorizations per QP | QPs on the predicted active set | wall clock (s) | CPU (s) |"
     )
-    lines.append("|---|---|---|---|---|---|---|---|")
+    lines.append("|---|---|---|---|---|---|---|---|---|")
     for q, report in reports.items():
         for sense in senses:
             solves = report["solves"][sense]
@@ -106,12 +140,23 @@ def table(reports: dict[tuple[int, ...], dict]) -> str:
             per_qp = f"{sum(s['qp_iterations'] for s in solves) / qps:.1f}" if qps else "—"
             answered = sum(s.get("qp_active_set_solves", 0) for s in solves)
             share = f"{100 * answered / qps:.0f} %" if qps else "—"
-            wall = report.get("wall_seconds")
+            wall, cpu = report.get("wall_seconds"), report.get("cpu_seconds")
+            note = "both senses" + ("; the three at once, from their common start" if report.get("concurrent") else "")
+            note += "; resumed, this run only" if report.get("resumed") else ""
             lines.append(
                 f"| {list(q)}° | {sense} | {len(ok)}/{len(solves)} | {sec:.2f} | {its:.0f} | {per_qp} | {share} | "
-                + (f"{wall:.0f} (both senses{'; resumed, this run only' if report.get('resumed') else ''})" if wall is not None else "—")
+                + (f"{wall:.0f} ({note})" if wall is not None else "—")
+                + " | "
+                + (f"{cpu:.0f}" if cpu is not None else "—")
                 + " |"
             )
+    walls = [r["wall_seconds"] for r in reports.values() if "wall_seconds" in r]
+    if len(walls) == len(reports):
+        concurrent = all(r.get("concurrent") for r in reports.values())
+        total = max(walls) if concurrent else sum(walls)
+        cpus = [r.get("cpu_seconds") for r in reports.values()]
+        cpu = f", {sum(cpus):.0f} CPU seconds" if all(c is not None for c in cpus) else ""
+        lines += ["", f"Wall clock of the whole comparison: {total:.0f} s ({'concurrent' if concurrent else 'one configuration after the other'}{cpu})."]
     return "\n".join(lines)
 
 
@@ -143,12 +188,15 @@ def main() -> None:
     parser.add_argument("--esg", default=str(ROOT / "target/release/esg"))
     parser.add_argument("--from", dest="source", type=Path, help="only summarize the JSON files in this directory")
     parser.add_argument("--cold", type=int, default=0, help="solve this many directions per configuration again, cold")
+    parser.add_argument(
+        "--sequential", action="store_true", help="run the configurations one after the other (each wall clock its own) instead of all at once"
+    )
     args = parser.parse_args()
     if args.source:
         reports = load(args.source)
     else:
         args.out.mkdir(parents=True, exist_ok=True)
-        reports = run(args.esg, args.directions, args.out)
+        reports = run(args.esg, args.directions, args.out, concurrent=not args.sequential)
     print(table(reports))
     if args.cold:
         print()
