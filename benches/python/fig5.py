@@ -65,21 +65,27 @@ def run(esg: str, directions: int, out: Path, concurrent: bool) -> dict[tuple[in
         with open(out / f"fig5_{name}.json", "w") as stdout, open(out / f"fig5_{name}.stderr", "w") as stderr:
             return subprocess.Popen(cmd, stdout=stdout, stderr=stderr)
 
-    def finish(process: subprocess.Popen, start: float) -> tuple[float, float]:
-        _, status, usage = os.wait4(process.pid, 0)
-        process.returncode = os.waitstatus_to_exitcode(status)
-        return time.perf_counter() - start, usage.ru_utime + usage.ru_stime
+    def reap(running: dict[int, tuple[tuple[int, ...], subprocess.Popen]], start: float) -> None:
+        """Waits for whichever of `running` exits first (wait4 also gives its CPU time) and records it."""
+        pid, status, usage = os.wait4(-1, 0)
+        q, process = running.pop(pid)
+        process.returncode = os.waitstatus_to_exitcode(status)  # reaped here, not by Popen.wait
+        timings[q] = (time.perf_counter() - start, usage.ru_utime + usage.ru_stime)
 
-    timings = {}
+    timings: dict[tuple[int, ...], tuple[float, float]] = {}
     if concurrent:
         start = time.perf_counter()
-        running = [(q, launch(name, cmd)) for q, name, cmd, _ in jobs]
-        for q, process in running:
-            timings[q] = finish(process, start)
+        running = {}
+        for q, name, cmd, _ in jobs:
+            process = launch(name, cmd)
+            running[process.pid] = (q, process)
+        while running:
+            reap(running, start)
     else:
         for q, name, cmd, _ in jobs:
             start = time.perf_counter()
-            timings[q] = finish(launch(name, cmd), start)
+            process = launch(name, cmd)
+            reap({process.pid: (q, process)}, start)
     reports = {}
     for q, name, _, resumed in jobs:
         text = (out / f"fig5_{name}.json").read_text()
