@@ -356,8 +356,9 @@ mod tests {
 
     /// A warm equilibration (two passes from the last S) against the default (five from I), on a
     /// sequence of one pattern whose values drift and whose rows are switched off and on (as a QP's
-    /// tries do) over row scales of 10⁻³ … 10³: the same inertia (n, m, 0) from both, and both solves of K d = r backward stable against the dense K (‖K d − r‖∞ ≤ 10⁻¹¹ (1 +
-    /// ‖K‖∞ ‖d‖∞); K's condition number reaches about 10¹², so the forward errors are not compared).
+    /// tries do) over row scales of 10⁻³ … 10³: the same inertia (n, m, 0) from both, and both
+    /// solves of K d = r backward stable against the dense K (‖K d − r‖∞ ≤ 10⁻¹¹ (1 + ‖K‖∞ ‖d‖∞);
+    /// K's condition number reaches about 10¹², so the forward errors are not compared).
     #[test]
     fn a_warm_equilibration_factors_and_solves_as_a_cold_one() {
         let mut rng = ChaCha8Rng::seed_from_u64(11);
@@ -373,7 +374,7 @@ mod tests {
         for system in [&mut warm, &mut cold] {
             system.set_static_regularization(1e-8);
         }
-        let free = vec![true; n];
+        let (free, diag_x) = (vec![true; n], vec![0.0; n]);
         for step in 0..12 {
             for v in h_values.iter_mut().chain(j_values.iter_mut()) {
                 *v *= 1.0 + uniform(&mut rng, -0.2, 0.2);
@@ -399,7 +400,7 @@ mod tests {
             let rhs: Vec<f64> = (0..n + m).map(|_| uniform(&mut rng, -1.0, 1.0)).collect();
             let k_norm = k.row_iter().map(|row| row.iter().map(|v| v.abs()).sum::<f64>()).fold(0.0, f64::max);
             for (name, system) in [("warm", &mut warm), ("cold", &mut cold)] {
-                system.write(&h_values, &vec![0.0; n], &j_values, &diag_c, &free, &used).unwrap();
+                system.write(&h_values, &diag_x, &j_values, &diag_c, &free, &used).unwrap();
                 assert_eq!(system.factor(), Some(n), "step {step}, {name}: the inertia is not (n, m, 0)");
                 let mut d = rhs.clone();
                 assert!(system.solve(&mut d), "step {step}, {name}: the refined solve failed");
