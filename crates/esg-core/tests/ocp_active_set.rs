@@ -1,5 +1,7 @@
 //! The optimal-control verifier with its QPs tried on the predicted active set (the default,
-//! `OcpSettingsBuilder::qp_active_set_tries(6)`) against Clarabel alone (`qp_active_set_tries(0)`),
+//! `OcpSettingsBuilder::qp_active_set_tries(6)`, by the dual active-set method) against Clarabel
+//! alone (`qp_active_set_tries(0)`) and against the repair method's tries
+//! (`qp_active_set_method(ActiveSetMethod::Repair)`),
 //! on the paper's planar 3R at [110, −70, −70]° (K = 500 Nm/rad, φmax = 8°, θ̇max = 2 rad/s), 90°,
 //! both senses. The reference is the same verifier whose every QP is Clarabel's: an accepted
 //! active-set answer meets the QP's optimality conditions at Clarabel's tolerance
@@ -10,6 +12,7 @@
 mod common;
 
 use esg_core::ocp::{verify_direction, OcpSettings};
+use esg_core::optim::ActiveSetMethod;
 use esg_core::{ElasticJoints, Sense};
 
 #[test]
@@ -20,18 +23,32 @@ fn active_set_answers_leave_the_optimum_and_save_factorizations() {
     let axes: esg_core::TaskAxes = "xy".parse().unwrap();
     let with = OcpSettings::default();
     let without = OcpSettings::builder().qp_active_set_tries(0).build().unwrap();
+    let repair = OcpSettings::builder().qp_active_set_method(ActiveSetMethod::Repair).build().unwrap();
     for sense in Sense::ALL {
         let solve =
             |settings: &OcpSettings| verify_direction(&robot, &q, &springs, &[2.0; 3], &axes, &[0.0, 1.0], sense, settings).unwrap();
-        let (a, b) = (solve(&with), solve(&without));
-        let (speed_a, speed_b) = (a.speed().unwrap(), b.speed().unwrap());
+        let (a, b, c) = (solve(&with), solve(&without), solve(&repair));
+        let (speed_a, speed_b, speed_c) = (a.speed().unwrap(), b.speed().unwrap(), c.speed().unwrap());
         assert!((speed_a - speed_b).abs() <= 1e-6 * speed_b, "{sense:?}: {speed_a} with active-set tries, {speed_b} without");
+        assert!((speed_c - speed_b).abs() <= 1e-6 * speed_b, "{sense:?}: {speed_c} with the repair method's tries, {speed_b} without");
+        // The dual method answers at least as many QPs as the repair method, with fewer factorizations.
+        assert!(a.counts.qp_active_set_solves >= c.counts.qp_active_set_solves, "{sense:?}: {:?} against {:?}", a.counts, c.counts);
+        assert!(a.counts.qp_iterations < c.counts.qp_iterations, "{sense:?}: {:?} against {:?}", a.counts, c.counts);
         assert_eq!(b.counts.qp_active_set_solves, 0, "{sense:?}: {:?}", b.counts);
         assert!(2 * a.counts.qp_active_set_solves >= a.counts.qp_solves, "{sense:?}: fewer than half the QPs answered, {:?}", a.counts);
         assert!(a.counts.qp_iterations < b.counts.qp_iterations, "{sense:?}: {:?} against {:?}", a.counts, b.counts);
         println!(
-            "{sense:?}: {speed_a:.9} / {speed_b:.9} m/s, SQP iterations {} / {}, QPs answered on the active set {} of {}, factorizations {} / {}",
-            a.iterations, b.iterations, a.counts.qp_active_set_solves, a.counts.qp_solves, a.counts.qp_iterations, b.counts.qp_iterations
+            "{sense:?}: {speed_a:.9} / {speed_b:.9} m/s, SQP iterations {} / {}, QPs answered on the active set {} of {} (repair: {} of {}), \
+             factorizations {} / {} (repair: {})",
+            a.iterations,
+            b.iterations,
+            a.counts.qp_active_set_solves,
+            a.counts.qp_solves,
+            c.counts.qp_active_set_solves,
+            c.counts.qp_solves,
+            a.counts.qp_iterations,
+            b.counts.qp_iterations,
+            c.counts.qp_iterations
         );
     }
 }

@@ -27,8 +27,14 @@ use esg_core::nalgebra::{DMatrix, DVector};
 use esg_core::optim::{HessianMode, Nlp, NlpDims, QpSettings, SqpSettings, SqpSolver, SqpStatus};
 
 /// The SQP's QP subproblems to the reference's tolerance.
-const QP_SETTINGS: QpSettings =
-    QpSettings { tolerance: 1e-10, max_iterations: 200, reuse_solver: true, iterative_refinement: true, active_set_tries: 0 };
+const QP_SETTINGS: QpSettings = QpSettings {
+    tolerance: 1e-10,
+    max_iterations: 200,
+    reuse_solver: true,
+    iterative_refinement: true,
+    active_set_tries: 0,
+    active_set_method: esg_core::optim::ActiveSetMethod::Dual,
+};
 use proptest::prelude::*;
 
 #[derive(Clone, Debug)]

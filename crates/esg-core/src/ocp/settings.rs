@@ -14,7 +14,7 @@
 
 use super::check_points::CheckPointGeneration;
 use crate::error::{Error, Result};
-use crate::optim::{HessianMode, InteriorPointSettings, QpSettings, SqpSettings};
+use crate::optim::{ActiveSetMethod, HessianMode, InteriorPointSettings, QpSettings, SqpSettings};
 
 /// The quadratic model of the Lagrangian handed to the SQP's QP subproblems.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
@@ -410,6 +410,12 @@ impl OcpSettingsBuilder {
     /// [`OcpSettingsBuilder::sqp`], which replaces it.
     pub fn qp_active_set_tries(mut self, tries: u32) -> Self {
         self.settings.sqp.qp.active_set_tries = tries;
+        self
+    }
+    /// How the QPs are tried on the previous QP's active set ([`QpSettings::active_set_method`];
+    /// default [`ActiveSetMethod::Dual`]). Set it after [`OcpSettingsBuilder::sqp`], which replaces it.
+    pub fn qp_active_set_method(mut self, method: ActiveSetMethod) -> Self {
+        self.settings.sqp.qp.active_set_method = method;
         self
     }
     /// The method that solves the shooting NLP (default [`NlpMethod::Sqp`]).

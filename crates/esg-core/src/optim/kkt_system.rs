@@ -234,6 +234,16 @@ impl KktSystem {
         }
     }
 
+    /// Solves K d = `rhs` in place with the last factorization, without refinement: the solution of
+    /// the factored matrix (K + δ diag(I, −I) with a static regularization), for callers that refine
+    /// their final answer themselves against the matrix they mean (the dual active-set method).
+    /// `false` if an entry is not finite.
+    pub(crate) fn solve_factored(&mut self, rhs: &mut [f64]) -> bool {
+        let Some(ldl) = self.ldl.as_mut() else { return false };
+        Self::scaled_solve(ldl, &self.scale, rhs);
+        rhs.iter().all(|v| v.is_finite())
+    }
+
     /// Solves K d = `rhs` in place with the last factorization, refined iteratively against K.
     /// `false` if the relative residual stays above 10⁻⁶ (the factors are too inaccurate to use).
     pub(crate) fn solve(&mut self, rhs: &mut [f64]) -> bool {

@@ -35,6 +35,7 @@
 //! ```
 
 pub(crate) mod active_set_guess;
+pub(crate) mod dual_active_set;
 pub mod eqp;
 pub mod filter;
 pub mod hessian;
@@ -54,7 +55,7 @@ pub mod status;
 pub use interior_point::InteriorPointSolver;
 pub use interior_point_settings::{InteriorPointSettings, InteriorPointSettingsBuilder};
 pub use problem::{Nlp, NlpDims};
-pub use qp::{BoundKind, QpSettings, QpStatus, QpSubproblem, QpWork};
+pub use qp::{ActiveSetMethod, BoundKind, QpSettings, QpStatus, QpSubproblem, QpWork};
 pub use scaling::{NlpScaling, ScaledNlp};
 pub use settings::{Globalization, HessianMode, SqpSettings, SqpSettingsBuilder};
 pub use solution::{KktResiduals, Point, SqpCounts, SqpSolution};

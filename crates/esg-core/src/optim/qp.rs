@@ -44,6 +44,7 @@
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as Clarabel, SupportedConeT};
 
 use super::active_set_guess::ActiveSetGuess;
+use super::dual_active_set::DualActiveSet;
 use super::sparse::SparseMatrix;
 use crate::error::{Error, Result, SolverStatus};
 
@@ -163,6 +164,23 @@ impl QpStatus {
     }
 }
 
+/// How a QP is tried on the previous QP's active set before Clarabel
+/// ([`QpSettings::active_set_tries`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+#[non_exhaustive]
+pub enum ActiveSetMethod {
+    /// The equality-constrained QP on the predicted set, its violated rows added and its negative
+    /// multipliers dropped between factorizations (Hintermüller, Ito & Kunisch's primal-dual
+    /// active-set step; module `optim::active_set_guess`). `active_set_tries` factorizations at most.
+    Repair,
+    /// Goldfarb & Idnani's dual active-set method from the predicted set, one row at a time, its
+    /// changes held in a Schur complement of one factorization (module `optim::dual_active_set`).
+    /// `active_set_tries` factorizations at most (one, and one per 32 changes).
+    #[default]
+    Dual,
+}
+
 /// Settings of the QP subproblem's Clarabel solver.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QpSettings {
@@ -184,13 +202,22 @@ pub struct QpSettings {
     /// (module `optim::active_set_guess`); the tries after the first repair the active set.
     /// For QPs whose Hessian is positive semidefinite, as the SQP's model makes it.
     pub active_set_tries: u32,
+    /// How the tries on the predicted active set are made.
+    pub active_set_method: ActiveSetMethod,
 }
 
 impl Default for QpSettings {
     /// Tolerance 10⁻⁹, 200 iterations, one reused solver, iterative refinement on, no active-set
     /// tries.
     fn default() -> Self {
-        Self { tolerance: 1e-9, max_iterations: 200, reuse_solver: true, iterative_refinement: true, active_set_tries: 0 }
+        Self {
+            tolerance: 1e-9,
+            max_iterations: 200,
+            reuse_solver: true,
+            iterative_refinement: true,
+            active_set_tries: 0,
+            active_set_method: ActiveSetMethod::Dual,
+        }
     }
 }
 
@@ -234,7 +261,7 @@ pub struct QpSubproblem {
     cones: Vec<SupportedConeT<f64>>,
     settings: QpSettings,
     solver: Option<DefaultSolver<f64>>,
-    guess: Option<ActiveSetGuess>,
+    guess: Option<WarmStart>,
     answer: QpAnswer,
     iterations: u64,
     solves: u64,
@@ -364,7 +391,14 @@ impl QpSubproblem {
         if rows > zero_rows {
             cones.push(SupportedConeT::NonnegativeConeT(rows - zero_rows));
         }
-        let guess = if settings.active_set_tries > 0 && !elastic { Some(ActiveSetGuess::new(&p, &a, zero_rows)?) } else { None };
+        let guess = if settings.active_set_tries > 0 && !elastic {
+            Some(match settings.active_set_method {
+                ActiveSetMethod::Repair => WarmStart::Repair(Box::new(ActiveSetGuess::new(&p, &a, zero_rows)?)),
+                ActiveSetMethod::Dual => WarmStart::Dual(Box::new(DualActiveSet::new(&p, &a, zero_rows)?)),
+            })
+        } else {
+            None
+        };
         Ok(Self {
             n,
             m,
@@ -537,6 +571,33 @@ impl QpSubproblem {
         Ok(QpStatus::from_clarabel(solver.solution.status))
     }
 
+    /// Predicts the active set of the next solve from multipliers of the [`crate::optim::Nlp`]'s
+    /// constraints (`row_multipliers`, λ) and bounds (`bound_multipliers`, z) — a warm start's: the
+    /// upper side of a row or bound with a positive multiplier, the lower side of one with a
+    /// negative multiplier, where |multiplier| > 10⁻⁸ × the largest (an interior-point answer's
+    /// multipliers of inactive rows are small, not zero). Only the [`ActiveSetMethod::Dual`] method
+    /// takes it (it corrects a wrong prediction on its own; the repair method's tries, measured on
+    /// the 3R sweep, answered 16 of 121 such QPs, a net loss); a no-op otherwise.
+    pub fn predict_from_multipliers(&mut self, row_multipliers: &[f64], bound_multipliers: &[f64]) {
+        let Some(WarmStart::Dual(dual)) = self.guess.as_mut() else { return };
+        let largest = row_multipliers.iter().chain(bound_multipliers).fold(0.0_f64, |a, b| a.max(b.abs()));
+        let threshold = 1e-8 * largest;
+        let mut active = vec![false; self.b.len()];
+        let sides = self.row_rows.iter().zip(row_multipliers).chain(self.var_rows.iter().zip(bound_multipliers));
+        for (rows, &multiplier) in sides {
+            if let Some(r) = rows.equal {
+                active[r] = true;
+            }
+            if let (Some(r), true) = (rows.upper, multiplier > threshold) {
+                active[r] = true;
+            }
+            if let (Some(r), true) = (rows.lower, multiplier < -threshold) {
+                active[r] = true;
+            }
+        }
+        dual.predict_rows(&active);
+    }
+
     /// The step p of the last usable solve.
     pub fn step(&self) -> &[f64] {
         &self.answer.step
@@ -634,6 +695,51 @@ impl QpAnswer {
         }
         for (zb, rows) in self.bound_multipliers.iter_mut().zip(var_rows) {
             *zb = multiplier(rows);
+        }
+    }
+}
+
+/// The method that tries a QP on the previous one's active set.
+#[derive(Debug)]
+enum WarmStart {
+    Repair(Box<ActiveSetGuess>),
+    Dual(Box<DualActiveSet>),
+}
+
+impl WarmStart {
+    fn solve(
+        &mut self,
+        p: &SparseMatrix,
+        q: &[f64],
+        a: &SparseMatrix,
+        b: &[f64],
+        tol: f64,
+        tries: u32,
+    ) -> Result<Option<(&[f64], &[f64])>> {
+        match self {
+            Self::Repair(guess) => guess.solve(p, q, a, b, tol, tries),
+            Self::Dual(dual) => dual.solve(p, q, a, b, tol, tries),
+        }
+    }
+
+    fn predict(&mut self, z: &[f64], s: &[f64]) {
+        match self {
+            Self::Repair(guess) => guess.predict(z, s),
+            Self::Dual(dual) => dual.predict(z, s),
+        }
+    }
+
+    fn factorizations(&self) -> u64 {
+        match self {
+            Self::Repair(guess) => guess.factorizations(),
+            Self::Dual(dual) => dual.factorizations(),
+        }
+    }
+
+    fn accepted(&self) -> u64 {
+        match self {
+            Self::Repair(guess) => guess.accepted(),
+            Self::Dual(dual) => dual.accepted(),
         }
     }
 }
