@@ -228,7 +228,7 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most [`OcpSettings::DEFAULT_MAX_ITERATIONS`] iterations per SQP solve, QPs without iterative refinement ([`QpSettings::iterative_refinement`]) and tried first on the previous QP's active set, up to six factorizations ([`QpSettings::active_set_tries`]).
+    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most [`OcpSettings::DEFAULT_MAX_ITERATIONS`] iterations per SQP solve, QPs without iterative refinement ([`QpSettings::iterative_refinement`]) and tried first from the previous QP's active set by the dual active-set method, up to six factorizations ([`QpSettings::active_set_tries`], [`QpSettings::active_set_method`]).
     pub fn new() -> Self {
         // Stationarity 10⁻⁴ (feasibility and complementarity 10⁻⁶): the SQP converges linearly near the
         // optimum (see the module docs), and on the 3R at [110, −70, −70]° the speed moved by 1.7·10⁻⁷
@@ -237,10 +237,10 @@ impl OcpSettingsBuilder {
         // directions × 2 senses, the same SQP iterations (661) and speeds to 10⁻¹⁰ in 24 % less time
         // (20.2 → 15.4 s, one run each; see QpSettings::iterative_refinement).
         // Each QP first tried on the previous one's active set, up to six factorizations: on the
-        // same sweep the same SQP iterations and speeds, 321 of the 450 QPs answered without
-        // Clarabel, 7877 → 3087 factorizations, the kept solves' seconds 0.54× (median of three
-        // pairs; README, "QPs on the predicted active set"; three tries: 296 QPs, 3437
-        // factorizations, ten: 322, 3122).
+        // same sweep the same SQP iterations and speeds, by the repair method 321 of the 450 QPs
+        // answered without Clarabel, 7877 → 3087 factorizations, the kept solves' seconds 0.54×
+        // (median of three pairs; README, "QPs on the predicted active set"); by the dual method,
+        // the default, 448 QPs and 501 factorizations (README, "A dual active-set method").
         let qp = QpSettings { iterative_refinement: false, active_set_tries: 6, ..QpSettings::default() };
         let sqp = SqpSettings::builder()
             .hessian(HessianMode::Exact)
@@ -405,8 +405,8 @@ impl OcpSettingsBuilder {
     /// Factorizations at most per QP on the previous QP's active set before Clarabel is called
     /// ([`QpSettings::active_set_tries`]; default 6, 0 for Clarabel alone). An answer found so is
     /// kept only where it meets the QP's optimality conditions at Clarabel's tolerance, so the SQP
-    /// iterates are those of Clarabel's answers to that tolerance; on the paper's 3R it halves the
-    /// factorizations (README, "QPs on the predicted active set"). Set it after
+    /// iterates are those of Clarabel's answers to that tolerance; on the paper's 3R sweep it cuts the
+    /// factorizations sixfold (README, "A dual active-set method for the QPs"). Set it after
     /// [`OcpSettingsBuilder::sqp`], which replaces it.
     pub fn qp_active_set_tries(mut self, tries: u32) -> Self {
         self.settings.sqp.qp.active_set_tries = tries;

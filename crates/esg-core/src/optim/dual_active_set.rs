@@ -29,8 +29,10 @@
 //! optimization*, SIAM J. Sci. Stat. Comput. 5, 1984; Bartlett & Biegler, *QPSchur: a dual,
 //! active-set, Schur-complement method for large-scale and structured convex quadratic
 //! programming*, Optim. Eng. 7, 2006): K₀ = K_{W₀} of the predicted set W₀ is factored once, by
-//! [`KktSystem`] (QDLDL after Ruiz's equilibration, δ = 10⁻⁸ static regularization, every solve
-//! refined against K₀), and each change of W since is a bordering column u of
+//! [`KktSystem`] (QDLDL after Ruiz's equilibration, δ = 10⁻⁸ static regularization; the solves
+//! inside the iteration by its factors alone, unrefined — their error is the regularization's, about
+//! 10⁻⁸ relative, and the answer is refined below), and each change of W since is a bordering column
+//! u of
 //!
 //! ```text
 //!   ⎡ K₀   U ⎤ ⎡ y ⎤ = ⎡ f ⎤ ,   C = −UᵀK₀⁻¹U:   C w = g − UᵀK₀⁻¹f,   y = K₀⁻¹f − (K₀⁻¹U) w,
@@ -46,13 +48,19 @@
 //! **The start.** K₀ is factored on W₀; rows of W₀ that its solution does not meet (dependent or
 //! inconsistent ones, met only in the least-squares sense of the regularization) leave W₀ and K₀
 //! is refactored once. Then the rows of W with negative multipliers are dropped until none is
-//! (each drop a Schur column; W only shrinks), which makes the iterate dual feasible. With no
-//! prediction the method does not run: the caller asks the interior-point solver.
+//! (each drop a Schur column; W only shrinks), which makes the iterate dual feasible. The
+//! prediction is the previous answer's W (this method's or Clarabel's rows with zᵢ > sᵢ), or for a
+//! warm-started SQP solve's first QP the rows whose starting multipliers are not negligible
+//! (`QpSubproblem::predict_from_multipliers`). With no prediction the method does not run and the
+//! caller asks the interior-point solver: a cold start from the equalities alone answered those
+//! QPs on the 3R sweep of the README, at about 1300 dual steps each, 2.6× the solves' seconds.
 //!
-//! **The answer** is the working set's QP solution recomputed from the data, accepted only if it
-//! meets the QP's optimality conditions at the caller's tolerance — the tests of
-//! `optim::active_set_guess`: n positive pivots of K₀ (P positive definite on its null space),
-//! stationarity, primal feasibility of every row, nonnegative multipliers. Anything else — an
+//! **The answer** is the working set's QP solution recomputed from the data and refined against
+//! K_W itself (up to [`EQP_CORRECTIONS`] corrections, to a thousandth of the tolerances), accepted
+//! only if it meets the QP's optimality conditions at the caller's tolerance — the tests of
+//! `optim::active_set_guess`: n positive pivots of K₀ (P positive definite on its null space, as on
+//! every other, P being positive definite), stationarity, primal feasibility of every row,
+//! nonnegative multipliers. Anything else — an
 //! infeasible QP, the change or factorization budget spent, a failed solve — returns no answer,
 //! and the caller falls back to Clarabel. Nothing here changes what a QP's answer is.
 
@@ -396,7 +404,7 @@ impl DualActiveSet {
     }
 
     /// The minimizer on W and its multipliers, into (x, z): K_W (x, z_W) = (−q, b_W), refined
-    /// against K_W itself (the inner solves stop at [`INNER_TOLERANCE`]) until its residual is a
+    /// against K_W itself (the inner solves are unrefined) until its residual is a
     /// thousandth of the acceptance tolerances, three corrections at most.
     fn equality_qp(&mut self, p: &SparseMatrix, q: &[f64], a: &SparseMatrix, b: &[f64]) -> bool {
         let n = self.nvar;

@@ -37,9 +37,11 @@
 //! [`crate::optim::Nlp`] (λᵢ = z(upper row) − z(lower row)), so that Hp + g + Jᵀλ + z_b = 0.
 //!
 //! With [`QpSettings::active_set_tries`] > 0 (the regular form only), a solve first tries the same
-//! data, in the same form, as an equality-constrained QP on the active set of the previous solve
-//! (module `optim::active_set_guess`), and calls Clarabel only if no try meets the QP's optimality
-//! conditions at [`QpSettings::tolerance`].
+//! data, in the same form, from the active set of the previous solve — by Goldfarb & Idnani's dual
+//! active-set method over a Schur complement (module `optim::dual_active_set`, the default) or by
+//! equality-constrained QPs on a repaired set (module `optim::active_set_guess`), as
+//! [`QpSettings::active_set_method`] says — and calls Clarabel only if that answer does not meet the
+//! QP's optimality conditions at [`QpSettings::tolerance`].
 
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus as Clarabel, SupportedConeT};
 
@@ -197,10 +199,10 @@ pub struct QpSettings {
     /// (10⁻⁶, 10⁻⁴), which turn it off ([`crate::ocp::OcpSettings`]), not for tolerances near 10⁻¹⁰.
     pub iterative_refinement: bool,
     /// Factorizations at most on the predicted active set before Clarabel is called (0: never try;
-    /// the regular form only). Each QP is first solved on the previous QP's active set and the
-    /// answer is kept only if it meets the QP's optimality conditions at [`QpSettings::tolerance`]
-    /// (module `optim::active_set_guess`); the tries after the first repair the active set.
-    /// For QPs whose Hessian is positive semidefinite, as the SQP's model makes it.
+    /// the regular form only). Each QP is first solved from the previous QP's active set by
+    /// [`QpSettings::active_set_method`] and the answer is kept only if it meets the QP's optimality
+    /// conditions at [`QpSettings::tolerance`]. For QPs whose Hessian is positive definite, as the
+    /// SQP's model makes it.
     pub active_set_tries: u32,
     /// How the tries on the predicted active set are made.
     pub active_set_method: ActiveSetMethod,
