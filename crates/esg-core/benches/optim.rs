@@ -3,10 +3,12 @@
 //! pendulum swing-up of `tests/optim_shooting.rs` (explicit Euler multiple shooting, N = 100
 //! intervals, 302 variables, 204 equality constraints, bounded controls, exact block Hessian) from a
 //! cold start and from a neighbouring solution, and its first (most expensive) iteration, plus
-//! Hock–Schittkowski 71 as a small dense reference. Run: `cargo bench -p esg-core --bench optim`.
+//! Hock–Schittkowski 71 as a small dense reference; and the warm start with its QPs answered by
+//! Clarabel alone, the repair method and the dual active-set method. Run: `cargo bench -p esg-core
+//! --bench optim`.
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use esg_core::optim::{HessianMode, Nlp, NlpDims, SqpSettings, SqpSolver};
+use esg_core::optim::{ActiveSetMethod, HessianMode, Nlp, NlpDims, QpSettings, SqpSettings, SqpSolver};
 use std::hint::black_box;
 use std::ops::Range;
 
@@ -128,6 +130,40 @@ fn swing_up(c: &mut Criterion) {
     group.finish();
 }
 
+/// The swing-up's warm start with its QPs answered three ways: Clarabel alone, then tried first on
+/// the previous QP's active set by the repair method and by the dual active-set method (the
+/// verifier's default; `optim::dual_active_set`).
+fn qp_methods(c: &mut Criterion) {
+    let mut problem = SwingUp { n: 100, dt: 0.1, u_max: 0.5 };
+    let w0 = initial_guess(&problem);
+    let reference = SqpSolver::new(SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).build().unwrap())
+        .solve(&mut problem, &w0)
+        .unwrap();
+    let o = reference.optimal().unwrap();
+    let (x, lambda, z) = (o.x.to_vec(), o.constraint_multipliers.to_vec(), o.bound_multipliers.to_vec());
+    let mut neighbour = SwingUp { n: 100, dt: 0.1, u_max: 0.52 };
+    let mut group = c.benchmark_group("sqp swing-up N=100, warm start, QPs by");
+    group.sample_size(20);
+    let methods = [
+        ("Clarabel alone", QpSettings { active_set_tries: 0, ..QpSettings::default() }),
+        (
+            "repair tries, then Clarabel",
+            QpSettings { active_set_tries: 6, active_set_method: ActiveSetMethod::Repair, ..QpSettings::default() },
+        ),
+        (
+            "dual active-set method, then Clarabel",
+            QpSettings { active_set_tries: 6, active_set_method: ActiveSetMethod::Dual, ..QpSettings::default() },
+        ),
+    ];
+    for (name, qp) in methods {
+        let settings = SqpSettings::builder().hessian(HessianMode::Exact).tolerance(1e-7).qp(qp).build().unwrap();
+        let mut solver = SqpSolver::new(settings);
+        group
+            .bench_function(name, |b| b.iter(|| black_box(solver.solve_warm(&mut neighbour, &x, Some((&lambda, &z))).unwrap().iterations)));
+    }
+    group.finish();
+}
+
 /// Hock–Schittkowski 71, exact Hessian (lower triangle), from (1, 5, 5, 1).
 struct Hs071;
 
@@ -191,6 +227,6 @@ fn hs071(c: &mut Criterion) {
 criterion_group! {
     name = benches;
     config = Criterion::default();
-    targets = swing_up, hs071
+    targets = swing_up, qp_methods, hs071
 }
 criterion_main!(benches);
