@@ -51,7 +51,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::{DMatrix, RealField};
+use nalgebra::{DMatrix, DVector, RealField};
 use num_dual::{Dual64, HyperDual64};
 
 use crate::error::{ensure_finite, ensure_len, Result};
@@ -270,7 +270,7 @@ impl ElasticDynamics {
         let ns = (2 * substeps - 1) * n;
         let h = tf / (intervals * substeps) as f64;
         let dh = 1.0 / (intervals * substeps) as f64;
-        let mut state = x.to_vec();
+        let mut state = DVector::from_column_slice(x);
         let mut p = DMatrix::zeros(dim, m);
         for a in 0..dim {
             p[(a, a)] = 1.0;
@@ -278,46 +278,43 @@ impl ElasticDynamics {
         let mut d_sub = DMatrix::zeros(ns, m);
         let mut sub = vec![0.0; ns];
         let mut jf = DMatrix::zeros(dim, 4 * n);
-        let mut ks: Vec<Vec<f64>> = vec![vec![0.0; dim]; 4];
+        let mut ks: Vec<DVector<f64>> = vec![DVector::zeros(dim); 4];
         let mut dks: Vec<DMatrix<f64>> = vec![DMatrix::zeros(dim, m); 4];
-        let mut y = vec![0.0; dim];
-        let mut dy = DMatrix::zeros(dim, m);
+        let mut y = DVector::zeros(dim);
+        let (mut previous, mut p_previous) = (state.clone(), p.clone());
+        // [dy; dw/dz]: the stage point's derivative in the top rows, the constant dw/dz below.
         let mut ext = DMatrix::zeros(4 * n, m);
         for i in 0..n {
             ext[(3 * n + i, 3 * n + i)] = 1.0;
         }
         for step in 0..substeps {
-            let (previous, p_previous) = (state.clone(), p.clone());
+            previous.copy_from(&state);
+            p_previous.copy_from(&p);
             for s in 0..4 {
                 let (c, k_prev) = match s {
                     0 => (0.0, None),
                     1 | 2 => (0.5, Some(s - 1)),
                     _ => (1.0, Some(2)),
                 };
-                y.copy_from_slice(&state);
+                y.copy_from(&state);
+                let mut dy = ext.rows_mut(0, dim);
                 dy.copy_from(&p);
                 if let Some(r) = k_prev {
-                    for a in 0..dim {
-                        y[a] += c * h * ks[r][a];
-                        for j in 0..m {
-                            dy[(a, j)] += c * h * dks[r][(a, j)];
-                        }
-                        dy[(a, m - 1)] += c * ks[r][a] * dh;
-                    }
+                    y.axpy(c * h, &ks[r], 1.0);
+                    dy.zip_apply(&dks[r], |d, k| *d += c * h * k);
+                    dy.column_mut(m - 1).axpy(c * dh, &ks[r], 1.0);
                 }
-                self.stage_jacobian(&y, w, &mut jf, &mut ks[s])?;
-                ext.rows_mut(0, dim).copy_from(&dy);
+                self.stage_jacobian(y.as_slice(), w, &mut jf, ks[s].as_mut_slice())?;
                 stage_product(&jf, &ext, n, &mut dks[s]);
             }
-            for a in 0..dim {
-                let k = ks[0][a] + 2.0 * ks[1][a] + 2.0 * ks[2][a] + ks[3][a];
-                state[a] += h / 6.0 * k;
-                for j in 0..m {
-                    p[(a, j)] += h / 6.0 * (dks[0][(a, j)] + 2.0 * dks[1][(a, j)] + 2.0 * dks[2][(a, j)] + dks[3][(a, j)]);
-                }
-                p[(a, m - 1)] += k / 6.0 * dh;
+            let k_sum = &ks[0] + 2.0 * &ks[1] + 2.0 * &ks[2] + &ks[3];
+            state.axpy(h / 6.0, &k_sum, 1.0);
+            for (dk, weight) in dks.iter().zip([h / 6.0, h / 3.0, h / 3.0, h / 6.0]) {
+                p.zip_apply(dk, |d, k| *d += weight * k);
             }
-            // Interior check points: the Hermite midpoint and the step end (see rk4_interval).
+            p.column_mut(m - 1).axpy(dh / 6.0, &k_sum, 1.0);
+            // Interior check points: the Hermite midpoint and the step end (see rk4_interval). The
+            // rates' derivatives are dw/dz − dq̇/dz; dw/dz cancels in their difference.
             for i in 0..n {
                 let (phi0, phi1) = (previous[i] - previous[n + i], state[i] - state[n + i]);
                 let (rate0, rate1) = (w[i] - previous[2 * n + i], w[i] - state[2 * n + i]);
@@ -326,10 +323,7 @@ impl ElasticDynamics {
                 for j in 0..m {
                     let dphi0 = p_previous[(i, j)] - p_previous[(n + i, j)];
                     let dphi1 = p[(i, j)] - p[(n + i, j)];
-                    let dw = if j == 3 * n + i { 1.0 } else { 0.0 };
-                    let drate0 = dw - p_previous[(2 * n + i, j)];
-                    let drate1 = dw - p[(2 * n + i, j)];
-                    d_sub[(row, j)] = 0.5 * (dphi0 + dphi1) + 0.125 * h * (drate0 - drate1);
+                    d_sub[(row, j)] = 0.5 * (dphi0 + dphi1) + 0.125 * h * (p[(2 * n + i, j)] - p_previous[(2 * n + i, j)]);
                 }
                 d_sub[(row, m - 1)] += 0.125 * dh * (rate0 - rate1);
                 if step + 1 < substeps {
@@ -341,7 +335,7 @@ impl ElasticDynamics {
                 }
             }
         }
-        Ok(IntervalSensitivities { end: state, d_end: p, sub, d_sub })
+        Ok(IntervalSensitivities { end: state.as_slice().to_vec(), d_end: p, sub, d_sub })
     }
 
     /// f(y, w) and J_f = [∂f/∂x ∂f/∂w] (3n × 4n) at one stage point.
