@@ -642,7 +642,8 @@ impl QpSubproblem {
 pub struct QpWork {
     /// Solves (by Clarabel or on a predicted active set).
     pub solves: u64,
-    /// KKT factorizations: one per Clarabel iteration and one per try on a predicted active set.
+    /// KKT factorizations: one per Clarabel iteration and one per factorization from a predicted
+    /// active set.
     pub factorizations: u64,
     /// Solves answered on a predicted active set.
     pub active_set_solves: u64,

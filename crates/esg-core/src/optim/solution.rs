@@ -34,7 +34,9 @@ pub struct SqpCounts {
     /// QP subproblems solved (all kinds: regular, regularized retries, elastic, corrections).
     pub qp_solves: u64,
     /// KKT factorizations over all QP solves: one per Clarabel interior-point iteration and one per
-    /// try on a predicted active set ([`crate::optim::QpSettings::active_set_tries`]).
+    /// factorization from a predicted active set ([`crate::optim::QpSettings::active_set_tries`]:
+    /// per try of the repair method; per QP, and per 32 changes of the working set, of the dual
+    /// active-set method).
     pub qp_iterations: u64,
     /// QP solves answered on a predicted active set, without Clarabel (counted in `qp_solves` too).
     #[serde(default)]
