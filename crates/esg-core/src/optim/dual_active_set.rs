@@ -283,6 +283,9 @@ impl DualActiveSet {
             }
         }
         let max_steps = (budget as usize + 1) * MAX_SCHUR_COLUMNS * 2;
+        // Whether (x, z) is `equality_qp`'s answer on the current W, no step taken since (then the
+        // answer need not be recomputed: the common case of a prediction that was right).
+        let mut fresh = true;
         for _ in 0..max_steps {
             // The most violated row outside W, its slack relative to its norm.
             self.ax.fill(0.0);
@@ -301,9 +304,10 @@ impl DualActiveSet {
                 }
             }
             let Some(r) = violated else {
-                // Primal feasible: recompute the answer on W from the data.
-                return Ok(if self.equality_qp(p, q, a, b) { Outcome::Solved } else { Outcome::GaveUp });
+                // Primal feasible: the answer on W from the data.
+                return Ok(if fresh || self.equality_qp(p, q, a, b) { Outcome::Solved } else { Outcome::GaveUp });
             };
+            fresh = false;
             let mut multiplier = 0.0;
             loop {
                 if !self.direction(r, a) {
