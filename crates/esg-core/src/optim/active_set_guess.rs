@@ -35,19 +35,9 @@
 //! the next prediction (the rows with zᵢ > sᵢ). Nothing here changes what a QP's answer is, only
 //! how often an interior-point method has to find it.
 
-use super::kkt_system::KktSystem;
+use super::kkt_system::{inf_norm, KktSystem};
 use super::sparse::SparseMatrix;
 use crate::error::Result;
-
-/// The static regularization δ of the factored matrix (Clarabel's default `static_regularization_constant`).
-const STATIC_REGULARIZATION: f64 = 1e-8;
-
-/// Passes of Ruiz's equilibration per factorization after the first, started from the last one's
-/// scaling: the tries of one QP differ only in W, consecutive QPs by one SQP step. On the 3R sweep
-/// of the README (4 directions × 2 senses) two passes instead of five from I gave the same SQP
-/// iterations and speeds, and `KktSystem::factor` (mostly the equilibration) fell from 7.7 % to
-/// 4.1 % of a profile (perf, one thread).
-const WARM_EQUILIBRATION_PASSES: usize = 2;
 
 /// The equality-constrained QP on a predicted active set, with its pattern fixed at construction.
 #[derive(Debug)]
@@ -74,17 +64,10 @@ impl ActiveSetGuess {
     /// `zero_rows` rows in the zero cone and the others in the nonnegative cone.
     pub(crate) fn new(p: &SparseMatrix, a: &SparseMatrix, zero_rows: usize) -> Result<Self> {
         let (nvar, rows) = (a.ncols(), a.nrows());
-        let hessian: Vec<(usize, usize)> = p.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
-        let jacobian: Vec<(usize, usize)> = a.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
         Ok(Self {
             nvar,
             zero_rows,
-            kkt: {
-                let mut kkt = KktSystem::new(nvar, rows, &hessian, &jacobian)?;
-                kkt.set_static_regularization(STATIC_REGULARIZATION);
-                kkt.set_warm_equilibration(WARM_EQUILIBRATION_PASSES);
-                kkt
-            },
+            kkt: KktSystem::for_working_sets(p, a)?,
             active: (0..rows).map(|r| r < zero_rows).collect(),
             predicted: false,
             diag_x: vec![0.0; nvar],
@@ -101,9 +84,7 @@ impl ActiveSetGuess {
     /// Predicts W from an interior-point answer: the nonnegative rows whose multiplier exceeds their
     /// slack (at a strictly complementary solution one of the two is of the solver's tolerance).
     pub(crate) fn predict(&mut self, z: &[f64], s: &[f64]) {
-        for (r, active) in self.active.iter_mut().enumerate().skip(self.zero_rows) {
-            *active = z[r] > s[r];
-        }
+        predict_from_interior_point(&mut self.active, self.zero_rows, z, s);
         self.predicted = true;
     }
 
@@ -200,6 +181,10 @@ impl ActiveSetGuess {
     }
 }
 
-fn inf_norm(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |a, b| a.max(b.abs()))
+/// W from an interior-point answer (z, s): the nonnegative rows (those after the first `zero_rows`)
+/// whose multiplier exceeds their slack; the zero-cone rows are left as they are.
+pub(crate) fn predict_from_interior_point(active: &mut [bool], zero_rows: usize, z: &[f64], s: &[f64]) {
+    for (r, active) in active.iter_mut().enumerate().skip(zero_rows) {
+        *active = z[r] > s[r];
+    }
 }

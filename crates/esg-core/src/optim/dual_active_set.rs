@@ -66,16 +66,10 @@
 
 use nalgebra::{DMatrix, Dyn, LU};
 
-use super::kkt_system::KktSystem;
+use super::active_set_guess::predict_from_interior_point;
+use super::kkt_system::{inf_norm, KktSystem};
 use super::sparse::SparseMatrix;
 use crate::error::Result;
-
-/// The static regularization δ of the factored matrix (Clarabel's default `static_regularization_constant`).
-const STATIC_REGULARIZATION: f64 = 1e-8;
-
-/// Passes of Ruiz's equilibration per factorization after the first, started from the last one's
-/// scaling (as `optim::active_set_guess`).
-const WARM_EQUILIBRATION_PASSES: usize = 2;
 
 /// Changes of W held in the Schur complement before K₀ is refactored on the current W.
 pub(crate) const MAX_SCHUR_COLUMNS: usize = 32;
@@ -153,11 +147,7 @@ impl DualActiveSet {
     /// `zero_rows` rows in the zero cone and the others in the nonnegative cone.
     pub(crate) fn new(p: &SparseMatrix, a: &SparseMatrix, zero_rows: usize) -> Result<Self> {
         let (nvar, rows) = (a.ncols(), a.nrows());
-        let hessian: Vec<(usize, usize)> = p.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
-        let jacobian: Vec<(usize, usize)> = a.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
-        let mut kkt = KktSystem::new(nvar, rows, &hessian, &jacobian)?;
-        kkt.set_static_regularization(STATIC_REGULARIZATION);
-        kkt.set_warm_equilibration(WARM_EQUILIBRATION_PASSES);
+        let kkt = KktSystem::for_working_sets(p, a)?;
         let mut row_start = vec![0; rows + 1];
         for (r, _, _) in a.iter_nonzeros() {
             row_start[r + 1] += 1;
@@ -207,9 +197,7 @@ impl DualActiveSet {
     /// Predicts W from an interior-point answer: the inequality rows whose multiplier exceeds their
     /// slack (at a strictly complementary solution one of the two is of the solver's tolerance).
     pub(crate) fn predict(&mut self, z: &[f64], s: &[f64]) {
-        for (r, active) in self.active.iter_mut().enumerate().skip(self.zero_rows) {
-            *active = z[r] > s[r];
-        }
+        predict_from_interior_point(&mut self.active, self.zero_rows, z, s);
         self.predicted = true;
     }
 
@@ -259,13 +247,13 @@ impl DualActiveSet {
             return Ok(Outcome::GaveUp);
         }
         match self.unmet_rows(a, b) {
-            0 => {}
-            usize::MAX => return Ok(Outcome::GaveUp),
-            _ => {
-                if !self.refactor(p, a, &mut budget)? || !self.equality_qp(p, q, a, b) || self.unmet_rows(a, b) > 0 {
+            Some(0) => {}
+            Some(_) => {
+                if !self.refactor(p, a, &mut budget)? || !self.equality_qp(p, q, a, b) || self.unmet_rows(a, b) != Some(0) {
                     return Ok(Outcome::GaveUp);
                 }
             }
+            None => return Ok(Outcome::GaveUp),
         }
         // Dual feasibility: drop the rows of W with negative multipliers until there are none.
         loop {
@@ -274,7 +262,7 @@ impl DualActiveSet {
                 break;
             }
             for r in negative {
-                if !self.drop_row(r, p, a, &mut budget)? {
+                if !self.change_row(Change::Dropped(r), p, a, &mut budget)? {
                     return Ok(Outcome::GaveUp);
                 }
             }
@@ -353,14 +341,14 @@ impl DualActiveSet {
                 multiplier += t;
                 if full <= partial {
                     self.z[r] = multiplier;
-                    if !self.add_row(r, p, a, &mut budget)? {
+                    if !self.change_row(Change::Added(r), p, a, &mut budget)? {
                         return Ok(Outcome::GaveUp);
                     }
                     break;
                 }
                 let Some(i) = blocking else { return Ok(Outcome::GaveUp) };
                 self.z[i] = 0.0;
-                if !self.drop_row(i, p, a, &mut budget)? {
+                if !self.change_row(Change::Dropped(i), p, a, &mut budget)? {
                     return Ok(Outcome::GaveUp);
                 }
             }
@@ -386,8 +374,9 @@ impl DualActiveSet {
         Ok(self.kkt.factor() == Some(self.nvar))
     }
 
-    /// Removes from W (and W₀) the rows of W whose slack the current x does not meet; their number.
-    fn unmet_rows(&mut self, a: &SparseMatrix, b: &[f64]) -> usize {
+    /// Removes from W the inequality rows of W whose slack the current x does not meet: their
+    /// number, or `None` when an equality is not met (not this method's case).
+    fn unmet_rows(&mut self, a: &SparseMatrix, b: &[f64]) -> Option<usize> {
         let eps_p = self.eps_p;
         self.ax.fill(0.0);
         a.mul_add(&self.x, &mut self.ax);
@@ -401,10 +390,8 @@ impl DualActiveSet {
             }
         }
         // An equality the factorization cannot meet is not this method's case.
-        if (0..self.zero_rows).any(|r| (b[r] - self.ax[r]).abs() > eps_p) {
-            return usize::MAX;
-        }
-        unmet
+        let equalities_met = (0..self.zero_rows).all(|r| (b[r] - self.ax[r]).abs() <= eps_p);
+        equalities_met.then_some(unmet)
     }
 
     /// The minimizer on W and its multipliers, into (x, z): K_W (x, z_W) = (−q, b_W), refined
@@ -541,55 +528,48 @@ impl DualActiveSet {
         }
     }
 
-    /// Adds row r to W: drops its `Dropped` change if it is in W₀, else borders it with the column
-    /// of the last direction; refactors K₀ when the Schur complement is full.
-    fn add_row(&mut self, r: usize, p: &SparseMatrix, a: &SparseMatrix, budget: &mut u32) -> Result<bool> {
-        self.active[r] = true;
-        if let Some(k) = self.changes.iter().position(|&c| c == Change::Dropped(r)) {
+    /// Adds row r to W (with `Change::Added`) or drops it (`Change::Dropped`): cancels the opposite
+    /// change if there is one (r back to its W₀ status), else borders K₀ with the column K₀⁻¹u —
+    /// for an added row −K₀⁻¹(−A_rᵀ, 0) from the last direction, for a dropped one a solve of
+    /// e_{n+r} —, or refactors K₀ on the new W when the Schur complement is full. `false` if a solve
+    /// or the refactorization fails.
+    fn change_row(&mut self, change: Change, p: &SparseMatrix, a: &SparseMatrix, budget: &mut u32) -> Result<bool> {
+        let (r, opposite) = match change {
+            Change::Added(r) => (r, Change::Dropped(r)),
+            Change::Dropped(r) => (r, Change::Added(r)),
+        };
+        self.active[r] = matches!(change, Change::Added(_));
+        if !self.active[r] {
+            self.z[r] = 0.0;
+        }
+        if let Some(k) = self.changes.iter().position(|&c| c == opposite) {
             self.remove_change(k, a);
             return Ok(true);
         }
         if self.changes.len() == MAX_SCHUR_COLUMNS {
-            return self.rebase(p, a, budget);
+            // (x, z) stay W's minimizer; only its representation changes.
+            return self.refactor(p, a, budget);
         }
         let dim = self.work.len();
         let k = self.changes.len();
-        // K₀⁻¹(A_rᵀ, 0) = −K₀⁻¹(−A_rᵀ, 0).
-        for (c, &d) in self.columns[k * dim..(k + 1) * dim].iter_mut().zip(&self.direction_base) {
-            *c = -d;
+        match change {
+            Change::Added(_) => {
+                for (c, &d) in self.columns[k * dim..(k + 1) * dim].iter_mut().zip(&self.direction_base) {
+                    *c = -d;
+                }
+            }
+            Change::Dropped(_) => {
+                self.work.fill(0.0);
+                self.work[self.nvar + r] = 1.0;
+                if !self.inner_solve() {
+                    return Ok(false);
+                }
+                self.columns[k * dim..(k + 1) * dim].copy_from_slice(&self.work);
+            }
         }
-        self.changes.push(Change::Added(r));
+        self.changes.push(change);
         self.rebuild_schur(a);
         Ok(true)
-    }
-
-    /// Drops row r from W: removes its `Added` change, or borders it with K₀⁻¹e_{n+r}.
-    fn drop_row(&mut self, r: usize, p: &SparseMatrix, a: &SparseMatrix, budget: &mut u32) -> Result<bool> {
-        self.active[r] = false;
-        self.z[r] = 0.0;
-        if let Some(k) = self.changes.iter().position(|&c| c == Change::Added(r)) {
-            self.remove_change(k, a);
-            return Ok(true);
-        }
-        if self.changes.len() == MAX_SCHUR_COLUMNS {
-            return self.rebase(p, a, budget);
-        }
-        let dim = self.work.len();
-        let k = self.changes.len();
-        self.work.fill(0.0);
-        self.work[self.nvar + r] = 1.0;
-        if !self.inner_solve() {
-            return Ok(false);
-        }
-        self.columns[k * dim..(k + 1) * dim].copy_from_slice(&self.work);
-        self.changes.push(Change::Dropped(r));
-        self.rebuild_schur(a);
-        Ok(true)
-    }
-
-    /// Refactors K₀ on the current W, keeping (x, z): they are W's minimizer either way.
-    fn rebase(&mut self, p: &SparseMatrix, a: &SparseMatrix, budget: &mut u32) -> Result<bool> {
-        self.refactor(p, a, budget)
     }
 
     /// Removes change k (the last column moves into its place).
@@ -658,8 +638,4 @@ impl DualActiveSet {
     pub(crate) fn accepted(&self) -> u64 {
         self.accepted
     }
-}
-
-fn inf_norm(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |a, b| a.max(b.abs()))
 }

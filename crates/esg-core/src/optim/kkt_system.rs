@@ -38,6 +38,17 @@ const REFINEMENT_TOLERANCE: f64 = 1e-12;
 /// A solve is failed when, after refinement, ‖K d − r‖∞ is above this × ‖r‖∞: relative to the
 /// right-hand side alone, whose row part is the constraint residual the step must remove.
 const FAILED_RESIDUAL: f64 = 1e-6;
+/// The static regularization δ of the active-set methods' factorizations (Clarabel's default
+/// `static_regularization_constant`; [`KktSystem::for_working_sets`]).
+const WORKING_SET_REGULARIZATION: f64 = 1e-8;
+
+/// Passes of Ruiz's equilibration per factorization after the first in the active-set methods,
+/// started from the last one's scaling: the tries of one QP differ only in W, consecutive QPs by
+/// one SQP step. On the 3R sweep of the README (4 directions × 2 senses) two passes instead of five
+/// from I gave the same SQP iterations and speeds, and `KktSystem::factor` (mostly the
+/// equilibration) fell from 7.7 % to 4.1 % of a profile (perf, one thread).
+const WORKING_SET_WARM_PASSES: usize = 2;
+
 /// Passes of the equilibration.
 const EQUILIBRATION_PASSES: usize = 5;
 
@@ -105,6 +116,20 @@ impl KktSystem {
             correction: vec![0.0; n + m],
             rhs: vec![0.0; n + m],
         })
+    }
+
+    /// The KKT matrix of a QP in Clarabel's form on its working sets — P (upper triangle) and A of
+    /// `p`, `a`, the rows outside a working set written as −1 on the diagonal — as the active-set
+    /// methods factor it (modules `optim::active_set_guess`, `optim::dual_active_set`): with
+    /// Clarabel's static regularization ([`WORKING_SET_REGULARIZATION`]; a predicted working set
+    /// can hold dependent rows) and a warm equilibration of [`WORKING_SET_WARM_PASSES`] passes.
+    pub(crate) fn for_working_sets(p: &SparseMatrix, a: &SparseMatrix) -> Result<Self> {
+        let hessian: Vec<(usize, usize)> = p.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
+        let jacobian: Vec<(usize, usize)> = a.iter_nonzeros().map(|(r, c, _)| (r, c)).collect();
+        let mut kkt = Self::new(a.ncols(), a.nrows(), &hessian, &jacobian)?;
+        kkt.set_static_regularization(WORKING_SET_REGULARIZATION);
+        kkt.set_warm_equilibration(WORKING_SET_WARM_PASSES);
+        Ok(kkt)
     }
 
     /// Factors K + δ diag(I, −I) instead of K from now on, while every solve is still refined
@@ -281,7 +306,8 @@ impl KktSystem {
     }
 }
 
-fn inf_norm(v: &[f64]) -> f64 {
+/// ‖v‖∞ (0 for an empty v).
+pub(crate) fn inf_norm(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |a, b| a.max(b.abs()))
 }
 
