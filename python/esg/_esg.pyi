@@ -431,7 +431,8 @@ def verify(
     "direction" (its row), "speed" (m/s), "status", "iterations" (SQP), "qp_solves", "qp_iterations"
     (KKT factorizations, summed over the QPs: Clarabel's iterations and the dual active-set method's
     factorizations from a predicted active set), "qp_active_set_solves" (QPs answered from the
-    predicted active set without Clarabel), "seconds", "final_time" (s),
+    predicted active set without Clarabel), "feasibility_projections" (SQP iterations that projected a
+    nearly optimal iterate onto its linearized constraints), "seconds", "final_time" (s),
     "substeps", "max_deflection", "max_deflection_ratio", "discretization_error", "trajectory": {"t":
     (N+1,), "theta", "q", "qd": (N+1, n), "w": (N, n)}]}, "speeds": {sense: {hypothesis: (D,)}},
     "mape": {sense: {hypothesis: {"percent", "directions", "overestimates", "zero_speed"}}}}`` — the layout of

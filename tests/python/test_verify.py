@@ -100,6 +100,7 @@ def test_layout_shapes_and_settings(weak):
         # (a Clarabel iteration or a try on the predicted active set); some QPs are answered so
         assert solve["qp_iterations"] >= solve["qp_solves"] >= solve["iterations"]
         assert 0 <= solve["qp_active_set_solves"] <= solve["qp_solves"]
+        assert 0 <= solve["feasibility_projections"] <= solve["iterations"]
         assert solve["seconds"] > 0.0 and solve["substeps"] >= 6
         assert 0.0 <= solve["discretization_error"] <= 2e-4
         traj = solve["trajectory"]

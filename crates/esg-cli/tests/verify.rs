@@ -257,6 +257,7 @@ fn json_report_carries_solves_speeds_and_their_mape() {
             let count = |key: &str| s[key].as_u64().unwrap();
             assert!(count("qp_iterations") >= count("qp_solves") && count("qp_solves") >= count("iterations"), "{sense} {k}: {s}");
             assert!(count("qp_active_set_solves") <= count("qp_solves"), "{sense} {k}: {s}");
+            assert!(count("feasibility_projections") <= count("iterations"), "{sense} {k}: {s}");
         }
         // Directions 0° (x, joint x carries 2 kg) and 90° (y, 1 kg): θ̇max + √(2U/m).
         for (k, mass) in [(0, 2.0), (1, 1.0)] {

@@ -6,8 +6,12 @@
 //! both senses. The reference is the same verifier whose every QP is Clarabel's: an accepted
 //! active-set answer meets the QP's optimality conditions at Clarabel's tolerance
 //! (`tests/optim_qp_active_set.rs`), so the SQP must reach the same optimum, to the solve's own
-//! accuracy (10⁻⁶ relative in speed), while answering some QPs without Clarabel and factoring fewer
-//! KKT matrices in all.
+//! accuracy, while answering some QPs without Clarabel and factoring fewer KKT matrices in all. That
+//! accuracy is 10⁻⁵ relative in speed: each solve stops at the first iterate that meets the KKT
+//! tolerances (the SQP's feasibility projection, `optim::sqp`), and two iterate sequences that part
+//! at Clarabel's tolerance stop at two such points of the same optimum (in the weak sense here
+//! 1.4·10⁻⁶ apart; before the projection, when both crept on to the feasibility tolerance, within
+//! 10⁻⁶).
 
 mod common;
 
@@ -29,8 +33,8 @@ fn active_set_answers_leave_the_optimum_and_save_factorizations() {
             |settings: &OcpSettings| verify_direction(&robot, &q, &springs, &[2.0; 3], &axes, &[0.0, 1.0], sense, settings).unwrap();
         let (a, b, c) = (solve(&with), solve(&without), solve(&repair));
         let (speed_a, speed_b, speed_c) = (a.speed().unwrap(), b.speed().unwrap(), c.speed().unwrap());
-        assert!((speed_a - speed_b).abs() <= 1e-6 * speed_b, "{sense:?}: {speed_a} with active-set tries, {speed_b} without");
-        assert!((speed_c - speed_b).abs() <= 1e-6 * speed_b, "{sense:?}: {speed_c} with the repair method's tries, {speed_b} without");
+        assert!((speed_a - speed_b).abs() <= 1e-5 * speed_b, "{sense:?}: {speed_a} with active-set tries, {speed_b} without");
+        assert!((speed_c - speed_b).abs() <= 1e-5 * speed_b, "{sense:?}: {speed_c} with the repair method's tries, {speed_b} without");
         // The dual method answers at least as many QPs as the repair method, with fewer factorizations.
         assert!(a.counts.qp_active_set_solves >= c.counts.qp_active_set_solves, "{sense:?}: {:?} against {:?}", a.counts, c.counts);
         assert!(a.counts.qp_iterations < c.counts.qp_iterations, "{sense:?}: {:?} against {:?}", a.counts, c.counts);

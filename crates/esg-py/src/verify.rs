@@ -86,6 +86,7 @@ fn solve_dict<'py>(py: Python<'py>, k: usize, solution: &OcpSolution, n: usize) 
     out.set_item("qp_solves", solution.counts.qp_solves)?;
     out.set_item("qp_iterations", solution.counts.qp_iterations)?;
     out.set_item("qp_active_set_solves", solution.counts.qp_active_set_solves)?;
+    out.set_item("feasibility_projections", solution.counts.feasibility_projections)?;
     out.set_item("seconds", solution.seconds)?;
     out.set_item("final_time", converged(solution.final_time))?;
     out.set_item("substeps", solution.trajectory.substeps)?;

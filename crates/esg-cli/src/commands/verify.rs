@@ -237,6 +237,7 @@ fn solve_json(k: usize, s: &OcpSolution) -> Value {
         "qp_solves": s.counts.qp_solves,
         "qp_iterations": s.counts.qp_iterations,
         "qp_active_set_solves": s.counts.qp_active_set_solves,
+        "feasibility_projections": s.counts.feasibility_projections,
         "seconds": s.seconds,
         "final_time": converged(s.final_time),
         "substeps": s.trajectory.substeps,

@@ -65,6 +65,7 @@ pub struct SqpSettings {
     pub(crate) initial_penalty: f64,
     pub(crate) max_penalty: f64,
     pub(crate) second_order_correction: bool,
+    pub(crate) feasibility_projection: bool,
     pub(crate) equality_augmentation: bool,
     pub(crate) eqp_step: bool,
     pub(crate) qp: QpSettings,
@@ -159,6 +160,12 @@ impl SqpSettings {
     pub fn eqp_step(&self) -> bool {
         self.eqp_step
     }
+
+    /// Whether an iterate that meets every test but feasibility is projected onto its linearized
+    /// constraints (see [`SqpSettingsBuilder::feasibility_projection`]).
+    pub fn feasibility_projection(&self) -> bool {
+        self.feasibility_projection
+    }
 }
 
 /// The builder of [`SqpSettings`]; [`SqpSettingsBuilder::build`] checks every value.
@@ -196,6 +203,7 @@ impl SqpSettingsBuilder {
                 initial_penalty: 1.0,
                 max_penalty: 1e10,
                 second_order_correction: true,
+                feasibility_projection: true,
                 equality_augmentation: true,
                 eqp_step: false,
                 qp: QpSettings::default(),
@@ -294,6 +302,22 @@ impl SqpSettingsBuilder {
     /// Whether a rejected full step is retried with a second-order correction.
     pub fn second_order_correction(mut self, on: bool) -> Self {
         self.settings.second_order_correction = on;
+        self
+    }
+
+    /// Whether an iterate xₖ that meets the stationarity and complementarity tolerances but not the
+    /// feasibility one is first projected onto its linearized constraints (on by default): the
+    /// QP min ½qᵀBq s.t. c_L ≤ c(xₖ) + Jq ≤ c_U, x_L ≤ xₖ + q ≤ x_U — the step of the QP
+    /// subproblem without its gradient, in the metric of the last quadratic model B — and the
+    /// solve ends at xₖ + q if it meets every tolerance there with the multipliers kept (a Newton
+    /// step on the constraints alone, whose violation is O(‖q‖²)); else it goes on from xₖ. The
+    /// iteration then ends where it met the tolerances: without it, a linearly convergent SQP whose
+    /// steps still move along a direction of small curvature keeps a second-order violation
+    /// ½pᵀ∇²c p of each full step above the feasibility tolerance until the steps themselves are
+    /// small, long after stationarity was met (on the optimal-control verifier's warm-started
+    /// sweeps, tens to hundreds of iterations). See the module documentation of [`crate::optim::sqp`].
+    pub fn feasibility_projection(mut self, on: bool) -> Self {
+        self.settings.feasibility_projection = on;
         self
     }
 

@@ -55,6 +55,10 @@ pub struct SqpCounts {
     pub curvature_steps: u64,
     /// Quasi-Newton resets (after a failed line search).
     pub hessian_resets: u64,
+    /// Iterations that projected a nearly optimal iterate onto its linearized constraints
+    /// ([`crate::optim::SqpSettingsBuilder::feasibility_projection`]).
+    #[serde(default)]
+    pub feasibility_projections: u64,
 }
 
 impl std::ops::AddAssign for SqpCounts {
@@ -73,6 +77,7 @@ impl std::ops::AddAssign for SqpCounts {
             eqp_steps,
             curvature_steps,
             hessian_resets,
+            feasibility_projections,
         } = other;
         self.qp_solves += qp_solves;
         self.qp_iterations += qp_iterations;
@@ -84,6 +89,7 @@ impl std::ops::AddAssign for SqpCounts {
         self.eqp_steps += eqp_steps;
         self.curvature_steps += curvature_steps;
         self.hessian_resets += hessian_resets;
+        self.feasibility_projections += feasibility_projections;
     }
 }
 

@@ -3,6 +3,20 @@
 //! Each iteration (Nocedal & Wright, *Numerical Optimization*, 2nd ed., Algorithm 18.3, §18.4):
 //!
 //! 1. **Convergence test** on the KKT residuals at (xₖ, λₖ, zₖ) ([`KktResiduals`]).
+//!    **Feasibility projection** (on by default,
+//!    [`SqpSettingsBuilder::feasibility_projection`](super::SqpSettingsBuilder::feasibility_projection)):
+//!    if only the feasibility test fails, xₖ is projected onto its linearized constraints in the
+//!    metric of the last model B, q = argmin ½qᵀBq s.t. c_L ≤ c + Jq ≤ c_U, x_L ≤ xₖ + q ≤ x_U (the
+//!    QP of step 3 without its gradient); if xₖ + q, with the multipliers kept, meets every
+//!    tolerance, the solve ends there (the violation after this Newton step on the constraints alone
+//!    is O(‖q‖²), its change of stationarity O(‖q‖)); else the iteration goes on from xₖ as if no
+//!    projection had been tried, and the next try waits five iterations. (Taking a projected point
+//!    that failed the test as the next iterate stalled a filter line search at α = ½ for hundreds of
+//!    iterations on a two-joint test robot.) Why: a full step p leaves the violation ½pᵀ∇²c p, so
+//!    while a linearly convergent iteration still moves along a direction of small curvature
+//!    (design notes §4), the iterates stay above the feasibility tolerance long after they met the
+//!    others — on the optimal-control verifier's 3R at [70, 30, 30]° one warm-started solve took 274
+//!    iterations, 26 with the projection, its speed 5·10⁻⁵ higher.
 //! 2. **Quadratic model** P ≻ 0 of ∇²ₓₓL(xₖ, λₖ), block-diagonal plus, in the exact mode, an
 //!    augmented-Lagrangian term: the problem's Hessian H if it is positive definite, else
 //!    H + ρJ_EᵀJ_E (J_E the equality rows), which leaves the QP's solution that of H and is positive
@@ -105,6 +119,10 @@ enum EqpKind {
     Newton,
     Curvature,
 }
+
+/// After a feasibility projection (step 1b) that did not end the solve, the next try waits this many
+/// iterations.
+const PROJECTION_SPACING: usize = 5;
 
 /// Iterates or values beyond this magnitude count as diverged.
 const DIVERGENCE: f64 = 1e20;
@@ -370,6 +388,13 @@ fn kkt(w: &mut Workspace) -> KktResiduals {
     }
 }
 
+/// The convergence test: every KKT residual within its tolerance.
+fn meets_tolerances(settings: &SqpSettings, r: &KktResiduals) -> bool {
+    r.stationarity <= settings.tol_stationarity
+        && r.feasibility <= settings.tol_feasibility
+        && r.complementarity <= settings.tol_complementarity
+}
+
 fn all_finite(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
@@ -402,15 +427,14 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
     let mut iterations = 0;
     let mut residuals;
     let mut reset_done = false;
-    if settings.verbose {
+    let mut projection_allowed_from = 0;
+    let trace = settings.verbose;
+    if trace {
         eprintln!("{:>4} {:>14} {:>9} {:>9} {:>9} {:>9} {:>9} mode", "iter", "objective", "feas", "stat", "compl", "penalty", "alpha");
     }
     let status = loop {
         residuals = kkt(w);
-        if residuals.stationarity <= settings.tol_stationarity
-            && residuals.feasibility <= settings.tol_feasibility
-            && residuals.complementarity <= settings.tol_complementarity
-        {
+        if meets_tolerances(settings, &residuals) {
             break SqpStatus::Converged;
         }
         if iterations >= settings.max_iterations {
@@ -418,6 +442,43 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         }
         if start.elapsed().as_secs_f64() > settings.time_limit {
             break SqpStatus::TimeLimit;
+        }
+
+        // 1b. Feasibility projection of an iterate that only misses the feasibility tolerance: the
+        // solve ends at the projected point if it meets every tolerance, else goes on from xₖ.
+        if settings.feasibility_projection
+            && iterations > 0
+            && projection_allowed_from <= iterations
+            && residuals.stationarity <= settings.tol_stationarity
+            && residuals.complementarity <= settings.tol_complementarity
+        {
+            projection_allowed_from = iterations + PROJECTION_SPACING;
+            if let Some(ft) = feasibility_projection(settings, w, problem, &mut counts)? {
+                std::mem::swap(&mut w.x, &mut w.trial);
+                std::mem::swap(&mut w.c, &mut w.c_trial);
+                w.g_prev.copy_from_slice(&w.g);
+                w.jac_prev.values_mut().copy_from_slice(w.jac.values());
+                evaluate_derivatives(w, problem, &mut counts);
+                let projected = kkt(w);
+                if all_finite(&w.g) && all_finite(w.jac.values()) && meets_tolerances(settings, &projected) {
+                    f = ft;
+                    iterations += 1;
+                    counts.feasibility_projections += 1;
+                    residuals = projected;
+                    if trace {
+                        eprintln!(
+                            "{:>4} {:>14.7e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} {:>9.2e} projection",
+                            iterations, f, residuals.feasibility, residuals.stationarity, residuals.complementarity, penalty, 1.0
+                        );
+                    }
+                    break SqpStatus::Converged;
+                }
+                // Not a solution: back to xₖ (its values were kept in the trial and previous buffers).
+                std::mem::swap(&mut w.x, &mut w.trial);
+                std::mem::swap(&mut w.c, &mut w.c_trial);
+                w.g.copy_from_slice(&w.g_prev);
+                w.jac.values_mut().copy_from_slice(w.jac_prev.values());
+            }
         }
 
         // 2. The quadratic model.
@@ -675,7 +736,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
             w.jac_prev.mul_transpose_add(&w.work_m, &mut w.y);
             w.model.bfgs_update(&w.s, &w.y);
         }
-        if settings.verbose {
+        if trace {
             let tag = match (mode, eqp_kind, corrected) {
                 (Mode::Regular, None, false) => "qp",
                 (Mode::Regular, None, true) => "qp+soc",
@@ -869,6 +930,39 @@ fn second_order_correction<P: Nlp + ?Sized>(
     } else {
         Ok(None)
     }
+}
+
+/// Step 1b: the projection q of xₖ onto its linearized constraints in the last model's metric,
+/// min ½qᵀBq s.t. c_L ≤ c + Jq ≤ c_U, x_L ≤ xₖ + q ≤ x_U (the QP subproblem without its gradient).
+/// `Some(f(xₖ + q))`, with xₖ + q in `trial` and its constraints in `c_trial`, if xₖ + q meets the
+/// feasibility tolerance (the caller then tests the others); else `None`.
+fn feasibility_projection<P: Nlp + ?Sized>(
+    settings: &SqpSettings,
+    w: &mut Workspace,
+    problem: &mut P,
+    counts: &mut SqpCounts,
+) -> Result<Option<f64>> {
+    for i in 0..w.c.len() {
+        w.row_lo[i] = w.cl[i] - w.c[i];
+        w.row_up[i] = w.cu[i] - w.c[i];
+    }
+    for j in 0..w.x.len() {
+        w.var_lo[j] = w.xl[j] - w.x[j];
+        w.var_up[j] = w.xu[j] - w.x[j];
+    }
+    w.work_n.fill(0.0);
+    let status = w.qp.solve(w.model.matrix(), &w.work_n, &w.jac, &w.row_lo, &w.row_up, &w.var_lo, &w.var_up, 0.0)?;
+    if !status.is_usable() {
+        return Ok(None);
+    }
+    for (j, &qj) in w.qp.step().iter().enumerate() {
+        w.trial[j] = (w.x[j] + qj.clamp(w.var_lo[j], w.var_up[j])).clamp(w.xl[j], w.xu[j]);
+    }
+    let ft = problem.objective(&w.trial);
+    problem.constraints(&w.trial, &mut w.c_trial);
+    counts.function_evaluations += 1;
+    let feasible = ft.is_finite() && all_finite(&w.c_trial) && max_violation(&w.c_trial, &w.cl, &w.cu) <= settings.tol_feasibility;
+    Ok(feasible.then_some(ft))
 }
 
 #[allow(clippy::too_many_arguments)]
