@@ -16,7 +16,7 @@
 //!    while a linearly convergent iteration still moves along a direction of small curvature
 //!    (design notes §4), the iterates stay above the feasibility tolerance long after they met the
 //!    others — on the optimal-control verifier's 3R at [70, 30, 30]° one warm-started solve took 274
-//!    iterations, 26 with the projection, its speed 5·10⁻⁵ higher.
+//!    iterations, 24 with the projection, its speed 5·10⁻⁵ higher.
 //! 2. **Quadratic model** P ≻ 0 of ∇²ₓₓL(xₖ, λₖ), block-diagonal plus, in the exact mode, an
 //!    augmented-Lagrangian term: the problem's Hessian H if it is positive definite, else
 //!    H + ρJ_EᵀJ_E (J_E the equality rows), which leaves the QP's solution that of H and is positive
