@@ -491,14 +491,7 @@ fn run<P: Nlp + ?Sized>(settings: &SqpSettings, w: &mut Workspace, problem: &mut
         };
 
         // 3. The regular QP, with regularization retries.
-        for i in 0..w.c.len() {
-            w.row_lo[i] = w.cl[i] - w.c[i];
-            w.row_up[i] = w.cu[i] - w.c[i];
-        }
-        for j in 0..w.x.len() {
-            w.var_lo[j] = w.xl[j] - w.x[j];
-            w.var_up[j] = w.xu[j] - w.x[j];
-        }
+        write_step_bounds(w);
         let mut shift = 0.0;
         let mut outcome = None;
         loop {
@@ -932,6 +925,19 @@ fn second_order_correction<P: Nlp + ?Sized>(
     }
 }
 
+/// The bounds of a step p from xₖ in the QP subproblem: c_L − c ≤ Jp ≤ c_U − c (rows) and
+/// x_L − x ≤ p ≤ x_U − x (variables).
+fn write_step_bounds(w: &mut Workspace) {
+    for i in 0..w.c.len() {
+        w.row_lo[i] = w.cl[i] - w.c[i];
+        w.row_up[i] = w.cu[i] - w.c[i];
+    }
+    for j in 0..w.x.len() {
+        w.var_lo[j] = w.xl[j] - w.x[j];
+        w.var_up[j] = w.xu[j] - w.x[j];
+    }
+}
+
 /// Step 1b: the projection q of xₖ onto its linearized constraints in the last model's metric,
 /// min ½qᵀBq s.t. c_L ≤ c + Jq ≤ c_U, x_L ≤ xₖ + q ≤ x_U (the QP subproblem without its gradient).
 /// `Some(f(xₖ + q))`, with xₖ + q in `trial` and its constraints in `c_trial`, if xₖ + q meets the
@@ -942,14 +948,7 @@ fn feasibility_projection<P: Nlp + ?Sized>(
     problem: &mut P,
     counts: &mut SqpCounts,
 ) -> Result<Option<f64>> {
-    for i in 0..w.c.len() {
-        w.row_lo[i] = w.cl[i] - w.c[i];
-        w.row_up[i] = w.cu[i] - w.c[i];
-    }
-    for j in 0..w.x.len() {
-        w.var_lo[j] = w.xl[j] - w.x[j];
-        w.var_up[j] = w.xu[j] - w.x[j];
-    }
+    write_step_bounds(w);
     w.work_n.fill(0.0);
     let status = w.qp.solve(w.model.matrix(), &w.work_n, &w.jac, &w.row_lo, &w.row_up, &w.var_lo, &w.var_up, 0.0)?;
     if !status.is_usable() {
