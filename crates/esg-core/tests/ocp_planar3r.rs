@@ -10,12 +10,14 @@
 //!   (120 steps per interval), on `Robot::forward_dynamics`: the terminal conditions hold to 1e-3
 //!   and |θ − q| ≤ 1.005 φmax at every fine step.
 //!
-//! `ESG_OCP_LONG=1` runs 12 directions per sense instead of 2.
+//! The direction-by-direction solves are cold; `warm_started_sweeps_resimulate_within_the_bound`
+//! checks the solves a sweep keeps (warm-started chains) at [70, 30, 30]°. `ESG_OCP_LONG=1` runs 12
+//! directions per sense instead of 2, and the sweep with 8 directions in both senses.
 
 mod common;
 
 use esg_core::nalgebra::DVector;
-use esg_core::ocp::{verify_direction, CheckPointGeneration, OcpSettings, OcpSolution};
+use esg_core::ocp::{verify_direction, verify_directions, CheckPointGeneration, OcpSettings, OcpSolution};
 use esg_core::{AnalysisOptions, ElasticJoints, Hypothesis, Method, Robot, Sense, VelocityAnalysis};
 
 const K: f64 = 500.0;
@@ -77,7 +79,6 @@ fn check_configuration(q_deg: [f64; 3], count: usize, settings: &OcpSettings) {
     let axes: esg_core::TaskAxes = "xy".parse().unwrap();
     let analysis =
         VelocityAnalysis::new(&robot, &q, &AnalysisOptions::builder().springs(springs.clone()).axes(axes.clone()).build()).unwrap();
-    let jacobian = robot.jacobian(&q).unwrap();
     let mut lines = Vec::new();
     for sense in Sense::ALL {
         let tmp = analysis.velocity_set(Hypothesis::Tmp, sense).unwrap();
@@ -101,29 +102,38 @@ fn check_configuration(q_deg: [f64; 3], count: usize, settings: &OcpSettings) {
                 solution.discretization_error
             ));
             println!("{}", lines.last().unwrap());
-            let speed = solution.speed().unwrap_or_else(|e| panic!("{sense:?} {angle}: {e}; {}", lines.last().unwrap()));
-            assert!(speed >= rigid * (1.0 - 1e-6), "OC {speed} below the rigid TMP speed {rigid}");
-            // The work counts cover every solve of the direction (check-point rounds, refinements,
-            // polish), as the iterations do: each SQP iteration solves at least one QP, and each of
-            // Clarabel's QP solves takes at least one interior-point iteration.
-            let counts = solution.counts;
-            assert!(counts.qp_solves >= solution.iterations as u64, "{} QPs for {} SQP iterations", counts.qp_solves, solution.iterations);
-            assert!(counts.qp_iterations >= counts.qp_solves, "{counts:?}");
-            // Fine re-simulation from the controls.
-            let (q_end, qd_end, worst) = resimulate(&robot, &q, &solution, 20);
-            let position_error = q_end.iter().zip(&q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
-            assert!(position_error < 1e-3, "q(t_f) − q_d = {position_error:e}");
-            let v = &jacobian * DVector::from_column_slice(&qd_end);
-            let along = u[0] * v[0] + u[1] * v[1];
-            let across = (v[0] - along * u[0]).hypot(v[1] - along * u[1]);
-            assert!(across < 1e-3, "(I − uuᵀ) J_v q̇(t_f) = {across:e}");
-            assert!(along > 0.0 && (along - speed).abs() < 1e-3 * speed.max(1.0), "speed re-simulated {along} vs {speed}");
-            if sense == Sense::Strong {
-                assert!(v[5].abs() < 1e-3, "ω_z(t_f) = {:e}", v[5]);
-            }
-            assert!(worst <= 1.005 * phi_max(), "re-simulated deflection {:.5} φmax", worst / phi_max());
+            check_solution(&robot, &q, &u, rigid, &solution, lines.last().unwrap());
         }
     }
+}
+
+/// The checks of one returned solution along `u`: converged, not below the rigid TMP speed `rigid`,
+/// work counts consistent, and the fine re-simulation meets the terminal conditions to 1e-3 and the
+/// deflection bound to 0.5 %.
+fn check_solution(robot: &Robot, q: &[f64], u: &[f64; 2], rigid: f64, solution: &OcpSolution, line: &str) {
+    let sense = solution.sense;
+    let jacobian = robot.jacobian(q).unwrap();
+    let speed = solution.speed().unwrap_or_else(|e| panic!("{e}; {line}"));
+    assert!(speed >= rigid * (1.0 - 1e-6), "OC {speed} below the rigid TMP speed {rigid}; {line}");
+    // The work counts cover every solve of the direction (check-point rounds, refinements,
+    // polish), as the iterations do: each SQP iteration solves at least one QP, and each of
+    // Clarabel's QP solves takes at least one interior-point iteration.
+    let counts = solution.counts;
+    assert!(counts.qp_solves >= solution.iterations as u64, "{} QPs for {} SQP iterations", counts.qp_solves, solution.iterations);
+    assert!(counts.qp_iterations >= counts.qp_solves, "{counts:?}");
+    // Fine re-simulation from the controls.
+    let (q_end, qd_end, worst) = resimulate(robot, q, solution, 20);
+    let position_error = q_end.iter().zip(q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(position_error < 1e-3, "q(t_f) − q_d = {position_error:e}; {line}");
+    let v = &jacobian * DVector::from_column_slice(&qd_end);
+    let along = u[0] * v[0] + u[1] * v[1];
+    let across = (v[0] - along * u[0]).hypot(v[1] - along * u[1]);
+    assert!(across < 1e-3, "(I − uuᵀ) J_v q̇(t_f) = {across:e}; {line}");
+    assert!(along > 0.0 && (along - speed).abs() < 1e-3 * speed.max(1.0), "speed re-simulated {along} vs {speed}; {line}");
+    if sense == Sense::Strong {
+        assert!(v[5].abs() < 1e-3, "ω_z(t_f) = {:e}; {line}", v[5]);
+    }
+    assert!(worst <= 1.005 * phi_max(), "re-simulated deflection {:.5} φmax; {line}", worst / phi_max());
 }
 
 #[test]
@@ -150,4 +160,36 @@ fn other_paper_configurations() {
     }
     check_configuration([140.0, -100.0, -100.0], 4, &settings_from_env());
     check_configuration([70.0, 30.0, 30.0], 4, &settings_from_env());
+}
+
+/// The solves a sweep keeps are warm-started along two chains (`verify_directions`), each starting
+/// with the check points of its neighbour's solution but for the intervals that solution kept clear
+/// of the bound (`CheckPoints::release_clear_intervals`): every kept solve passes the same fine
+/// re-simulation. [70, 30, 30]°, where the deflection bound binds on the most intervals; four
+/// directions, weak sense (`ESG_OCP_LONG=1`: eight, both senses).
+#[test]
+fn warm_started_sweeps_resimulate_within_the_bound() {
+    let long = std::env::var("ESG_OCP_LONG").is_ok();
+    let robot = common::planar3r();
+    let q = common::deg(&[70.0, 30.0, 30.0]);
+    let springs = ElasticJoints::from_stiffness(&robot, &[K], &[phi_max()]).unwrap();
+    let axes: esg_core::TaskAxes = "xy".parse().unwrap();
+    let options = AnalysisOptions::builder().springs(springs).axes(axes).motor_velocity(&[LIMIT; 3]).build();
+    let analysis = VelocityAnalysis::new(&robot, &q, &options).unwrap();
+    let senses: &[Sense] = if long { &Sense::ALL } else { &[Sense::Weak] };
+    let directions = esg_core::directions(2, if long { 8 } else { 4 }).unwrap();
+    let report = verify_directions(&analysis, senses, &directions, &[Hypothesis::Tmp], &OcpSettings::default(), &|| {}).unwrap();
+    for &sense in senses {
+        let tmp = analysis.velocity_set(Hypothesis::Tmp, sense).unwrap();
+        for (u, solution) in directions.iter().zip(report.solves(sense).unwrap()) {
+            let u = [u[0], u[1]];
+            let rigid = tmp.radial_speed(&u, Method::Geometric).unwrap();
+            let line = format!(
+                "{sense:?} {u:?}: {:?} {} it, {} sub-steps, max deflection {:.4} φmax",
+                solution.status, solution.iterations, solution.trajectory.substeps, solution.max_deflection_ratio
+            );
+            println!("{line}");
+            check_solution(&robot, &q, &u, rigid, solution, &line);
+        }
+    }
 }

@@ -10,7 +10,9 @@
 //! [`CheckPoints::impose_violated`] is the exchange method of semi-infinite programming (Hettich &
 //! Kortanek, *Semi-infinite programming*, SIAM Review 35, 1993, §7), at the grain of
 //! [`CheckPointGeneration`]: a whole interval once a solve has violated the bound in it, or only the
-//! violated points with those that came near the bound.
+//! violated points with those that came near the bound. Its drop step,
+//! [`CheckPoints::release_clear_intervals`], is for warm starts: the intervals their solution kept
+//! clear of the bound start without points.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,6 +25,10 @@ pub const CHECK_POINT_SLACK: f64 = 1e-4;
 /// deflection is within 2 % of φmax,ᵢ is imposed too — the neighbours of a peak, which the next
 /// solve would otherwise push over the bound one round later.
 pub const NEAR_BOUND: f64 = 2e-2;
+
+/// The margin of [`CheckPoints::release_clear_intervals`]: a warm start keeps the points it
+/// inherits on the intervals where its solution came within 10 % of the bound.
+pub const INHERIT_MARGIN: f64 = 0.1;
 
 /// What [`CheckPoints::impose_violated`] imposes where a solve violated the deflection bound
 /// between the nodes ([`crate::ocp::OcpSettingsBuilder::check_point_generation`]).
@@ -212,6 +218,27 @@ impl CheckPoints {
         }
         Ok(near.len())
     }
+
+    /// The drop step of the exchange method: releases the points of every interval whose
+    /// `ratios` (per interval, |θᵢ − qᵢ| / φmax,ᵢ at all (2S′ − 1) n points of a trajectory on a grid
+    /// of any S′, [`ratios_from_deflections`]) all stay below 1 − `margin`; returns how many.
+    ///
+    /// For a warm start, which inherits the points of a neighbouring direction's solution
+    /// ([`CheckPoints::at_substeps`]): without the drop, the points accumulate along a chain of
+    /// warm starts — on the paper's 3R at [70, 30, 30]°, 4089 of the 5640 rows at S = 24 by the
+    /// twentieth direction. An interval released here and
+    /// violated again is imposed again by [`CheckPoints::impose_violated`].
+    pub fn release_clear_intervals(&mut self, ratios: &[Vec<f64>], margin: f64) -> Result<usize> {
+        crate::error::ensure_count("intervals of the deflection ratios", ratios.len(), self.intervals())?;
+        let mut released = 0;
+        for (rows, r) in self.rows.iter_mut().zip(ratios) {
+            if r.iter().all(|&v| v < 1.0 - margin) {
+                released += rows.len();
+                rows.clear();
+            }
+        }
+        Ok(released)
+    }
 }
 
 /// |s_b| / φmax,(b mod n) for the sub-step deflections `deflections` of one interval.
@@ -310,6 +337,24 @@ mod tests {
         assert_eq!(intervals.impose_violated(&ratios, CheckPointGeneration::Intervals).unwrap(), 6);
         assert!(intervals.of(0).is_empty() && intervals.of(1) == [0, 1, 2, 3, 4, 5]);
         assert_eq!(intervals.at_substeps(4).of(1).len(), 7 * 2, "a full interval stays full when refined");
+    }
+
+    #[test]
+    fn an_interval_is_released_only_when_all_its_points_stay_clear_of_the_bound() {
+        let mut cp = CheckPoints::all(3, 2, 2);
+        let below = 1.0 - INHERIT_MARGIN;
+        // The ratios of another grid (S′ = 1: two per interval); interval 1 comes to the margin's
+        // edge at one point, interval 2 violates the bound, interval 0 stays clear.
+        let ratios = vec![vec![0.5 * below, 0.99 * below], vec![0.1, below], vec![1.2, 0.0]];
+        assert_eq!(cp.release_clear_intervals(&ratios, INHERIT_MARGIN).unwrap(), cp.per_interval());
+        assert!(cp.of(0).is_empty());
+        assert_eq!(cp.of(1).len(), cp.per_interval());
+        assert_eq!(cp.of(2).len(), cp.per_interval());
+        assert!(cp.release_clear_intervals(&ratios[..2], INHERIT_MARGIN).is_err());
+        // A margin of 0 keeps only what reaches the bound; nothing is left to release twice.
+        assert_eq!(cp.release_clear_intervals(&ratios, 0.0).unwrap(), cp.per_interval());
+        assert_eq!(cp.release_clear_intervals(&ratios, 0.0).unwrap(), 0);
+        assert_eq!(cp.count(), cp.per_interval());
     }
 
     #[test]

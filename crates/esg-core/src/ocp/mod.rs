@@ -100,7 +100,7 @@ pub mod verification;
 pub use braking_problem::BrakingOcpProblem;
 pub use braking_shooting::BrakingShootingNlp;
 pub use braking_solve::{braking_settings, minimum_time_braking, solve_braking, BrakingOcpSolution};
-pub use check_points::{CheckPointGeneration, CheckPoints};
+pub use check_points::{CheckPointGeneration, CheckPoints, INHERIT_MARGIN};
 pub use integrator::{ElasticDynamics, IntervalSensitivities};
 pub use journal::VerificationJournal;
 pub use problem::OcpProblem;

@@ -16,7 +16,7 @@
 
 use std::time::Instant;
 
-use super::check_points::CheckPoints;
+use super::check_points::{CheckPoints, INHERIT_MARGIN};
 use super::initial_guess::pumping_guess;
 use super::problem::OcpProblem;
 use super::resimulation;
@@ -78,8 +78,9 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 ///   violated points and those near the bound ([`OcpSettings::check_point_generation`],
 ///   [`CheckPoints::impose_violated`]). The trajectory touches the bound at a few dozen of the
 ///   thousands of points, and each imposed one is a dense row of every QP. A warm start begins with
-///   the points its solution needed, at the same instants ([`CheckPoints::at_substeps`]); a
-///   refinement keeps them.
+///   the points its solution needed, at the same instants ([`CheckPoints::at_substeps`]), but for
+///   the intervals that solution kept clear of the bound (`inherited_check_points`); a refinement
+///   keeps them.
 /// - **Integration accuracy**: the controls of a converged solve are re-simulated with twice the
 ///   RK4 sub-steps, and if the terminal state differs from the one with the transcription's
 ///   sub-steps by more than [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse
@@ -96,7 +97,7 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
     let adaptive = settings.substep_deflection && settings.adaptive_check_points;
     let mut points = match warm {
         Some(w) if adaptive && w.check_points.intervals() == n_int && w.check_points.dof() == n => {
-            w.check_points.at_substeps(settings.substeps)
+            inherited_check_points(&problem, settings, w)?
         }
         _ => CheckPoints::uniform(n_int, settings.substeps, n, settings.substep_deflection && !adaptive),
     };
@@ -150,6 +151,25 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
     solution.counts = counts;
     solution.seconds = start.elapsed().as_secs_f64();
     Ok(solution)
+}
+
+/// The check points a warm start begins with: those of its solution `warm` ([`CheckPoints::at_substeps`]),
+/// but on the intervals where `warm`'s trajectory, re-simulated on its own grid, stays clear of the
+/// bound by more than [`INHERIT_MARGIN`] φmax ([`CheckPoints::release_clear_intervals`]).
+///
+/// Measured on the paper's 3R at [70, 30, 30]°, 20 directions, both senses, one thread, against
+/// inheriting every point: CPU time 58, 65 s → 51, 51 s in alternating runs; the kept speeds'
+/// median relative difference 10⁻⁷, at most 1 % where a chain found another optimum (README,
+/// "Check points along a chain").
+fn inherited_check_points(problem: &OcpProblem, settings: &OcpSettings, warm: &OcpSolution) -> Result<CheckPoints> {
+    let mut points = warm.check_points.at_substeps(settings.substeps);
+    let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;
+    let between = resimulation::substep_deflections(&mut dynamics, &warm.trajectory, warm.final_time, warm.check_points.substeps());
+    // A trajectory that cannot be re-simulated releases nothing: the solve starts from every point.
+    if let Ok(ratios) = resimulation::deflection_ratios(between, problem.max_deflection()) {
+        points.release_clear_intervals(&ratios, INHERIT_MARGIN)?;
+    }
+    Ok(points)
 }
 
 /// How far the terminal state moves with twice the sub-steps, from rest at q_d, in the units of the
