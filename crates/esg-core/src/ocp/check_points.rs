@@ -226,8 +226,8 @@ impl CheckPoints {
     /// For a warm start, which inherits the points of a neighbouring direction's solution
     /// ([`CheckPoints::at_substeps`]): without the drop, the points accumulate along a chain of
     /// warm starts — on the paper's 3R at [70, 30, 30]°, 4089 of the 5640 rows at S = 24 by the
-    /// eleventh direction of a chain. An interval released here and
-    /// violated again is imposed again by [`CheckPoints::impose_violated`].
+    /// eleventh direction of a chain. An interval released here and violated again is imposed again
+    /// by [`CheckPoints::impose_violated`].
     pub fn release_clear_intervals(&mut self, ratios: &[Vec<f64>], margin: f64) -> Result<usize> {
         crate::error::ensure_count("intervals of the deflection ratios", ratios.len(), self.intervals())?;
         let mut released = 0;
