@@ -54,7 +54,7 @@ use crate::robot::Robot;
 
 /// The settings of the braking problem in the tests and the README: N = 40 intervals of 4 RK4
 /// sub-steps, r = 10⁻³, 1 ms ≤ t_f ≤ 2 s, the defaults of [`OcpSettings`] otherwise (Euler-model
-/// Hessian, generated check points, discretization tolerance 2·10⁻⁴ with up to two doublings, SQP
+/// Hessian, generated check points, discretization tolerance 2·10⁻⁴ with up to two refinements, SQP
 /// tolerances 10⁻⁶ / 10⁻⁴, at most 300 iterations).
 pub fn braking_settings() -> OcpSettings {
     OcpSettings::builder().intervals(40).substeps(4).regularization(1e-3).min_time(1e-3).max_time(2.0).build().unwrap_or_default()
@@ -178,9 +178,10 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 /// time `tf`, with the check-point generation and the sub-step refinement of
 /// [`crate::ocp::solve::solve`]: the interior check points imposed only where a converged solve
 /// violated the bound ([`CheckPoints::impose_violated`]), then polished to the settings'
-/// stationarity, then the sub-steps doubled while the terminal state re-simulated with twice the
-/// sub-steps moves by more than
-/// [`OcpSettings::discretization_tolerance`]; every re-solve warm-started.
+/// stationarity, then the sub-steps raised (to the count RK4's rate predicts for half the tolerance,
+/// at most [`OcpSettings::finest_substeps`]) while the terminal state re-simulated with twice the
+/// sub-steps moves by more than [`OcpSettings::discretization_tolerance`]; every re-solve
+/// warm-started.
 pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, controls: &[Vec<f64>], tf: f64) -> Result<BrakingOcpSolution> {
     let start = Instant::now();
     let mut current = settings.clone();
@@ -210,11 +211,16 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
             current.sqp.tol_stationarity = tight;
         } else {
             run.0.discretization_error = discretization_error(&problem, &current, &run.0)?;
-            if run.0.discretization_error <= settings.discretization_tolerance || refinements == settings.max_refinements {
+            let finest = settings.finest_substeps();
+            if run.0.discretization_error <= settings.discretization_tolerance
+                || refinements == settings.max_refinements
+                || current.substeps >= finest
+            {
                 break;
             }
             refinements += 1;
-            current.substeps *= 2;
+            current.substeps =
+                resimulation::refined_substeps(current.substeps, run.0.discretization_error, settings.discretization_tolerance, finest);
             points = if adaptive {
                 points.at_substeps(current.substeps)
             } else {

@@ -45,10 +45,11 @@
 //!   intervals where a converged solve violated them ([`solve::solve`]); the speeds are those of
 //!   imposing them everywhere (3R, [110, −70, −70]°, 0° and 90°: equal to 9 digits).
 //! - **Integration accuracy.** After a converged solve the controls are re-simulated with twice
-//!   the sub-steps; if the terminal state moves by more than 2·10⁻⁴ the problem is solved again
-//!   with doubled sub-steps, warm-started ([`solve::solve`]). On the paper's configurations long
-//!   trajectories (t_f ≈ 1–1.4 s at [70, 30, 30]°) needed 12 or 24 steps per interval; at 6 a
-//!   fine re-simulation missed ω_z(t_f) = 0 by 2.4·10⁻³.
+//!   the sub-steps; if the terminal state moves by more than 2·10⁻⁴ the problem is solved again,
+//!   warm-started, with the sub-steps RK4's fourth-order rate predicts for half that
+//!   ([`solve::solve`]). On the paper's configurations long trajectories (t_f ≈ 1–1.4 s at
+//!   [70, 30, 30]°) needed 8 to 24 steps per interval; at 6 a fine re-simulation missed
+//!   ω_z(t_f) = 0 by 2.4·10⁻³.
 //! - **Non-convexity.** The motor can pump the springs once or several times; different starts
 //!   reach different local optima (on the 3R at [110, −70, −70]°, 0°, weak: 5.0473 m/s from the
 //!   pumping guess, 5.0426 m/s in the warm-started 100-direction sweep).

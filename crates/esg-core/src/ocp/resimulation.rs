@@ -66,3 +66,62 @@ pub(crate) fn discretization_error(
     let fine = simulate(2 * substeps)?;
     Ok(coarse.iter().zip(&fine).zip(scales).map(|((a, b), s)| (a - b).abs() / s).fold(0.0, f64::max))
 }
+
+/// The sub-steps per interval at which the RK4 error model predicts the discretization error
+/// `error` of S = `substeps` steps to fall to half of `tolerance`:
+///
+/// S′ = ⌈S (2 e / tol)^¼⌉, since RK4's global error falls as S⁻⁴,
+///
+/// at least S + 1 and at most `finest`. The factor 2 is the margin for the controls, which move
+/// when the problem is solved again on the new grid. Doubling instead (S′ = 2S, the rule before
+/// this one) took the paper's 3R at [70, 30, 30]° to 24 sub-steps where 15 to 22 met the
+/// tolerance; with this rule its 20-direction sweep took 0.92× the time, Fig. 5 0.67× and 0.91× in
+/// two pairs of runs (README, "Sub-steps as many as the error needs").
+pub(crate) fn refined_substeps(substeps: usize, error: f64, tolerance: f64, finest: usize) -> usize {
+    let predicted = substeps as f64 * (2.0 * error / tolerance).powf(0.25);
+    // A NaN or infinite estimate asks for the finest grid (`as` saturates: +∞ → usize::MAX).
+    let predicted = if predicted.is_nan() { usize::MAX } else { predicted.ceil() as usize };
+    predicted.clamp(substeps + 1, finest.max(substeps + 1))
+}
+
+#[cfg(test)]
+mod tests {
+    use std::sync::Arc;
+
+    use super::*;
+    use crate::robot::{ChainOptions, Robot};
+
+    /// The predicted sub-steps meet the tolerance when the controls stay fixed: the paper's 3R
+    /// from rest at [110, −70, −70]°, 40 intervals of motor velocities alternating ±2 rad/s over
+    /// 1.2 s, the tolerance 1/20 of the error at 6 steps — a difference of RK4's own simulations,
+    /// so this checks the fourth-order rate the prediction assumes.
+    #[test]
+    fn predicted_substeps_meet_the_tolerance_with_fixed_controls() {
+        let urdf = format!("{}/../../data/planar3r.urdf", env!("CARGO_MANIFEST_DIR"));
+        let robot = Arc::new(Robot::from_urdf_file(&urdf, &ChainOptions::default()).unwrap());
+        let mut dynamics = ElasticDynamics::new(robot, &[500.0; 3], &[0.0; 3]).unwrap();
+        let q: Vec<f64> = [110.0f64, -70.0, -70.0].iter().map(|d| d.to_radians()).collect();
+        let start: Vec<f64> = q.iter().chain(&q).copied().chain([0.0; 3]).collect();
+        let controls: Vec<Vec<f64>> = (0..40).map(|k| vec![if k % 4 < 2 { 2.0 } else { -2.0 }, 2.0 - 0.1 * k as f64, -1.5]).collect();
+        let mut error = |steps| discretization_error(&mut dynamics, &start, &controls, 1.2, steps, &[1.0; 9]).unwrap();
+        let coarse = error(6);
+        let tolerance = coarse / 20.0;
+        let refined = refined_substeps(6, coarse, tolerance, 1000);
+        // (2 · 20)^¼ · 6 = 15.1: more than one doubling, less than two.
+        assert!(refined > 12 && refined < 24, "{refined} sub-steps");
+        let at_refined = error(refined);
+        assert!(at_refined <= tolerance, "error {at_refined:e} at {refined} sub-steps, tolerance {tolerance:e}");
+        // One doubling would not have met it: the prediction is needed, not a lucky margin.
+        assert!(error(12) > tolerance, "12 sub-steps already meet the tolerance");
+    }
+
+    #[test]
+    fn predicted_substeps_stay_between_one_more_and_the_finest() {
+        assert_eq!(refined_substeps(6, 2.01e-4, 2e-4, 24), 8, "⌈6 · 2.01^¼⌉ = ⌈7.14⌉");
+        assert_eq!(refined_substeps(6, 1e-9, 2e-4, 24), 7, "at least one more sub-step");
+        assert_eq!(refined_substeps(6, 1.0, 2e-4, 24), 24, "at most the finest grid");
+        assert_eq!(refined_substeps(6, f64::NAN, 2e-4, 24), 24, "an estimate that is not a number asks for the finest grid");
+        assert_eq!(refined_substeps(6, f64::INFINITY, 2e-4, 24), 24);
+        assert_eq!(refined_substeps(24, 1.0, 2e-4, 24), 25, "a finest grid already reached still adds one");
+    }
+}

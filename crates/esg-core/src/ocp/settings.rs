@@ -138,9 +138,15 @@ impl OcpSettings {
     pub fn discretization_tolerance(&self) -> f64 {
         self.discretization_tolerance
     }
-    /// How often the sub-steps may be doubled to meet the discretization tolerance.
+    /// How often the sub-steps may be raised to meet the discretization tolerance
+    /// ([`crate::ocp::solve`]).
     pub fn max_refinements(&self) -> usize {
         self.max_refinements
+    }
+    /// The most sub-steps per interval a refinement raises them to: S · 2^r with S =
+    /// [`OcpSettings::substeps`] and r = [`OcpSettings::max_refinements`], the grid of r doublings.
+    pub fn finest_substeps(&self) -> usize {
+        self.substeps << self.max_refinements
     }
     /// The Hessian model.
     pub fn hessian(&self) -> OcpHessian {
@@ -228,7 +234,7 @@ impl OcpSettingsBuilder {
     /// The defaults: N = 40 intervals of 6 RK4 sub-steps, the Hessian's map one RK4 step per
     /// interval, R = 0.1 I and ε = 10⁻³ (paper 000,
     /// Sec. IV), T_max = 3 s, t_f ≥ 10 ms, the Euler-model Hessian, proximal δ = 10⁻⁴ (Gauss–Newton
-    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two doublings of the sub-steps, SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most [`OcpSettings::DEFAULT_MAX_ITERATIONS`] iterations per SQP solve, QPs without iterative refinement ([`QpSettings::iterative_refinement`]) and tried first from the previous QP's active set by the dual active-set method, up to six factorizations ([`QpSettings::active_set_tries`], [`QpSettings::active_set_method`]).
+    /// only), deflection imposed at the sub-steps too (on the intervals that need it: generated, see [`OcpSettings::adaptive_check_points`]), terminal-state discretization tolerance 2·10⁻⁴ with up to two refinements of the sub-steps (to at most 24), SQP tolerances 10⁻⁶ (feasibility, complementarity) and 10⁻⁴ (stationarity) — both, and the discretization tolerance, in the units of the scaled NLP (module `ocp::scaling`) — with at most [`OcpSettings::DEFAULT_MAX_ITERATIONS`] iterations per SQP solve, QPs without iterative refinement ([`QpSettings::iterative_refinement`]) and tried first from the previous QP's active set by the dual active-set method, up to six factorizations ([`QpSettings::active_set_tries`], [`QpSettings::active_set_method`]).
     pub fn new() -> Self {
         // Stationarity 10⁻⁴ (feasibility and complementarity 10⁻⁶): the SQP converges linearly near the
         // optimum (see the module docs), and on the 3R at [110, −70, −70]° the speed moved by 1.7·10⁻⁷
@@ -319,7 +325,7 @@ impl OcpSettingsBuilder {
         self.settings.discretization_tolerance = tol;
         self
     }
-    /// The largest number of sub-step doublings (0: none).
+    /// The largest number of sub-step refinements (0: none; at most 4).
     pub fn max_refinements(mut self, refinements: usize) -> Self {
         self.settings.max_refinements = refinements;
         self

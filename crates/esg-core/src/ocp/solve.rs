@@ -84,9 +84,10 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 /// - **Integration accuracy**: the controls of a converged solve are re-simulated with twice the
 ///   RK4 sub-steps, and if the terminal state differs from the one with the transcription's
 ///   sub-steps by more than [`OcpSettings::discretization_tolerance`] (the RK4 error of the coarse
-///   one is 16/15 of that difference, Richardson), the sub-steps are doubled — at most
-///   [`OcpSettings::max_refinements`] times — before the final polish, which runs once, on the
-///   last discretization.
+///   one is 16/15 of that difference, Richardson), the sub-steps are raised to the count the RK4
+///   rate predicts will halve the tolerance (`resimulation::refined_substeps`) — at most
+///   [`OcpSettings::max_refinements`] times and to at most [`OcpSettings::finest_substeps`] —
+///   before the final polish, which runs once, on the last discretization.
 ///
 /// The iterations, work counts and seconds of the result count every solve.
 pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
@@ -125,10 +126,18 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
             // last discretization is polished: each polish from a perturbed start costs tens of
             // linearly convergent iterations (design notes §4).
             solution.discretization_error = discretization_error(&problem, &current, &solution)?;
-            let accurate = solution.discretization_error <= settings.discretization_tolerance || refinements == settings.max_refinements;
+            let finest = settings.finest_substeps();
+            let accurate = solution.discretization_error <= settings.discretization_tolerance
+                || refinements == settings.max_refinements
+                || current.substeps >= finest;
             if !accurate {
                 refinements += 1;
-                current.substeps *= 2;
+                current.substeps = resimulation::refined_substeps(
+                    current.substeps,
+                    solution.discretization_error,
+                    settings.discretization_tolerance,
+                    finest,
+                );
                 points = if adaptive {
                     points.at_substeps(current.substeps)
                 } else {
