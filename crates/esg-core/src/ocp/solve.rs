@@ -87,7 +87,9 @@ const MAX_GENERATION_ROUNDS: usize = 8;
 ///   one is 16/15 of that difference, Richardson), the sub-steps are raised to the count the RK4
 ///   rate predicts will halve the tolerance (`resimulation::refined_substeps`) — at most
 ///   [`OcpSettings::max_refinements`] times and to at most [`OcpSettings::finest_substeps`] —
-///   before the final polish, which runs once, on the last discretization.
+///   and the solve on the refined grid is the polish, to the settings' stationarity tolerance
+///   (refined again, and polished again, where the prediction fell short). A solve that needs no
+///   refinement is polished on its own grid.
 ///
 /// The iterations, work counts and seconds of the result count every solve.
 pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolution>) -> Result<OcpSolution> {
@@ -122,9 +124,10 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
             rounds += 1;
         } else {
             // The sub-steps are refined while the tolerance is still loose (the integration error
-            // of the controls does not depend on how tightly they are optimal), so that only the
-            // last discretization is polished: each polish from a perturbed start costs tens of
-            // linearly convergent iterations (design notes §4).
+            // of the controls does not depend on how tightly they are optimal), and the refined
+            // grid is polished at once: its sub-steps are predicted to meet the tolerance, so it is
+            // the last discretization but where the prediction falls short. A polish from a
+            // perturbed start costs tens of linearly convergent iterations (design notes §4).
             solution.discretization_error = discretization_error(&problem, &current, &solution)?;
             let finest = settings.finest_substeps();
             let accurate = solution.discretization_error <= settings.discretization_tolerance
@@ -138,6 +141,7 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
                     settings.discretization_tolerance,
                     finest,
                 );
+                current.sqp.tol_stationarity = tight;
                 points = if adaptive {
                     points.at_substeps(current.substeps)
                 } else {
