@@ -14,8 +14,11 @@ sense: a few seconds each.
 IPOPT's path from such a start is sensitive to rounding: at strong 0°, scaling esg's t_f by 1 + 10⁻¹⁰
 switched it between convergence in 15 iterations and its iteration limit (measured), and a change of
 esg's arithmetic at the level of 10⁻¹⁴ did the same. So IPOPT starts from t_f (1 + δ) for δ = 0, −10⁻⁹,
-10⁻⁹ in turn, at most 200 iterations each, until one converges; at least one must, and its speed and
-t_f must agree with esg's."""
+10⁻⁹, −10⁻⁶, 10⁻⁶ in turn, at most 200 iterations each, until one converges; at least one must, and its
+speed and t_f must agree with esg's. The two larger δ came with esg's solve at strong 0° on 9 sub-steps
+instead of 12 (the refinement to the count RK4's rate predicts): from δ = 0 and ±10⁻⁹ IPOPT hovered at
+esg's speed, to 10⁻⁵, without converging in 200 or 1000 iterations, and from δ = 10⁻⁶ it converged in
+37, to a speed 0.024 % below esg's and a t_f 0.85 % above (measured)."""
 
 from __future__ import annotations
 
@@ -55,7 +58,7 @@ def test_esg_optimum_is_the_peer_optimum(planar, sense: str, angle: float) -> No
     assert ours["status"] == "converged" and ours["speed"] is not None
     peer = CasadiVerifier(model, Q_D, [0, 1], dataclasses.replace(OPTIONS, ipopt_max_iter=200), sense)
     attempts = []
-    for delta in (0.0, -1e-9, 1e-9):
+    for delta in (0.0, -1e-9, 1e-9, -1e-6, 1e-6):
         start = dict(ours, final_time=ours["final_time"] * (1.0 + delta))
         theirs = peer.solve(u, peer.guess_from_solve(start), warm=True)
         attempts.append((delta, theirs["status"], theirs["iterations"]))

@@ -304,7 +304,7 @@ pub struct VerifyArgs {
     /// Where a solve broke the deflection bound between the nodes, impose it again at every
     /// sub-step of those intervals (intervals) or only at the violated points and those within 2 %
     /// of the bound (points: far smaller QPs on 7-DOF arms, but more rounds and other local optima
-    /// on some directions; README, "Check points").
+    /// on some directions; docs/verify-performance.md, "Check points").
     #[arg(long, value_name = "intervals|points", default_value = "intervals")]
     pub check_points: esg_core::ocp::CheckPointGeneration,
     /// Append every finished solve to this journal (JSON lines) and, if it already holds solves of

@@ -42,7 +42,7 @@ pub enum CheckPointGeneration {
     /// [`NEAR_BOUND`]; 1 or more: every point of every interval). Far fewer rows — the 7-DOF arm
     /// touches the bound at a few dozen of its 10 000 points at S = 24 —, but the iterates are freer
     /// between the points, and a solve can take more rounds and reach another local optimum
-    /// (README, "Check points").
+    /// (docs/verify-performance.md, "Check points").
     Points {
         /// The margin, a fraction of φmax (≥ 0).
         margin: f64,

@@ -76,7 +76,7 @@ pub(crate) fn discretization_error(
 /// when the problem is solved again on the new grid. Doubling instead (S′ = 2S, the rule before
 /// this one) took the paper's 3R at [70, 30, 30]° to 24 sub-steps where 15 to 22 met the
 /// tolerance; with this rule its 20-direction sweep took 0.92× the time, Fig. 5 0.67× and 0.91× in
-/// two pairs of runs (README, "Sub-steps as many as the error needs").
+/// two pairs of runs (docs/verify-performance.md, "Sub-steps as many as the error needs").
 pub(crate) fn refined_substeps(substeps: usize, error: f64, tolerance: f64, finest: usize) -> usize {
     let predicted = substeps as f64 * (2.0 * error / tolerance).powf(0.25);
     // A NaN or infinite estimate asks for the finest grid (`as` saturates: +∞ → usize::MAX).

@@ -245,8 +245,8 @@ impl OcpSettingsBuilder {
         // Each QP first tried on the previous one's active set, up to six factorizations: on the
         // same sweep the same SQP iterations and speeds, by the repair method 321 of the 450 QPs
         // answered without Clarabel, 7877 → 3087 factorizations, the kept solves' seconds 0.54×
-        // (median of three pairs; README, "QPs on the predicted active set"); by the dual method,
-        // the default, 448 QPs and 501 factorizations (README, "A dual active-set method").
+        // (median of three pairs; docs/verify-performance.md, "QPs on the predicted active set"); by the dual method,
+        // the default, 448 QPs and 501 factorizations (docs/verify-performance.md, "A dual active-set method").
         let qp = QpSettings { iterative_refinement: false, active_set_tries: 6, ..QpSettings::default() };
         let sqp = SqpSettings::builder()
             .hessian(HessianMode::Exact)
@@ -359,7 +359,7 @@ impl OcpSettingsBuilder {
     }
     /// What the check-point generation imposes where a solve violated the deflection bound
     /// between the nodes ([`crate::ocp::CheckPoints::impose_violated`]): whole intervals (the default) or
-    /// single points with a margin. Measured (README, "Check points"): on arm7 points cut the cost of
+    /// single points with a margin. Measured (docs/verify-performance.md, "Check points"): on arm7 points cut the cost of
     /// an SQP iteration, on the paper's 3R a strong sweep with points ends in longer optima (t_f
     /// up to 1.7 s instead of 0.8 s, up to 0.2 % faster) on some directions after more SQP iterations.
     pub fn check_point_generation(mut self, generation: CheckPointGeneration) -> Self {
@@ -384,7 +384,7 @@ impl OcpSettingsBuilder {
     /// [`OcpHessian::Exact`] ([`OcpSettingsBuilder::build`] refuses it otherwise: Newton's step on
     /// the Euler model's curvature is not Newton's — on the paper's 3R at [110, −70, −70]°, 270°,
     /// weak sense, the solve then ended at the iteration limit). What it buys is measured in the
-    /// README ("Newton steps on the active set"): fewer SQP iterations, not less time.
+    /// docs/verify-performance.md ("Newton steps on the active set"): fewer SQP iterations, not less time.
     pub fn eqp_step(mut self, on: bool) -> Self {
         self.settings.eqp_step = on;
         self
@@ -412,7 +412,7 @@ impl OcpSettingsBuilder {
     /// ([`QpSettings::active_set_tries`]; default 6, 0 for Clarabel alone). An answer found so is
     /// kept only where it meets the QP's optimality conditions at Clarabel's tolerance, so the SQP
     /// iterates are those of Clarabel's answers to that tolerance; on the paper's 3R sweep it cuts the
-    /// factorizations sixfold (README, "A dual active-set method for the QPs"). Set it after
+    /// factorizations sixfold (docs/verify-performance.md, "A dual active-set method for the QPs"). Set it after
     /// [`OcpSettingsBuilder::sqp`], which replaces it.
     pub fn qp_active_set_tries(mut self, tries: u32) -> Self {
         self.settings.sqp.qp.active_set_tries = tries;

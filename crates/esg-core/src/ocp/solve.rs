@@ -172,8 +172,8 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
 ///
 /// Measured on the paper's 3R at [70, 30, 30]°, 20 directions, both senses, one thread, against
 /// inheriting every point: CPU time 58, 65 s → 51, 51 s in alternating runs; the kept speeds'
-/// median relative difference 10⁻⁷, at most 1 % where a chain found another optimum (README,
-/// "Check points along a chain").
+/// median relative difference 10⁻⁷, at most 1 % where a chain found another optimum
+/// (docs/verify-performance.md, "Check points along a chain").
 fn inherited_check_points(problem: &OcpProblem, settings: &OcpSettings, warm: &OcpSolution) -> Result<CheckPoints> {
     let mut points = warm.check_points.at_substeps(settings.substeps);
     let mut dynamics = super::integrator::ElasticDynamics::new(problem.robot.clone(), &problem.stiffness, &problem.damping)?;

@@ -2,7 +2,7 @@
 //!
 //! Consecutive SQP iterations near a solution solve QPs whose active sets are nearly the same, but
 //! Clarabel's interior-point method cannot start from the last one's answer (it computes its own
-//! starting point; README, "Where a QP's time goes, counted"), so it spends its 15–20 iterations on
+//! starting point; docs/verify-performance.md, "Where a QP's time goes, counted"), so it spends its 15–20 iterations on
 //! every QP. This module tries the previous active set W first. In Clarabel's form
 //! (min ½xᵀPx + qᵀx s.t. Ax + s = b, s in the zero cone for the first rows and in the nonnegative
 //! cone for the others) it solves the equality-constrained QP on W, one factorization of

@@ -22,8 +22,8 @@
 //! repeats, and W stays linearly independent — which the primal-dual repairs of
 //! `optim::active_set_guess` (all violated rows in, all negative multipliers out) do not keep: on
 //! the shooting QPs their W often holds nearly dependent rows (two sub-step check points of one
-//! deflection, with multipliers of alternating sign) and the try is unusable (README, "Where the
-//! QPs left to Clarabel come from").
+//! deflection, with multipliers of alternating sign) and the try is unusable
+//! (docs/verify-performance.md, "Where the QPs left to Clarabel come from").
 //!
 //! **The Schur complement** (Gill, Murray, Saunders & Wright, *Sparse matrix methods in
 //! optimization*, SIAM J. Sci. Stat. Comput. 5, 1984; Bartlett & Biegler, *QPSchur: a dual,

@@ -58,7 +58,7 @@
 //! iteration is the QP's or a step along negative curvature. The cost: T (states × controls), the
 //! dense W, an SVD and a symmetric eigendecomposition of the size of the controls (121 for N = 40
 //! intervals of the 3R), a Cholesky factorization, and up to four EQPs where multipliers change
-//! sign. Measured on eight 3R solves (README, "Newton steps on the active set"): 30 % fewer SQP
+//! sign. Measured on eight 3R solves (docs/verify-performance.md, "Newton steps on the active set"): 30 % fewer SQP
 //! iterations, 24 % more time — which is why it is an option.
 
 use nalgebra::{DMatrix, DVector, SymmetricEigen};
