@@ -412,8 +412,8 @@ def verify(
     int D for esg's D evenly spread directions (:func:`directions`); d = ``len(axes)``. stiffness K and
     phi_max φmax: one number or one per joint (linear springs). motor_velocity: overrides the URDF
     limits. hypothesis: "all", one of ``HYPOTHESES`` or a comma-separated list. intervals N: shooting
-    intervals (2..10000); substeps: RK4 steps per interval (default 6; doubled when the discretization
-    error needs it); max_time: the bound T_max on t_f (s); max_iterations: the SQP iteration limit of
+    intervals (2..10000); substeps: RK4 steps per interval (default 6; raised when the discretization
+    error needs it, to the count RK4's rate predicts, at most 4×); max_time: the bound T_max on t_f (s); max_iterations: the SQP iteration limit of
     each solve (a solve that reaches it has the status "iteration_limit" and no speed); cold_starts:
     also solve every direction from the pumping guess alone and keep the best of three (about 1.5× the
     time; for a few directions on a sphere, whose neighbours are too far apart to be good warm starts);
