@@ -383,7 +383,7 @@ impl OcpSettingsBuilder {
     /// negative curvature to the next constraint ([`crate::optim::eqp`]; default off). Needs
     /// [`OcpHessian::Exact`] ([`OcpSettingsBuilder::build`] refuses it otherwise: Newton's step on
     /// the Euler model's curvature is not Newton's — on the paper's 3R at [110, −70, −70]°, 270°,
-    /// weak sense, the solve then ended at the iteration limit). What it buys is measured in the
+    /// weak sense, the solve then ended at the iteration limit). What it buys is measured in
     /// docs/verify-performance.md ("Newton steps on the active set"): fewer SQP iterations, not less time.
     pub fn eqp_step(mut self, on: bool) -> Self {
         self.settings.eqp_step = on;
