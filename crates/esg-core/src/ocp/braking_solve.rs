@@ -211,16 +211,11 @@ pub fn solve_braking(problem: BrakingOcpProblem, settings: &OcpSettings, control
             current.sqp.tol_stationarity = tight;
         } else {
             run.0.discretization_error = discretization_error(&problem, &current, &run.0)?;
-            let finest = settings.finest_substeps();
-            if run.0.discretization_error <= settings.discretization_tolerance
-                || refinements == settings.max_refinements
-                || current.substeps >= finest
-            {
+            let Some(substeps) = resimulation::refinement(settings, current.substeps, refinements, run.0.discretization_error) else {
                 break;
-            }
+            };
             refinements += 1;
-            current.substeps =
-                resimulation::refined_substeps(current.substeps, run.0.discretization_error, settings.discretization_tolerance, finest);
+            current.substeps = substeps;
             points = if adaptive {
                 points.at_substeps(current.substeps)
             } else {

@@ -4,6 +4,7 @@
 
 use super::check_points::ratios_from_deflections;
 use super::integrator::ElasticDynamics;
+use super::settings::OcpSettings;
 use super::solution::Trajectory;
 use crate::error::Result;
 
@@ -65,6 +66,17 @@ pub(crate) fn discretization_error(
     let coarse = simulate(substeps)?;
     let fine = simulate(2 * substeps)?;
     Ok(coarse.iter().zip(&fine).zip(scales).map(|((a, b), s)| (a - b).abs() / s).fold(0.0, f64::max))
+}
+
+/// The sub-steps of the next refinement of a converged solve on `substeps` sub-steps whose
+/// discretization error is `error`, after `refinements` refinements ([`refined_substeps`]); `None`
+/// when the error meets [`OcpSettings::discretization_tolerance`], when
+/// [`OcpSettings::max_refinements`] are used up, or when the grid is already
+/// [`OcpSettings::finest_substeps`]. Shared by the speed and the braking solvers.
+pub(crate) fn refinement(settings: &OcpSettings, substeps: usize, refinements: usize, error: f64) -> Option<usize> {
+    let (tolerance, finest) = (settings.discretization_tolerance(), settings.finest_substeps());
+    let accurate = error <= tolerance || refinements == settings.max_refinements() || substeps >= finest;
+    (!accurate).then(|| refined_substeps(substeps, error, tolerance, finest))
 }
 
 /// The sub-steps per interval at which the RK4 error model predicts the discretization error

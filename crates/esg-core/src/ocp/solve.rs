@@ -129,18 +129,9 @@ pub fn solve(problem: OcpProblem, settings: &OcpSettings, warm: Option<&OcpSolut
             // the last discretization but where the prediction falls short. A polish from a
             // perturbed start costs tens of linearly convergent iterations (design notes §4).
             solution.discretization_error = discretization_error(&problem, &current, &solution)?;
-            let finest = settings.finest_substeps();
-            let accurate = solution.discretization_error <= settings.discretization_tolerance
-                || refinements == settings.max_refinements
-                || current.substeps >= finest;
-            if !accurate {
+            if let Some(substeps) = resimulation::refinement(settings, current.substeps, refinements, solution.discretization_error) {
                 refinements += 1;
-                current.substeps = resimulation::refined_substeps(
-                    current.substeps,
-                    solution.discretization_error,
-                    settings.discretization_tolerance,
-                    finest,
-                );
+                current.substeps = substeps;
                 current.sqp.tol_stationarity = tight;
                 points = if adaptive {
                     points.at_substeps(current.substeps)
